@@ -1,0 +1,1 @@
+"""Annotators: EE pose, subtasks, hand state, masks, progress, plans and action chunks."""

@@ -1,0 +1,1 @@
+"""The embedded default: a MuJoCo tabletop with a Franka Panda and scripted demos."""

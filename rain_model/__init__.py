@@ -1,0 +1,1 @@
+"""The bundled RAIN network, trainer (`rain_model.fit`) and policy."""

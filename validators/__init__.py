@@ -1,0 +1,1 @@
+"""Validators: typed checks of trajectories, labels, datasets and physics replay."""
