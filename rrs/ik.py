@@ -1,0 +1,221 @@
+"""Damped least-squares inverse kinematics of the EE pose (position + orientation).
+
+One iteration, with ``e = (p* - p, log(R* R^T))`` the pose error in base-frame axes and
+``J`` the (6, n) EE Jacobian in the same axes (:meth:`rrs.robot.RobotModel.jacobian`)::
+
+    dq = J^T (J J^T + lambda^2 I)^-1 W e  +  (I - J^+ J) k_post (q_post - q)
+
+with ``J^+`` the undamped (SVD) pseudo-inverse, so the posture term stays in the
+nullspace; then ``dq`` is capped to ``max_step`` (inf-norm) and ``q + dq`` is clamped to the joint
+limits. Joints resting on a limit whose step points outward are frozen (their Jacobian
+columns zeroed) and the step recomputed, so the other joints take over the motion.
+"""
+
+from __future__ import annotations
+
+import enum
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+from scipy.spatial.transform import Rotation
+
+from rrs.errors import ConfigError
+from rrs.robot import RobotModel
+
+
+class IKStatus(enum.Enum):
+    """Outcome of an IK solve."""
+
+    CONVERGED = "converged"
+    MAX_ITERATIONS = "max_iterations"
+
+
+@dataclass(frozen=True)
+class IKConfig:
+    """Options of the damped least-squares solver.
+
+    Attributes:
+        damping: lambda, the damping of the least-squares step.
+        position_tolerance: Convergence threshold on the position error, m.
+        rotation_tolerance: Convergence threshold on the rotation error, rad.
+        max_iterations: Iteration budget per target.
+        max_step: Largest joint change per iteration (inf-norm), rad.
+        rotation_weight: Weight of the rotation rows relative to position (m per rad).
+        posture_gain: Gain of the nullspace pull toward the posture configuration.
+    """
+
+    damping: float = 1e-2
+    position_tolerance: float = 1e-4
+    rotation_tolerance: float = 1e-3
+    max_iterations: int = 200
+    max_step: float = 0.3
+    rotation_weight: float = 0.5
+    posture_gain: float = 0.1
+
+    def __post_init__(self) -> None:
+        if self.damping < 0 or self.max_iterations < 1 or self.max_step <= 0:
+            raise ConfigError(f"invalid IKConfig: {self}")
+        if self.position_tolerance <= 0 or self.rotation_tolerance <= 0:
+            raise ConfigError(f"IK tolerances must be positive: {self}")
+
+
+@dataclass(frozen=True)
+class IKResult:
+    """Result of one IK solve.
+
+    Attributes:
+        status: Whether the tolerances were met.
+        q: Final configuration, shape (n,), rad; always inside the joint limits.
+        position_error: Final EE position error norm, m.
+        rotation_error: Final EE rotation error angle, rad.
+        iterations: Iterations used.
+    """
+
+    status: IKStatus
+    q: NDArray[np.float64]
+    position_error: float
+    rotation_error: float
+    iterations: int
+
+    @property
+    def converged(self) -> bool:
+        """Whether the solve met both tolerances."""
+        return self.status is IKStatus.CONVERGED
+
+
+def _rot_error(r_target: NDArray[np.float64], r: NDArray[np.float64]) -> NDArray[np.float64]:
+    return np.asarray(Rotation.from_matrix(r_target @ r.T).as_rotvec())
+
+
+def _dls_step(
+    jac: NDArray[np.float64], err: NDArray[np.float64], damping: float
+) -> NDArray[np.float64]:
+    """Damped least-squares step ``J^T (J J^T + lambda^2 I)^-1 e``, shape (n,)."""
+    jjt = jac @ jac.T + (damping**2) * np.eye(jac.shape[0])
+    return np.asarray(jac.T @ np.linalg.solve(jjt, err))
+
+
+def solve_ik(
+    robot: RobotModel,
+    position: NDArray[np.float64],
+    quat: NDArray[np.float64],
+    q_init: NDArray[np.float64],
+    *,
+    config: IKConfig = IKConfig(),
+    q_posture: NDArray[np.float64] | None = None,
+) -> IKResult:
+    """Solve for joints placing the EE at a pose, warm-started from ``q_init``.
+
+    Args:
+        robot: The arm.
+        position: Target EE position (3,), m, base frame.
+        quat: Target EE orientation (4,), (x, y, z, w), base frame.
+        q_init: Warm start (nq,), rad; clamped into the limits first.
+        config: Solver options.
+        q_posture: Configuration (nq,) the nullspace term pulls toward; default ``q_init``.
+
+    Returns:
+        The :class:`IKResult`; a miss is a status, never an exception.
+    """
+    lim = robot.limits
+    q = np.clip(np.asarray(q_init, dtype=float), lim.lower, lim.upper)
+    posture = q.copy() if q_posture is None else np.asarray(q_posture, dtype=float)
+    p_target = np.asarray(position, dtype=float).reshape(3)
+    r_target = Rotation.from_quat(np.asarray(quat, dtype=float).reshape(4)).as_matrix()
+    weights = np.array([1.0, 1.0, 1.0] + [config.rotation_weight] * 3)
+    eye = np.eye(robot.nq)
+    dp: NDArray[np.float64] = np.zeros(3)
+    dr: NDArray[np.float64] = np.zeros(3)
+    it = 0
+    for it in range(config.max_iterations + 1):
+        jac = robot.jacobian(q)
+        p, r = robot.ee_placement()
+        dp, dr = p_target - p, _rot_error(r_target, r)
+        if np.linalg.norm(dp) <= config.position_tolerance and (
+            np.linalg.norm(dr) <= config.rotation_tolerance
+        ):
+            return IKResult(IKStatus.CONVERGED, q, float(np.linalg.norm(dp)),
+                            float(np.linalg.norm(dr)), it)  # fmt: skip
+        if it == config.max_iterations:
+            break
+        err = weights * np.concatenate([dp, dr])
+        jw = weights[:, None] * jac
+        for _ in range(2):
+            dq = _dls_step(jw, err, config.damping)
+            null = eye - np.linalg.pinv(jw, rcond=1e-6) @ jw
+            dq += null @ (config.posture_gain * (posture - q))
+            blocked = ((q <= lim.lower) & (dq < 0)) | ((q >= lim.upper) & (dq > 0))
+            if not blocked.any():
+                break
+            jw = jw.copy()
+            jw[:, blocked] = 0.0
+        peak = np.max(np.abs(dq))
+        if peak > config.max_step:
+            dq *= config.max_step / peak
+        q = np.clip(q + dq, lim.lower, lim.upper)
+    return IKResult(IKStatus.MAX_ITERATIONS, q, float(np.linalg.norm(dp)),
+                    float(np.linalg.norm(dr)), it)  # fmt: skip
+
+
+@dataclass(frozen=True)
+class IKPathResult:
+    """IK along a sequence of poses.
+
+    Attributes:
+        q: Solutions, shape (N, nq), rad.
+        converged: Per-pose convergence flags, shape (N,).
+        position_error: Per-pose position error, shape (N,), m.
+        rotation_error: Per-pose rotation error, shape (N,), rad.
+        iterations: Total iterations over the path.
+    """
+
+    q: NDArray[np.float64]
+    converged: NDArray[np.bool_]
+    position_error: NDArray[np.float64]
+    rotation_error: NDArray[np.float64]
+    iterations: int
+
+    @property
+    def all_converged(self) -> bool:
+        """Whether every pose met the tolerances."""
+        return bool(self.converged.all())
+
+
+def solve_ik_path(
+    robot: RobotModel,
+    positions: NDArray[np.float64],
+    quats: NDArray[np.float64],
+    q_init: NDArray[np.float64],
+    *,
+    config: IKConfig = IKConfig(),
+    postures: NDArray[np.float64] | None = None,
+) -> IKPathResult:
+    """Solve IK along poses, warm-starting each from the previous solution.
+
+    Args:
+        robot: The arm.
+        positions: EE positions, shape (N, 3), m.
+        quats: EE orientations, shape (N, 4), (x, y, z, w).
+        q_init: Warm start of the first pose, shape (nq,), rad.
+        config: Solver options.
+        postures: Optional nullspace postures, shape (N, nq); default each warm start.
+    """
+    positions = np.asarray(positions, dtype=float)
+    quats = np.asarray(quats, dtype=float)
+    if positions.ndim != 2 or positions.shape[1] != 3 or quats.shape != (len(positions), 4):
+        raise ConfigError(f"positions (N, 3) and quats (N, 4) expected, got "
+                          f"{positions.shape} and {quats.shape}")  # fmt: skip
+    if postures is not None and np.shape(postures) != (len(positions), robot.nq):
+        raise ConfigError(f"postures must have shape ({len(positions)}, {robot.nq})")
+    n = len(positions)
+    qs = np.zeros((n, robot.nq))
+    ok = np.zeros(n, dtype=bool)
+    ep, er = np.zeros(n), np.zeros(n)
+    q, total = np.asarray(q_init, dtype=float), 0
+    for i in range(n):
+        post = None if postures is None else postures[i]
+        res = solve_ik(robot, positions[i], quats[i], q, config=config, q_posture=post)
+        qs[i], ok[i], ep[i], er[i] = res.q, res.converged, res.position_error, res.rotation_error
+        q, total = res.q, total + res.iterations
+    return IKPathResult(qs, ok, ep, er, total)

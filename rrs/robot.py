@@ -1,0 +1,200 @@
+"""Robot kinematics from a URDF through pinocchio (the Franka Panda by default).
+
+The Panda URDF is the one shipped by the ``example-robot-data`` package; it is the
+toolkit's single kinematics source (``pin.buildModelFromMJCF`` drops frames), and the
+MuJoCo scene loads the same file (:func:`panda_urdf_path`). The arm API works on the
+7 arm joints; the finger joints are locked (at their lower limit) in a reduced model.
+
+The end-effector frame is ``panda_hand_tcp``: the tool centre point between the
+fingertips, 0.1034 m along the hand's z axis from ``panda_hand``.
+
+Poses are in the robot base frame (``panda_link0``); quaternions are (x, y, z, w) as
+scipy's ``Rotation.as_quat()`` (pinocchio's own order differs, see :meth:`RobotModel.fk`).
+"""
+
+from __future__ import annotations
+
+import importlib.metadata
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+from scipy.spatial.transform import Rotation
+
+from rrs._optional import require
+from rrs.errors import ConfigError, DependencyError
+
+PANDA_EE_FRAME = "panda_hand_tcp"
+PANDA_FINGER_JOINTS = ("panda_finger_joint1", "panda_finger_joint2")
+#: Franka's documented joint acceleration limits (rad/s^2); the URDF carries none.
+PANDA_ACCELERATION_LIMITS = (15.0, 7.5, 10.0, 12.5, 15.0, 20.0, 20.0)
+#: A comfortable in-limit home configuration (rad).
+PANDA_HOME = (0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785)
+
+_PANDA_URDF_TAIL = "robots/panda_description/urdf/panda.urdf"
+
+
+def panda_urdf_path() -> Path:
+    """Path of the Panda URDF installed with ``example-robot-data``.
+
+    Returns:
+        Absolute path of ``panda_description/urdf/panda.urdf``. Its ``package://
+        example-robot-data/...`` mesh URIs resolve against :func:`panda_package_dir`.
+    """
+    try:
+        dist = importlib.metadata.distribution("example-robot-data")
+    except importlib.metadata.PackageNotFoundError as exc:
+        raise DependencyError(
+            "the Panda URDF comes from example-robot-data; run `pip install example-robot-data`"
+        ) from exc
+    for file in dist.files or ():
+        if str(file).endswith(_PANDA_URDF_TAIL):
+            return Path(str(dist.locate_file(file))).resolve()
+    raise DependencyError(f"example-robot-data is installed but has no {_PANDA_URDF_TAIL}")
+
+
+def panda_package_dir() -> Path:
+    """Directory that ``package://`` URIs of the Panda URDF are relative to.
+
+    Returns:
+        The ``share`` directory holding ``example-robot-data/``: the URI
+        ``package://example-robot-data/x`` is ``panda_package_dir() / "example-robot-data/x"``.
+    """
+    return panda_urdf_path().parents[4]
+
+
+@dataclass(frozen=True)
+class JointLimits:
+    """Per-joint limits of the arm.
+
+    Attributes:
+        lower: Lower position limits, shape (n,), rad (m for prismatic joints).
+        upper: Upper position limits, shape (n,).
+        velocity: Velocity limits, shape (n,), rad/s.
+        acceleration: Acceleration limits, shape (n,), rad/s^2.
+    """
+
+    lower: NDArray[np.float64]
+    upper: NDArray[np.float64]
+    velocity: NDArray[np.float64]
+    acceleration: NDArray[np.float64]
+
+
+class RobotModel:
+    """A fixed-base arm's kinematics: forward kinematics and frame Jacobian of its EE.
+
+    Holds a pinocchio model and its data buffer; one instance is not thread-safe.
+    """
+
+    def __init__(self, model: Any, ee_frame: str, acceleration: NDArray[np.float64]) -> None:
+        pin = require("pinocchio")
+        if not model.existFrame(ee_frame):
+            names = [f.name for f in model.frames]
+            raise ConfigError(f"ee_frame={ee_frame!r} is not a frame of the model; frames: {names}")
+        self._pin = pin
+        self.model = model
+        self.data = model.createData()
+        self.ee_frame = ee_frame
+        self.ee_frame_id = int(model.getFrameId(ee_frame))
+        self.joint_names = tuple(model.names[i] for i in range(1, model.njoints))
+        self.limits = JointLimits(
+            lower=np.array(model.lowerPositionLimit, dtype=float),
+            upper=np.array(model.upperPositionLimit, dtype=float),
+            velocity=np.array(model.velocityLimit, dtype=float),
+            acceleration=np.broadcast_to(np.asarray(acceleration, float), (model.nq,)).copy(),
+        )
+
+    @classmethod
+    def from_urdf(
+        cls,
+        path: str | Path,
+        *,
+        ee_frame: str,
+        locked_joints: tuple[str, ...] = (),
+        acceleration: float | tuple[float, ...] = 10.0,
+    ) -> RobotModel:
+        """Build the model of a URDF, locking some joints (e.g. the fingers).
+
+        Args:
+            path: URDF file; meshes are not loaded (kinematics only).
+            ee_frame: Name of the end-effector frame (a link or fixed-joint frame).
+            locked_joints: Joints fixed at their lower limit and removed from ``q``.
+            acceleration: Joint acceleration limit(s), rad/s^2 (URDFs carry none).
+        """
+        pin = require("pinocchio")
+        full = pin.buildModelFromUrdf(str(path))
+        ids = []
+        for name in locked_joints:
+            if not full.existJointName(name):
+                raise ConfigError(f"locked joint {name!r} is not in {path}")
+            ids.append(full.getJointId(name))
+        q_lock = np.array(full.lowerPositionLimit, dtype=float)
+        model = pin.buildReducedModel(full, ids, q_lock) if ids else full
+        return cls(model, ee_frame, np.asarray(acceleration, dtype=float))
+
+    @classmethod
+    def panda(cls) -> RobotModel:
+        """The Franka Panda arm (7 joints) with the ``panda_hand_tcp`` EE frame."""
+        return cls.from_urdf(
+            panda_urdf_path(),
+            ee_frame=PANDA_EE_FRAME,
+            locked_joints=PANDA_FINGER_JOINTS,
+            acceleration=PANDA_ACCELERATION_LIMITS,
+        )
+
+    @property
+    def nq(self) -> int:
+        """Number of (arm) joints."""
+        return int(self.model.nq)
+
+    def _check_q(self, q: NDArray[np.float64]) -> NDArray[np.float64]:
+        q = np.asarray(q, dtype=float)
+        if q.shape != (self.nq,):
+            raise ConfigError(f"q must have shape ({self.nq},), got {q.shape}")
+        return q
+
+    def fk_se3(self, q: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """EE position (3,) in m and rotation matrix (3, 3) in the base frame."""
+        pin = self._pin
+        pin.framesForwardKinematics(self.model, self.data, self._check_q(q))
+        oMf = self.data.oMf[self.ee_frame_id]
+        return np.array(oMf.translation), np.array(oMf.rotation)
+
+    def fk(self, q: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """Forward kinematics of the EE frame.
+
+        Args:
+            q: Joint configuration, shape (nq,), rad.
+
+        Returns:
+            ``(position, quat)``: position (3,) in m and quaternion (4,) as (x, y, z, w),
+            both in the base frame.
+        """
+        pos, rot = self.fk_se3(q)
+        return pos, Rotation.from_matrix(rot).as_quat()
+
+    def jacobian(self, q: NDArray[np.float64]) -> NDArray[np.float64]:
+        """EE frame Jacobian, shape (6, nq): rows (v, omega) in the base frame's axes.
+
+        The linear rows are the velocity of the EE frame origin (m/s per rad/s); the
+        angular rows the angular velocity (rad/s per rad/s), both in base-frame axes
+        (pinocchio's ``LOCAL_WORLD_ALIGNED``). Also refreshes the EE placement.
+        """
+        pin = self._pin
+        return np.array(
+            pin.computeFrameJacobian(
+                self.model, self.data, self._check_q(q), self.ee_frame_id, pin.LOCAL_WORLD_ALIGNED
+            )
+        )
+
+    def ee_placement(self) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """Position (3,) and rotation (3, 3) of the EE from the last fk/jacobian call."""
+        oMf = self.data.oMf[self.ee_frame_id]
+        return np.array(oMf.translation), np.array(oMf.rotation)
+
+    def within_limits(self, q: NDArray[np.float64], *, tol: float = 1e-9) -> bool:
+        """Whether ``q`` (nq,) lies inside the position limits (up to ``tol``)."""
+        q = self._check_q(q)
+        return bool(np.all(q >= self.limits.lower - tol) and np.all(q <= self.limits.upper + tol))

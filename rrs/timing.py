@@ -1,0 +1,239 @@
+"""TOPP-RA time parameterisation of geometric paths, resampled at a fixed rate.
+
+A path given as waypoints (Cartesian (N, 3) or joint space (N, n)) is splined, timed
+time-optimally by toppra (seidel solver) under velocity and acceleration limits with
+prescribed start and end speeds, stretched to a whole number of sampling periods
+(start and end speeds kept, see :mod:`rrs._topp`) and sampled at ``fps``. toppra's
+limits hold at its gridpoints only, so the result is checked densely and, on overshoot,
+the offending limit is shrunk by the overshoot ratio and the path re-solved.
+
+Speeds are path speeds ``|dp/dt|``: m/s for Cartesian paths, the norm of the joint
+velocity vector (rad/s) for joint paths. Cartesian limits are a speed norm and an
+acceleration norm (imposed in toppra through a 26-face polytope inscribed in the
+ball, checked as a norm); joint limits are per joint.
+"""
+
+from __future__ import annotations
+
+import enum
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+from rrs._optional import require
+from rrs._topp import (
+    TimeLaw,
+    chord_parameter,
+    make_accel_norm_constraint,
+    make_speed_norm_constraint,
+)
+from rrs.errors import ConfigError
+
+
+class TimingStatus(enum.Enum):
+    """Outcome of a time parameterisation."""
+
+    OK = "ok"
+    DEGENERATE_PATH = "degenerate_path"  # fewer than 2 distinct waypoints
+    INFEASIBLE = "infeasible"  # toppra found no parameterisation (start/end speeds, limits)
+    LIMITS_EXCEEDED = "limits_exceeded"  # dense check still fails after the shrink budget
+
+
+@dataclass(frozen=True)
+class CartesianLimits:
+    """Limits of an EE position path: speed norm (m/s) and acceleration norm (m/s^2)."""
+
+    speed: float
+    acceleration: float
+
+    def __post_init__(self) -> None:
+        if not (self.speed > 0 and self.acceleration > 0):
+            raise ConfigError(f"Cartesian limits must be positive, got {self}")
+
+
+@dataclass(frozen=True)
+class JointLimitsVA:
+    """Per-joint limits of a joint path: velocity (n,) rad/s and acceleration (n,) rad/s^2."""
+
+    velocity: NDArray[np.float64]
+    acceleration: NDArray[np.float64]
+
+    def __post_init__(self) -> None:
+        v, a = np.asarray(self.velocity), np.asarray(self.acceleration)
+        if v.shape != a.shape or v.ndim != 1 or not (np.all(v > 0) and np.all(a > 0)):
+            raise ConfigError("joint velocity/acceleration limits: equal (n,) shapes, all > 0")
+
+
+@dataclass(frozen=True)
+class TimingConfig:
+    """Options of the timing.
+
+    Attributes:
+        grid_points: toppra gridpoints, evenly spaced in chord length.
+        tolerance: Relative overshoot the dense check accepts.
+        check_factor: Dense-check samples per output sample (at least 64 samples).
+        max_resolves: Shrink-and-resolve budget.
+    """
+
+    grid_points: int = 40
+    tolerance: float = 1e-3
+    check_factor: int = 8
+    max_resolves: int = 6
+
+    def __post_init__(self) -> None:
+        if self.grid_points < 2 or self.tolerance < 0 or self.check_factor < 1:
+            raise ConfigError(f"invalid TimingConfig: {self}")
+
+
+@dataclass(frozen=True)
+class TimedPath:
+    """A timed, resampled path.
+
+    Attributes:
+        status: Outcome; the arrays are empty (shape (0, dof)) unless OK.
+        reason: Human-readable explanation when not OK.
+        times: Sample times k / fps, shape (T + 1,), s.
+        positions: Samples, shape (T + 1, dof); first and last equal the end waypoints.
+        velocities: Shape (T + 1, dof), units/s.
+        accelerations: Shape (T + 1, dof), units/s^2.
+        path_s: Chord-length path parameter of each sample, shape (T + 1,).
+        waypoint_s: Chord-length parameter of each input waypoint, shape (N,).
+        duration: T / fps, s.
+        resolves: Shrink-and-resolve rounds used.
+        peak_ratio: Largest (velocity, acceleration) over limit ratio in the dense check.
+    """
+
+    status: TimingStatus
+    reason: str
+    times: NDArray[np.float64]
+    positions: NDArray[np.float64]
+    velocities: NDArray[np.float64]
+    accelerations: NDArray[np.float64]
+    path_s: NDArray[np.float64]
+    waypoint_s: NDArray[np.float64]
+    duration: float
+    resolves: int
+    peak_ratio: tuple[float, float]
+
+    @property
+    def ok(self) -> bool:
+        """Whether the timing succeeded."""
+        return self.status is TimingStatus.OK
+
+
+def _fail(status: TimingStatus, reason: str, dof: int, ws: NDArray[np.float64],
+          rounds: int = 0, peak: tuple[float, float] = (0.0, 0.0)) -> TimedPath:  # fmt: skip
+    e = np.zeros((0, dof))
+    return TimedPath(status, reason, np.zeros(0), e, e, e, np.zeros(0), ws, 0.0, rounds, peak)
+
+
+def _check_waypoints(waypoints: NDArray[np.float64], dof: int | None) -> NDArray[np.float64]:
+    w = np.asarray(waypoints, dtype=float)
+    if w.ndim != 2 or (dof is not None and w.shape[1] != dof) or not np.isfinite(w).all():
+        raise ConfigError(f"waypoints must be a finite (N, {dof or 'n'}) array, got {w.shape}")
+    return w
+
+
+def _ratios(vel: NDArray[np.float64], acc: NDArray[np.float64], vlim: NDArray[np.float64],
+            alim: NDArray[np.float64], cartesian: bool) -> tuple[float, float]:  # fmt: skip
+    if cartesian:
+        return float(np.max(np.linalg.norm(vel, axis=1)) / vlim[0]), float(
+            np.max(np.linalg.norm(acc, axis=1)) / alim[0]
+        )
+    return float(np.max(np.abs(vel) / vlim)), float(np.max(np.abs(acc) / alim))
+
+
+def _time_path(w: NDArray[np.float64], vlim: NDArray[np.float64], alim: NDArray[np.float64],
+               cartesian: bool, fps: float, v0: float, v1: float,
+               config: TimingConfig) -> TimedPath:  # fmt: skip
+    ta, cons = require("toppra"), require("toppra.constraint")
+    algo = require("toppra.algorithm")
+    if not fps > 0 or v0 < 0 or v1 < 0:
+        raise ConfigError(f"need fps > 0 and speeds >= 0, got fps={fps}, {v0}, {v1}")
+    dof = w.shape[1]
+    ss, idx = chord_parameter(w)
+    ws = np.interp(np.arange(len(w)), idx, ss)
+    if len(ss) < 2:
+        return _fail(TimingStatus.DEGENERATE_PATH, "fewer than 2 distinct waypoints", dof, ws)
+    path = ta.SplineInterpolator(ss, w[idx])
+    grid = np.linspace(0.0, ss[-1], config.grid_points)
+    d_ends = np.linalg.norm(path(grid[[0, -1]], 1), axis=1)
+    scale_v, scale_a, ratios = 1.0, 1.0, (0.0, 0.0)
+    for rounds in range(config.max_resolves + 1):
+        v, a = vlim * scale_v, alim * scale_a
+        if cartesian:
+            constraints = [make_speed_norm_constraint(float(v[0])),
+                           make_accel_norm_constraint(float(a[0]))]  # fmt: skip
+        else:
+            constraints = [cons.JointVelocityConstraint(v), cons.JointAccelerationConstraint(a)]
+        inst = algo.TOPPRA(constraints, path, gridpoints=grid, solver_wrapper="seidel")
+        _, sd, _ = inst.compute_parameterization(v0 / d_ends[0], v1 / d_ends[1])
+        if sd is None or not np.all(np.isfinite(sd)):
+            why = f"toppra found no parameterisation (start {v0:.3g}/s, end {v1:.3g}/s"
+            why += f", limit scale {scale_v:.3g})"
+            return _fail(TimingStatus.INFEASIBLE, why, dof, ws, rounds, ratios)
+        law = TimeLaw.build(grid, np.asarray(sd, dtype=float), fps)
+        n = int(round(law.duration * fps))
+        dense = np.linspace(0.0, law.duration, max(64, n * config.check_factor + 1), dtype=float)
+        _, _, dvel, dacc = law.evaluate(path, dense)
+        ratios = _ratios(dvel, dacc, vlim, alim, cartesian)
+        if max(ratios) <= 1.0 + config.tolerance:
+            times = np.arange(n + 1) / fps
+            s, pos, vel, acc = law.evaluate(path, times)
+            pos[0], pos[-1] = w[0], w[-1]
+            return TimedPath(TimingStatus.OK, "", times, pos, vel, acc, s, ws,
+                             law.duration, rounds, ratios)  # fmt: skip
+        scale_v *= min(1.0, 0.99 / ratios[0])
+        scale_a *= min(1.0, 0.99 / ratios[1])
+    why = f"dense check over limits by {ratios} after {config.max_resolves} resolves"
+    return _fail(TimingStatus.LIMITS_EXCEEDED, why, dof, ws, config.max_resolves, ratios)
+
+
+def time_cartesian_path(
+    waypoints: NDArray[np.float64],
+    *,
+    limits: CartesianLimits,
+    fps: float,
+    start_speed: float = 0.0,
+    end_speed: float = 0.0,
+    config: TimingConfig = TimingConfig(),
+) -> TimedPath:
+    """Time an EE position path under speed-norm and acceleration-norm limits.
+
+    Args:
+        waypoints: EE positions, shape (N, 3), m.
+        limits: Speed (m/s) and acceleration (m/s^2) norm limits.
+        fps: Output sampling rate, Hz (any positive rate).
+        start_speed: Speed at the first waypoint, m/s, along the path.
+        end_speed: Speed at the last waypoint, m/s, along the path.
+        config: Grid, check and resolve options.
+    """
+    w = _check_waypoints(waypoints, 3)
+    vlim, alim = np.array([limits.speed]), np.array([limits.acceleration])
+    return _time_path(w, vlim, alim, True, fps, start_speed, end_speed, config)
+
+
+def time_joint_path(
+    waypoints: NDArray[np.float64],
+    *,
+    limits: JointLimitsVA,
+    fps: float,
+    start_speed: float = 0.0,
+    end_speed: float = 0.0,
+    config: TimingConfig = TimingConfig(),
+) -> TimedPath:
+    """Time a joint-space path under per-joint velocity and acceleration limits.
+
+    Args:
+        waypoints: Joint configurations, shape (N, n), rad.
+        limits: Per-joint velocity (n,) and acceleration (n,) limits.
+        fps: Output sampling rate, Hz (e.g. 20 for a dataset, 500 for a controller).
+        start_speed: Joint-velocity norm at the first waypoint, rad/s, along the path.
+        end_speed: Joint-velocity norm at the last waypoint, rad/s, along the path.
+        config: Grid, check and resolve options.
+    """
+    vlim = np.asarray(limits.velocity, dtype=float)
+    w = _check_waypoints(waypoints, len(vlim))
+    alim = np.asarray(limits.acceleration, dtype=float)
+    return _time_path(w, vlim, alim, False, fps, start_speed, end_speed, config)
