@@ -1,0 +1,261 @@
+"""The scripted demonstrator: executes a :class:`~examples.tasks.Task` in the simulator.
+
+Each subtask becomes straight-line motions planned from the simulator's current state
+(:mod:`examples.motions`), executed as joint position targets with velocity feed-forward
+at 500 Hz. Every 25th physics step is a dataset frame. The recorded action of frame k is
+the change of the *commanded* EE pose from frame k to k + 1 in LIBERO's convention, so
+integrating the actions reproduces the commanded path and the measured EE follows it
+within the controller's tracking error.
+
+Subtask boundaries follow DESIGN.md section 7: a subtask spans from the end of the
+previous one to the end of its interaction; the interaction frame is where the gripper
+command closes (grasp) or opens (release), or the drawer reaches its closed position.
+"""
+
+from __future__ import annotations
+
+import enum
+from dataclasses import dataclass, field
+
+import numpy as np
+from numpy.typing import NDArray
+from scipy.spatial.transform import Rotation
+
+from dataset_tools.rain_meta import ActionSpace
+from examples import scene
+from examples.motions import JointMotion, MotionError, MotionPlanner, top_down
+from examples.sim import CAMERAS, TabletopSim
+from examples.tasks import Layout, SubtaskSpec, Task
+from rrs.robot import RobotModel
+
+LIFT_HEIGHT = 0.16  # m, TCP height for transfers
+OPEN, CLOSED = -1.0, 1.0
+
+
+class DemoStatus(enum.Enum):
+    """Outcome of one scripted attempt."""
+
+    SUCCESS = "success"
+    PLANNING_FAILED = "planning_failed"
+    TASK_FAILED = "task_failed"
+
+
+@dataclass
+class Frame:
+    """What one recorded frame holds before it is written."""
+
+    state: NDArray[np.float32]
+    sim_state: NDArray[np.float64]
+    cmd_pose: tuple[NDArray[np.float64], NDArray[np.float64]]
+    gripper: float
+    drawer_opening: float
+    rgb: dict[str, NDArray[np.uint8]] = field(default_factory=dict)
+    instances: dict[str, NDArray[np.uint8]] = field(default_factory=dict)
+
+
+@dataclass(frozen=True)
+class SubtaskRecord:
+    """Ground-truth boundaries of one executed subtask (episode-local frames, inclusive)."""
+
+    spec: SubtaskSpec
+    start: int
+    end: int
+    interaction_frame: int
+    held_object: str
+
+
+@dataclass
+class Episode:
+    """A finished attempt: status, frames, actions (T, 7) and the subtask table."""
+
+    task: Task
+    layout: Layout
+    status: DemoStatus
+    reason: str = ""
+    frames: list[Frame] = field(default_factory=list)
+    actions: NDArray[np.float32] = field(default_factory=lambda: np.zeros((0, 7), np.float32))
+    subtasks: list[SubtaskRecord] = field(default_factory=list)
+
+
+def ee_delta_actions(poses: list[tuple[NDArray[np.float64], NDArray[np.float64]]],
+                     gripper: NDArray[np.float64], space: ActionSpace) -> NDArray[np.float32]:
+    """LIBERO-style actions between consecutive poses: (T + 1) poses -> (T, 7) actions."""
+    pos = np.array([p for p, _ in poses])
+    rot = Rotation.from_quat(np.array([q for _, q in poses]))
+    dpos = np.diff(pos, axis=0) / space.pos_scale
+    drot = (rot[1:] * rot[:-1].inv()).as_rotvec() / space.rot_scale
+    return np.hstack([dpos, drot, gripper[:, None]]).astype(np.float32)
+
+
+class Demonstrator:
+    """Runs tasks in a :class:`TabletopSim` and records frames.
+
+    Args:
+        sim: The simulator (owned by the caller).
+        render_size: Image size in pixels, or ``None`` to skip rendering (physics only).
+        action_space: The EE-delta convention of the recorded actions.
+    """
+
+    def __init__(self, sim: TabletopSim, *, render_size: int | None,
+                 action_space: ActionSpace = ActionSpace()) -> None:  # fmt: skip
+        self.sim = sim
+        self.robot = RobotModel.panda()
+        self.render_size = render_size
+        self.space = action_space
+        rate = 1.0 / sim.model.opt.timestep
+        self.planner = MotionPlanner(self.robot, rate=rate, posture=scene.HOME_Q)
+        self._frames: list[Frame] = []
+        self._step = 0
+        self._q = scene.HOME_Q.copy()
+        self._grip = OPEN
+        self._recording = True
+
+    # -- execution ------------------------------------------------------------------------
+    @property
+    def frame(self) -> int:
+        """Index of the next frame to be recorded."""
+        return len(self._frames)
+
+    def _record(self) -> None:
+        sim = self.sim
+        frame = Frame(state=sim.robot_state(), sim_state=sim.get_state(),
+                      cmd_pose=self.robot.fk(self._q), gripper=self._grip,
+                      drawer_opening=sim.drawer_opening)  # fmt: skip
+        if self.render_size is not None:
+            for cam in CAMERAS:
+                view = sim.render(cam, self.render_size)
+                frame.rgb[cam], frame.instances[cam] = view.rgb, view.instances
+        self._frames.append(frame)
+
+    def _execute(self, motion: JointMotion, gripper: float) -> None:
+        motion = motion.padded(self.sim.substeps)
+        self._grip = gripper
+        for q, qd in zip(motion.q, motion.qd, strict=True):
+            if self._recording and self._step % self.sim.substeps == 0:
+                self._q = q
+                self._record()
+            self._q = q
+            self.sim.command(q, qd, gripper)
+            self.sim.step()
+            self._step += 1
+
+    def _line(self, pos: NDArray[np.float64], quat: NDArray[np.float64], gripper: float,
+              slow: float = 1.0) -> None:  # fmt: skip
+        self._execute(self.planner.line(self._q, pos, quat, slow=slow), gripper)
+
+    def _dwell(self, seconds: float, gripper: float) -> None:
+        steps = round(seconds * self.sim.fps) * self.sim.substeps
+        self._execute(JointMotion.hold(self._q, steps), gripper)
+
+    def _ee(self) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        return self.robot.fk(self._q)
+
+    # -- subtasks -------------------------------------------------------------------------
+    def _grasp(self, obj: str) -> int:
+        spec = scene.object_spec(obj)
+        p = self.sim.body_pos(obj)
+        yaw = Rotation.from_quat(np.roll(self.sim.data.body(obj).xquat, -1)).as_euler("xyz")[2]
+        yaw = (yaw + np.pi / 4) % (np.pi / 2) - np.pi / 4
+        quat = top_down(yaw)
+        z = min(spec.half_height, 0.025)
+        self._line(np.array([p[0], p[1], LIFT_HEIGHT]), quat, OPEN)
+        self._line(np.array([p[0], p[1], z]), quat, OPEN, slow=0.4)
+        interaction = self.frame
+        self._dwell(0.6, CLOSED)
+        return interaction
+
+    def _release(self, obj: str, region: str) -> int:
+        pos, quat = self._ee()
+        self._line(np.array([pos[0], pos[1], LIFT_HEIGHT]), quat, CLOSED, slow=0.6)
+        if not self.sim.is_held(obj):
+            raise _TaskFailure(f"{obj} is not held after the lift")
+        drop = 0.012
+        below = self.sim.ee_pose()[0][2] - (self.sim.body_pos(obj)[2]
+                                             - scene.object_spec(obj).half_height)  # fmt: skip
+        if region == "drawer":
+            # centre of the part of the drawer that sticks out of the cabinet
+            cx = (scene.drawer_front_x(self.sim.drawer_opening) + scene.CABINET_POS[0]
+                  - scene.CABINET_HALF[0]) / 2
+            x, y, floor = cx, scene.CABINET_POS[1], scene.DRAWER_FLOOR_Z
+            quat = top_down(0.0) if abs(_yaw(quat)) < np.pi / 4 else quat
+        else:
+            x, y = self.sim.body_pos(region)[:2]
+            floor = 2 * scene.PLATE_HALF_HEIGHT
+        self._line(np.array([x, y, LIFT_HEIGHT]), quat, CLOSED)
+        self._line(np.array([x, y, floor + below + drop]), quat, CLOSED, slow=0.4)
+        interaction = self.frame
+        self._dwell(0.5, OPEN)
+        return interaction
+
+    def _close_drawer(self) -> int:
+        pos, quat = self._ee()
+        self._line(np.array([pos[0], pos[1], LIFT_HEIGHT]), quat, OPEN, slow=0.6)
+        front = scene.drawer_front_x(0.0)
+        y, z, quat = scene.CABINET_POS[1], 0.04, top_down(0.0)  # hand clears the top
+        start = scene.drawer_front_x(self.sim.drawer_opening) - 0.05
+        first = self.frame
+        self._line(np.array([start, y, LIFT_HEIGHT]), quat, CLOSED)
+        self._line(np.array([start, y, z]), quat, CLOSED, slow=0.5)
+        self._line(np.array([front - 0.004, y, z]), quat, CLOSED, slow=0.3)
+        self._dwell(0.25, CLOSED)
+        closed = [i for i in range(first, self.frame)
+                  if self._frames[i].drawer_opening <= scene.DRAWER_CLOSED_TOL]  # fmt: skip
+        if not closed:
+            raise _TaskFailure(f"drawer still open by {self.sim.drawer_opening:.3f} m")
+        return closed[0]
+
+    # -- the episode ----------------------------------------------------------------------
+    def run(self, task: Task, layout: Layout) -> Episode:
+        """Reset to ``layout``, execute ``task``, judge it; frames only matter on success."""
+        self.sim.reset(layout)
+        self._frames, self._step, self._q = [], 0, scene.HOME_Q.copy()
+        self._grip, self._recording = OPEN, True
+        episode = Episode(task=task, layout=layout, status=DemoStatus.SUCCESS)
+        try:
+            self._dwell(0.3, OPEN)
+            for st in task.subtasks:
+                start = episode.subtasks[-1].end + 1 if episode.subtasks else 0
+                if st.action_type == "grasp":
+                    inter, held = self._grasp(st.target), ""
+                elif st.action_type == "release":
+                    inter, held = self._release(st.obj, st.target), st.obj
+                else:
+                    inter, held = self._close_drawer(), ""
+                episode.subtasks.append(SubtaskRecord(st, start, self.frame - 1, inter, held))
+            final_pose = self._ee()
+            self._recording = False
+            pos, quat = final_pose
+            self._line(np.array([pos[0], pos[1], LIFT_HEIGHT]), quat, self._grip, slow=0.6)
+            self._dwell(0.5, self._grip)
+            _judge(self.sim, task)
+        except MotionError as exc:
+            episode.status, episode.reason = DemoStatus.PLANNING_FAILED, str(exc)
+            return episode
+        except _TaskFailure as exc:
+            episode.status, episode.reason = DemoStatus.TASK_FAILED, str(exc)
+            return episode
+        episode.frames = self._frames
+        grip = np.array([f.gripper for f in self._frames])
+        episode.actions = ee_delta_actions([f.cmd_pose for f in self._frames] + [final_pose],
+                                           grip, self.space)  # fmt: skip
+        return episode
+
+
+class _TaskFailure(Exception):
+    """Internal: the simulator judged a subtask as failed."""
+
+
+def _yaw(quat: NDArray[np.float64]) -> float:
+    return float((Rotation.from_quat(quat) * Rotation.from_euler("x", np.pi).inv()).as_rotvec()[2])
+
+
+def _judge(sim: TabletopSim, task: Task) -> None:
+    """Raise :class:`_TaskFailure` unless every subtask's effect holds in the final state."""
+    for st in task.subtasks:
+        if st.action_type == "release":
+            ok = sim.is_in_drawer(st.obj) if st.target == "drawer" else sim.is_on_plate(
+                st.obj, st.target)
+            if not ok:
+                raise _TaskFailure(f"{st.obj} is not on/in {st.target} at the end")
+        elif st.action_type == "close" and not sim.is_drawer_closed():
+            raise _TaskFailure(f"drawer is open by {sim.drawer_opening:.3f} m at the end")

@@ -1,0 +1,192 @@
+"""A thin stateful wrapper around the tabletop scene: control, state, cameras, predicates.
+
+The arm is driven by joint position targets with velocity feed-forward (two actuators per
+joint, see :mod:`examples.scene`), the gripper by a command in the dataset convention
+(-1 open, +1 closed). Physics runs at 500 Hz; the dataset records every
+:attr:`TabletopSim.substeps`-th step (20 Hz).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+from scipy.spatial.transform import Rotation
+
+from examples import scene
+from examples.tasks import Layout
+from rrs._optional import require
+
+mujoco = require("mujoco")
+
+#: The physics state a dataset frame stores (``label.sim_state``), as ``mj_getState`` returns it.
+STATE_SPEC = mujoco.mjtState.mjSTATE_FULLPHYSICS
+CAMERAS: tuple[str, ...] = ("agentview", "wrist")
+
+
+@dataclass(frozen=True)
+class CameraFrame:
+    """One camera's render: ``rgb`` (H, W, 3) uint8 and ``instances`` (H, W) uint8 ids."""
+
+    rgb: NDArray[np.uint8]
+    instances: NDArray[np.uint8]
+
+
+class TabletopSim:
+    """The scene's physics with a controller interface and success predicates."""
+
+    fps = 20
+
+    def __init__(self, model: mujoco.MjModel | None = None, xml: str | None = None) -> None:
+        if model is None:
+            model, xml = scene.build_model()
+        self.model: mujoco.MjModel = model
+        self.xml = xml
+        self.data = mujoco.MjData(model)
+        self.substeps = round(1.0 / (self.fps * model.opt.timestep))
+        self._arm_qadr = np.array([model.joint(j).qposadr[0] for j in scene.ARM_JOINTS])
+        self._arm_vadr = np.array([model.joint(j).dofadr[0] for j in scene.ARM_JOINTS])
+        self._finger_qadr = np.array([model.joint(j).qposadr[0] for j in scene.FINGER_JOINTS])
+        self._drawer_qadr = model.joint(scene.DRAWER_JOINT).qposadr[0]
+        self._ee_body = model.body(scene.EE_BODY).id
+        self._lut = scene.instance_lut(model)
+        self._renderers: dict[int, mujoco.Renderer] = {}
+
+    # -- state --------------------------------------------------------------------------
+    def reset(self, layout: Layout) -> None:
+        """Put the robot at home, the gripper open, the drawer open and objects per ``layout``."""
+        m, d = self.model, self.data
+        mujoco.mj_resetData(m, d)
+        d.qpos[self._arm_qadr] = scene.HOME_Q
+        d.qpos[self._finger_qadr] = scene.FINGER_OPEN
+        d.qpos[self._drawer_qadr] = scene.DRAWER_OPEN
+        for name, (x, y, yaw) in layout.objects.items():
+            adr = m.joint(f"{name}_free").qposadr[0]
+            half = next(o.half_height for o in scene.OBJECTS if o.name == name)
+            d.qpos[adr : adr + 3] = (x, y, half + 1e-4)
+            d.qpos[adr + 3 : adr + 7] = Rotation.from_euler("z", yaw).as_quat(scalar_first=True)
+        for name, (x, y) in layout.plates.items():
+            d.mocap_pos[m.body(name).mocapid[0]] = (x, y, 0.0)
+        self.command(scene.HOME_Q, np.zeros(7), -1.0)
+        mujoco.mj_forward(m, d)
+
+    def get_state(self) -> NDArray[np.float64]:
+        """The full physics state (``mj_getState`` with :data:`STATE_SPEC`)."""
+        size = mujoco.mj_stateSize(self.model, STATE_SPEC)
+        state = np.empty(size, dtype=np.float64)
+        mujoco.mj_getState(self.model, self.data, state, STATE_SPEC)
+        return state
+
+    def set_state(self, state: NDArray[np.float64]) -> None:
+        """Restore a state recorded by :meth:`get_state` (controls are set by the caller)."""
+        mujoco.mj_setState(self.model, self.data, np.asarray(state, np.float64), STATE_SPEC)
+        mujoco.mj_forward(self.model, self.data)
+
+    # -- control ------------------------------------------------------------------------
+    def command(self, q: NDArray[np.float64], qd: NDArray[np.float64], gripper: float) -> None:
+        """Set joint targets ``q`` (7,) rad, feed-forward ``qd`` (7,) rad/s, gripper in [-1, 1]."""
+        ctrl = self.data.ctrl
+        ctrl[0:7], ctrl[7:14] = q, qd
+        width = scene.FINGER_OPEN + (scene.FINGER_CLOSED - scene.FINGER_OPEN) * (gripper + 1) / 2
+        ctrl[14:16] = width
+
+    def step(self, n: int = 1) -> None:
+        """Advance the physics ``n`` steps of ``model.opt.timestep``."""
+        mujoco.mj_step(self.model, self.data, nstep=n)
+
+    # -- observations -------------------------------------------------------------------
+    @property
+    def arm_q(self) -> NDArray[np.float64]:
+        """Arm joint positions (7,), rad."""
+        return self.data.qpos[self._arm_qadr].copy()
+
+    @property
+    def gripper_width(self) -> float:
+        """Distance between the fingers (m)."""
+        return float(self.data.qpos[self._finger_qadr].sum())
+
+    @property
+    def drawer_opening(self) -> float:
+        """How far the drawer is pulled out (m); 0 is closed."""
+        return float(self.data.qpos[self._drawer_qadr])
+
+    def robot_state(self) -> NDArray[np.float32]:
+        """``observation.state``: 7 joint positions (rad) + gripper width (m)."""
+        return np.append(self.arm_q, self.gripper_width).astype(np.float32)
+
+    def ee_pose(self) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """TCP position (3,) m and quaternion (x, y, z, w) in the base (= world) frame."""
+        d = self.data
+        quat_wxyz = d.xquat[self._ee_body]
+        return d.xpos[self._ee_body].copy(), np.roll(quat_wxyz, -1)
+
+    def body_pos(self, name: str) -> NDArray[np.float64]:
+        """World position (3,) of a body, m."""
+        return self.data.body(name).xpos.copy()
+
+    def render(self, camera: str, size: int) -> CameraFrame:
+        """RGB and instance-id map of ``camera`` at ``size`` x ``size`` pixels."""
+        r = self._renderers.get(size)
+        if r is None:
+            r = self._renderers[size] = mujoco.Renderer(self.model, size, size)
+        r.update_scene(self.data, camera)
+        rgb = r.render().copy()
+        r.enable_segmentation_rendering()
+        r.update_scene(self.data, camera)
+        seg = r.render()
+        r.disable_segmentation_rendering()
+        geom = np.where(seg[..., 1] == int(mujoco.mjtObj.mjOBJ_GEOM), seg[..., 0], -1)
+        return CameraFrame(rgb=rgb, instances=self._lut[geom + 1])
+
+    def close(self) -> None:
+        """Free the offscreen GL contexts (call before the interpreter exits)."""
+        for r in self._renderers.values():
+            r.close()
+        self._renderers.clear()
+
+    def __enter__(self) -> TabletopSim:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+    # -- success predicates -------------------------------------------------------------
+    def is_held(self, obj: str) -> bool:
+        """The object is lifted off the table and touches both fingers."""
+        if self.body_pos(obj)[2] < scene.object_spec(obj).half_height + 0.02:
+            return False
+        touching = self._contact_bodies(obj)
+        return {"panda_leftfinger", "panda_rightfinger"} <= touching
+
+    def is_on_plate(self, obj: str, plate: str) -> bool:
+        """The object rests on the plate: above it, inside its rim, no finger contact."""
+        p, c = self.body_pos(obj), self.body_pos(plate)
+        top = 2 * scene.PLATE_HALF_HEIGHT + scene.object_spec(obj).half_height
+        inside = np.linalg.norm(p[:2] - c[:2]) < scene.PLATE_RADIUS - 0.01
+        return bool(inside and abs(p[2] - top) < 0.01 and not self._finger_contact(obj))
+
+    def is_in_drawer(self, obj: str) -> bool:
+        """The object lies on the drawer floor, inside its walls."""
+        p = self.body_pos(obj)
+        drawer = self.data.body("drawer")
+        local = drawer.xmat.reshape(3, 3).T @ (p - drawer.xpos)
+        hx, hy = scene.DRAWER_INNER_HALF
+        on_floor = abs(p[2] - scene.DRAWER_FLOOR_Z - scene.object_spec(obj).half_height) < 0.015
+        return bool(abs(local[0]) < hx and abs(local[1]) < hy and on_floor)
+
+    def is_drawer_closed(self) -> bool:
+        """The drawer's opening is below :data:`examples.scene.DRAWER_CLOSED_TOL`."""
+        return self.drawer_opening <= scene.DRAWER_CLOSED_TOL
+
+    def _contact_bodies(self, obj: str) -> set[str]:
+        m, d, bid = self.model, self.data, self.model.body(obj).id
+        out = set()
+        for c in d.contact[: d.ncon]:
+            b1, b2 = m.geom_bodyid[c.geom1], m.geom_bodyid[c.geom2]
+            if bid in (b1, b2):
+                out.add(m.body(b2 if b1 == bid else b1).name)
+        return out
+
+    def _finger_contact(self, obj: str) -> bool:
+        return bool(self._contact_bodies(obj) & {"panda_leftfinger", "panda_rightfinger"})
