@@ -158,6 +158,9 @@ class Demonstrator:
         yaw = (yaw + np.pi / 4) % (np.pi / 2) - np.pi / 4
         quat = top_down(yaw)
         z = min(spec.half_height, 0.025)
+        here, here_quat = self._ee()
+        if here[2] < LIFT_HEIGHT - 0.01:  # retreat straight up before moving across
+            self._line(np.array([here[0], here[1], LIFT_HEIGHT]), here_quat, OPEN, slow=0.6)
         self._line(np.array([p[0], p[1], LIFT_HEIGHT]), quat, OPEN)
         self._line(np.array([p[0], p[1], z]), quat, OPEN, slow=0.4)
         interaction = self.frame

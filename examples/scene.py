@@ -76,7 +76,7 @@ def object_spec(name: str) -> ObjectSpec:
 PLATE_RADIUS, PLATE_HALF_HEIGHT = 0.07, 0.006
 
 #: Cabinet pose (centre of its footprint, m); the drawer slides along -x when opened.
-CABINET_POS = (0.70, -0.38)
+CABINET_POS = (0.70, -0.45)
 CABINET_HALF = (0.11, 0.10, 0.065)
 DRAWER_INNER_HALF = (0.09, 0.075)  # half-extents of the drawer's floor (x, y), m
 #: The closed drawer's front sticks out of the cabinet by this much (m), so a pushing hand

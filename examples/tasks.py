@@ -78,9 +78,11 @@ def make_task(family: str, rng: np.random.Generator) -> Task:
 
 
 #: Sampling region of objects and plates on the table (x, y ranges, m).
-REGION = ((0.32, 0.62), (-0.32, 0.36))
+REGION = ((0.32, 0.62), (-0.25, 0.36))
+#: Objects stay further from the cabinet: the open hand is 0.2 m wide.
+OBJECT_MIN_Y = -0.20
 #: Keep-out box in front of the open drawer and cabinet (x_min, y_max).
-KEEP_OUT = (0.28, -0.25)
+KEEP_OUT = (0.28, -0.30)
 
 
 def sample_layout(rng: np.random.Generator, *, max_tries: int = 1000) -> Layout:
@@ -105,6 +107,6 @@ def sample_layout(rng: np.random.Generator, *, max_tries: int = 1000) -> Layout:
     }
     objects = {}
     for obj in scene.OBJECTS:
-        x, y = draw(0.045)
+        x, y = draw(0.045, (OBJECT_MIN_Y, REGION[1][1]))
         objects[obj.name] = (x, y, float(rng.uniform(-np.pi / 4, np.pi / 4)))
     return Layout(objects=objects, plates=plates)
