@@ -60,6 +60,10 @@ class IKConfig:
             raise ConfigError(f"IK tolerances must be positive: {self}")
 
 
+#: The default solver options.
+DEFAULT_IK = IKConfig()
+
+
 @dataclass(frozen=True)
 class IKResult:
     """Result of one IK solve.

@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import enum
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -144,6 +145,15 @@ def _ratios(vel: NDArray[np.float64], acc: NDArray[np.float64], vlim: NDArray[np
     return float(np.max(np.abs(vel) / vlim)), float(np.max(np.abs(acc) / alim))
 
 
+def _diagnose(inst: Any, v0: float, v1: float, d_ends: NDArray[np.float64]) -> str:
+    """Why toppra failed: the start speed, or the end speed beyond what is reachable."""
+    reach = inst.compute_reachable_sets(v0 / d_ends[0], v0 / d_ends[0])
+    if not np.isfinite(reach).all():
+        return f"no feasible motion from the start speed {v0:.3g}/s under the limits"
+    top = float(np.sqrt(reach[-1, 1]) * d_ends[1])
+    return f"end speed {v1:.3g}/s is not reachable: at most {top:.3g}/s under the limits"
+
+
 def _time_path(w: NDArray[np.float64], vlim: NDArray[np.float64], alim: NDArray[np.float64],
                cartesian: bool, fps: float, v0: float, v1: float,
                config: TimingConfig) -> TimedPath:  # fmt: skip
@@ -170,8 +180,7 @@ def _time_path(w: NDArray[np.float64], vlim: NDArray[np.float64], alim: NDArray[
         inst = algo.TOPPRA(constraints, path, gridpoints=grid, solver_wrapper="seidel")
         _, sd, _ = inst.compute_parameterization(v0 / d_ends[0], v1 / d_ends[1])
         if sd is None or not np.all(np.isfinite(sd)):
-            why = f"toppra found no parameterisation (start {v0:.3g}/s, end {v1:.3g}/s"
-            why += f", limit scale {scale_v:.3g})"
+            why = _diagnose(inst, v0, v1, d_ends) + f" (limit scale {scale_v:.3g}, {scale_a:.3g})"
             return _fail(TimingStatus.INFEASIBLE, why, dof, ws, rounds, ratios)
         law = TimeLaw.build(grid, np.asarray(sd, dtype=float), fps)
         n = int(round(law.duration * fps))

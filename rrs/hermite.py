@@ -1,0 +1,88 @@
+"""The cubic Hermite approach from the current EE position to the junction (Eq. 8-9).
+
+``C(u) = h00 x0 + h10 D0 + h01 r + h11 D1`` with ``D0 = r - x0``, ``D1 = L t``,
+``L = |r - x0|`` and ``h00 = 2u^3 - 3u^2 + 1``, ``h10 = u^3 - 2u^2 + u``,
+``h01 = -2u^3 + 3u^2``, ``h11 = u^3 - u^2``; sampled at ``u_i = i / N_app``.
+So ``C(0) = x0``, ``C(1) = r``, ``C'(0) = D0`` and ``C'(1) = L t``: the approach enters the
+reference along its tangent. :func:`linear_approach` is the ablation's straight line.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numpy.typing import NDArray
+
+from rrs.errors import ConfigError
+
+
+def _check(x0: NDArray[np.float64], point: NDArray[np.float64], n_steps: int) -> None:
+    if np.shape(x0) != (3,) or np.shape(point) != (3,):
+        raise ConfigError(f"x0 and junction_point must have shape (3,): {np.shape(x0)}, "
+                          f"{np.shape(point)}")  # fmt: skip
+    if int(n_steps) < 1:
+        raise ConfigError(f"n_steps must be >= 1, got {n_steps}")
+
+
+def hermite_basis(u: NDArray[np.float64], order: int = 0) -> NDArray[np.float64]:
+    """Basis (h00, h10, h01, h11) or its ``order``-th derivative at u, shape (len(u), 4)."""
+    u = np.asarray(u, dtype=float)[:, None]
+    one = np.ones_like(u)
+    if order == 0:
+        cols = [2 * u**3 - 3 * u**2 + 1, u**3 - 2 * u**2 + u, -2 * u**3 + 3 * u**2, u**3 - u**2]
+    elif order == 1:
+        cols = [6 * u**2 - 6 * u, 3 * u**2 - 4 * u + one, -6 * u**2 + 6 * u, 3 * u**2 - 2 * u]
+    elif order == 2:
+        cols = [12 * u - 6, 6 * u - 4, -12 * u + 6, 6 * u - 2]
+    else:
+        raise ConfigError(f"order must be 0, 1 or 2, got {order}")
+    return np.hstack(cols)
+
+
+def hermite_curve(
+    u: NDArray[np.float64],
+    x0: NDArray[np.float64],
+    junction_point: NDArray[np.float64],
+    tangent: NDArray[np.float64],
+    *,
+    order: int = 0,
+) -> NDArray[np.float64]:
+    """Evaluate C(u) (or its derivative d^order C / du^order), shape (len(u), 3).
+
+    Args:
+        u: Curve parameters in [0, 1], shape (n,).
+        x0: Start, shape (3,), m.
+        junction_point: r_{k*}, shape (3,), m.
+        tangent: Unit tangent t_{k*} of the reference at the junction, shape (3,).
+        order: Derivative order (0, 1 or 2).
+    """
+    x0, r = np.asarray(x0, dtype=float), np.asarray(junction_point, dtype=float)
+    length = float(np.linalg.norm(r - x0))
+    ctrl = np.stack([x0, r - x0, r, length * np.asarray(tangent, dtype=float)])
+    return np.asarray(hermite_basis(u, order) @ ctrl)
+
+
+def hermite_approach(
+    x0: NDArray[np.float64],
+    junction_point: NDArray[np.float64],
+    tangent: NDArray[np.float64],
+    n_steps: int,
+) -> NDArray[np.float64]:
+    """The approach C(u_i), u_i = i / n_steps, i = 0..n_steps (Eq. 8-9).
+
+    Returns:
+        Positions, shape (n_steps + 1, 3), m; first ``x0``, last ``junction_point``.
+    """
+    _check(np.asarray(x0), np.asarray(junction_point), n_steps)
+    u = np.arange(int(n_steps) + 1) / int(n_steps)
+    pts = hermite_curve(u, x0, junction_point, tangent)
+    pts[0], pts[-1] = x0, junction_point
+    return pts
+
+
+def linear_approach(
+    x0: NDArray[np.float64], junction_point: NDArray[np.float64], n_steps: int
+) -> NDArray[np.float64]:
+    """The straight line x0 -> junction, n_steps + 1 evenly spaced points, shape (n+1, 3)."""
+    _check(np.asarray(x0), np.asarray(junction_point), n_steps)
+    u = (np.arange(int(n_steps) + 1) / int(n_steps))[:, None]
+    return np.asarray((1 - u) * np.asarray(x0, float) + u * np.asarray(junction_point, float))

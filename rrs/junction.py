@@ -1,0 +1,142 @@
+"""Tangent-junction selection on a reference trajectory (RAIN Eq. 7).
+
+For k in 1..M-2 with ``t_k = (r_{k+1} - r_{k-1}) / |.|``, ``v_k = (r_k - x0) / |.|`` and
+``d_k = |r_k - x0|``::
+
+    S_k = (v_k . t_k) (1 - d_k / d_max) (1 - k / M)
+
+``k* = argmax S_k`` over the admissible indices: proximity ``d_k <= d_max``, directional
+alignment ``v_k . t_k > cos(theta_max)``, and ``k`` before the reference's interaction
+index. No admissible index is a status with a reason, never a silent fallback.
+"""
+
+from __future__ import annotations
+
+import enum
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+from rrs.errors import ConfigError
+
+_EPS = 1e-9
+
+
+class JunctionStatus(enum.Enum):
+    """Outcome of junction selection."""
+
+    OK = "ok"
+    REFERENCE_TOO_SHORT = "reference_too_short"  # fewer than 3 points before the interaction
+    NONE_WITHIN_DISTANCE = "none_within_distance"  # every d_k > d_max
+    NONE_ALIGNED = "none_aligned"  # some within d_max, none of those aligned
+
+
+@dataclass(frozen=True)
+class JunctionResult:
+    """The chosen junction, or why there is none.
+
+    Attributes:
+        status: Outcome.
+        reason: Explanation with figures when not OK ("" when OK).
+        index: k*, or -1 when not OK.
+        score: S_{k*} (nan when not OK).
+        point: r_{k*}, shape (3,), m (nan when not OK).
+        tangent: t_{k*}, unit, shape (3,) (nan when not OK).
+        scores: S_k for every k, shape (M,); nan at 0, M-1 and undefined k (d_k or the
+            tangent chord zero); inadmissible k keep their value.
+        admissible: Which k satisfy every constraint, shape (M,).
+    """
+
+    status: JunctionStatus
+    reason: str
+    index: int
+    score: float
+    point: NDArray[np.float64]
+    tangent: NDArray[np.float64]
+    scores: NDArray[np.float64]
+    admissible: NDArray[np.bool_]
+
+    @property
+    def ok(self) -> bool:
+        """Whether a junction was found."""
+        return self.status is JunctionStatus.OK
+
+
+def reference_tangents(reference: NDArray[np.float64]) -> NDArray[np.float64]:
+    """Central-difference unit tangents t_k, shape (M, 3); nan rows at 0, M-1 and zero chords."""
+    r = np.asarray(reference, dtype=float)
+    t = np.full_like(r, np.nan)
+    chord = r[2:] - r[:-2]
+    norm = np.linalg.norm(chord, axis=1, keepdims=True)
+    t[1:-1] = np.where(norm > _EPS, chord / np.maximum(norm, _EPS), np.nan)
+    return t
+
+
+def _check(reference: NDArray[np.float64], x0: NDArray[np.float64], d_max: float,
+           theta_max: float) -> tuple[NDArray[np.float64], NDArray[np.float64]]:  # fmt: skip
+    r, x = np.asarray(reference, dtype=float), np.asarray(x0, dtype=float)
+    if r.ndim != 2 or r.shape[1] != 3 or x.shape != (3,):
+        raise ConfigError(f"reference (M, 3) and x0 (3,) expected, got {r.shape} and {x.shape}")
+    if not (np.isfinite(r).all() and np.isfinite(x).all()):
+        raise ConfigError("reference and x0 must be finite")
+    if not d_max > 0 or not 0 < theta_max < np.pi:
+        raise ConfigError(f"need d_max > 0 and 0 < theta_max < pi, got {d_max}, {theta_max}")
+    return r, x
+
+
+def select_junction(
+    reference: NDArray[np.float64],
+    x0: NDArray[np.float64],
+    *,
+    d_max: float,
+    theta_max: float = np.pi / 3,
+    interaction_index: int | None = None,
+) -> JunctionResult:
+    """Choose the tangent junction k* of Eq. 7.
+
+    Args:
+        reference: Reference EE positions r_0..r_{M-1}, shape (M, 3), m.
+        x0: Approach start (current EE position), shape (3,), m.
+        d_max: Proximity radius and score normalisation, m.
+        theta_max: Largest angle between approach direction and tangent, rad.
+        interaction_index: Index of the reference's interaction point; the junction must
+            come strictly before it. Default M - 1 (no extra restriction).
+
+    Returns:
+        The :class:`JunctionResult`.
+    """
+    r, x = _check(reference, x0, d_max, theta_max)
+    m = len(r)
+    last = m - 1 if interaction_index is None else min(int(interaction_index), m - 1)
+    scores = np.full(m, np.nan)
+    admissible = np.zeros(m, dtype=bool)
+    nan3 = np.full(3, np.nan)
+    t = reference_tangents(r)
+    diff = r - x
+    d = np.linalg.norm(diff, axis=1)
+    v = diff / np.maximum(d, _EPS)[:, None]
+    align = np.where(d > _EPS, np.einsum("ij,ij->i", v, t), np.nan)
+    k = np.arange(m)
+    scores[1:-1] = (align * (1.0 - d / d_max) * (1.0 - k / m))[1:-1]
+    if last < 2:
+        why = f"reference has {m} points, interaction at {last}: no k in 1..min(M-2, i_int-1)"
+        return JunctionResult(JunctionStatus.REFERENCE_TOO_SHORT, why, -1, np.nan, nan3, nan3,
+                              scores, admissible)  # fmt: skip
+    near = (k >= 1) & (k < last) & (d <= d_max)
+    admissible = near & (np.nan_to_num(align, nan=-2.0) > np.cos(theta_max))
+    if not admissible.any():
+        window = slice(1, last)
+        if not near.any():
+            why = f"no reference point before the interaction within d_max={d_max:.3g} m "
+            why += f"(closest {np.min(d[window]):.3g} m)"
+            status = JunctionStatus.NONE_WITHIN_DISTANCE
+        else:
+            best = float(np.max(np.nan_to_num(align[near], nan=-1.0)))
+            why = f"no point within d_max aligned within theta_max={np.degrees(theta_max):.1f} deg "
+            why += f"(best cos {best:.3f} <= {np.cos(theta_max):.3f})"
+            status = JunctionStatus.NONE_ALIGNED
+        return JunctionResult(status, why, -1, np.nan, nan3, nan3, scores, admissible)
+    ks = int(np.argmax(np.where(admissible, scores, -np.inf)))
+    return JunctionResult(JunctionStatus.OK, "", ks, float(scores[ks]), r[ks].copy(),
+                          t[ks].copy(), scores, admissible)  # fmt: skip

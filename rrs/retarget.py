@@ -1,0 +1,139 @@
+"""Retarget a reference interaction to a new approach state (Eq. 7-10), EE-delta actions.
+
+1. junction k* on the reference (:func:`rrs.junction.select_junction`);
+2. approach geometry x0 -> r_{k*}: Hermite (``rrs``) or straight line (``linear``), N + 1
+   waypoints; the geometric path of Eq. 10 is ``[C(u_0..u_N), r_{k*+1}, ..., r_{M-1}]``;
+3. TOPP-RA timing of the approach at the reference's fps, start speed the current
+   velocity along the approach, end speed the reference's speed at k*;
+4. orientation slerped from the current one to the reference's at k*, by the Hermite
+   parameter u of each timed sample; gripper held at the current command;
+5. approach actions from the timed samples, then the reference's recorded actions
+   ``a_{k*}..a_{M-1}`` unchanged. Positions/orientations follow the same frames.
+
+Joint-absolute retargeting is :func:`rrs.retarget_joint.retarget_joint`.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numpy.typing import NDArray
+
+from rrs.actions import ActionSpaceLike, ee_delta_actions
+from rrs.errors import ConfigError
+from rrs.hermite import hermite_approach, linear_approach
+from rrs.junction import JunctionResult, select_junction
+from rrs.limits import cartesian_limits_from_demos
+from rrs.orientation import slerp
+from rrs.retarget_types import (
+    DEFAULT_RETARGET,
+    ApproachMethod,
+    ApproachState,
+    Reference,
+    RetargetConfig,
+    RetargetResult,
+    RetargetStatus,
+)
+from rrs.timing import TimedPath, time_cartesian_path
+
+__all__ = ["approach_geometry", "reference_speed", "retarget_ee", "timed_fractions"]
+
+
+def reference_speed(positions: NDArray[np.float64], k: int, fps: float) -> float:
+    """Central-difference speed |r_{k+1} - r_{k-1}| fps / 2 of a trajectory at k, units/s."""
+    p = np.asarray(positions, dtype=float)
+    return float(np.linalg.norm(p[k + 1] - p[k - 1]) * fps / 2.0)
+
+
+def approach_geometry(
+    reference: Reference, state: ApproachState, config: RetargetConfig
+) -> tuple[JunctionResult, NDArray[np.float64] | None]:
+    """The junction and the approach waypoints (N + 1, 3), or None without a junction."""
+    junction = select_junction(
+        reference.positions,
+        state.position,
+        d_max=config.d_max,
+        theta_max=config.theta_max,
+        interaction_index=reference.interaction_index,
+    )
+    if not junction.ok:
+        return junction, None
+    if config.method is ApproachMethod.RRS:
+        pts = hermite_approach(state.position, junction.point, junction.tangent, config.n_steps)
+    else:
+        pts = linear_approach(state.position, junction.point, config.n_steps)
+    return junction, pts
+
+
+def _start_speed(state: ApproachState, waypoints: NDArray[np.float64]) -> float:
+    direction = waypoints[1] - waypoints[0]
+    norm = float(np.linalg.norm(direction))
+    if norm < 1e-12:
+        return 0.0
+    return max(0.0, float(state.velocity @ direction) / norm)
+
+
+def timed_fractions(timed: TimedPath, n_steps: int) -> NDArray[np.float64]:
+    """Approach parameter u (0..1) of each timed sample, from its chord-length position."""
+    u = np.arange(n_steps + 1) / n_steps
+    return np.asarray(np.interp(timed.path_s, timed.waypoint_s, u))
+
+
+def retarget_ee(
+    reference: Reference,
+    state: ApproachState,
+    *,
+    space: ActionSpaceLike,
+    config: RetargetConfig = DEFAULT_RETARGET,
+) -> RetargetResult:
+    """Retarget ``reference`` to start at ``state`` with EE-delta actions.
+
+    Args:
+        reference: The recorded interaction (EE poses and actions at its fps).
+        state: The approach state at frame t (EE pose, velocity, gripper command).
+        space: The dataset's action-space description (scales, gripper convention).
+        config: Junction, approach, timing options; limits default to the 99th
+            percentile of the reference's own speeds unless given.
+
+    Returns:
+        The :class:`RetargetResult`; failures are statuses with reasons.
+    """
+    if reference.actions.shape[1] != 7:
+        raise ConfigError(f"EE-delta actions have 7 components, reference has "
+                          f"{reference.actions.shape[1]}")  # fmt: skip
+    junction, pts = approach_geometry(reference, state, config)
+    if pts is None:
+        return RetargetResult.failed(
+            RetargetStatus.NO_JUNCTION, junction.reason, junction, method=config.method
+        )
+    limits = config.limits or cartesian_limits_from_demos(
+        [reference.positions], reference.fps, percentile=config.percentile
+    )
+    k = junction.index
+    timed = time_cartesian_path(
+        pts,
+        limits=limits,
+        fps=reference.fps,
+        start_speed=_start_speed(state, pts),
+        end_speed=reference_speed(reference.positions, k, reference.fps),
+        config=config.timing,
+    )
+    if not timed.ok:
+        return RetargetResult.failed(
+            RetargetStatus.TIMING_FAILED, timed.reason, junction, timed, config.method
+        )
+    quats = slerp(state.quat, reference.quats[k], timed_fractions(timed, config.n_steps))
+    quats[-1] = reference.quats[k]
+    conv = ee_delta_actions(timed.positions, quats, state.gripper, space=space)
+    return RetargetResult(
+        status=RetargetStatus.OK,
+        reason="",
+        junction=junction,
+        timing=timed,
+        method=config.method,
+        path=np.vstack([pts, reference.positions[k + 1 :]]),
+        positions=np.vstack([timed.positions, reference.positions[k + 1 :]]),
+        quats=np.vstack([quats, reference.quats[k + 1 :]]),
+        actions=np.vstack([conv.actions, reference.actions[k:]]),
+        approach_steps=len(timed.times) - 1,
+        saturation=conv.saturation,
+    )
