@@ -11,9 +11,10 @@ rate is 1 at both ends, so the start and end speeds survive the stretch.
 
 from __future__ import annotations
 
+import functools
 import itertools
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, Protocol
 
 import numpy as np
 from numpy.typing import NDArray
@@ -33,22 +34,71 @@ def chord_parameter(waypoints: NDArray[np.float64]) -> tuple[NDArray[np.float64]
     return ss, idx
 
 
-def make_speed_norm_constraint(vmax: float) -> Any:
-    """toppra constraint ``|p'(s)| sd <= vmax`` (a bound on ``x = sd^2`` per gridpoint)."""
+class Curve(Protocol):
+    """An analytic path p(s) on [0, interval]: ``curve(s, order)`` -> (n, dof)."""
+
+    @property
+    def interval(self) -> float: ...
+
+    def __call__(self, s: NDArray[np.float64], order: int, /) -> NDArray[np.float64]: ...
+
+
+@functools.cache
+def _classes() -> dict[str, Any]:
+    """toppra subclasses, defined once on first use (toppra is imported lazily)."""
     lc = require("toppra.constraint")
+    interp = require("toppra.interpolator")
 
     class SpeedNormConstraint(lc.LinearConstraint):  # type: ignore[name-defined]
-        def __init__(self) -> None:
+        def __init__(self, vmax: float) -> None:
             super().__init__()
-            self.dof = -1
+            self.dof, self.vmax = -1, vmax
 
         def compute_constraint_params(self, path: Any, gridpoints: Any, *a: Any, **k: Any) -> Any:
             dp = np.linalg.norm(path(gridpoints, 1), axis=1)
             xbound = np.zeros((len(gridpoints), 2))
-            xbound[:, 1] = (vmax / np.maximum(dp, 1e-12)) ** 2
+            xbound[:, 1] = (self.vmax / np.maximum(dp, 1e-12)) ** 2
             return None, None, None, None, None, None, xbound
 
-    return SpeedNormConstraint()
+    class AccelNormConstraint(lc.LinearConstraint):  # type: ignore[name-defined]
+        def __init__(self, amax: float) -> None:
+            super().__init__()
+            self.dof, self.identical, self.amax = 3, True, amax
+
+        def compute_constraint_params(self, path: Any, gridpoints: Any, *a: Any, **k: Any) -> Any:
+            ps, pss = path(gridpoints, 1), path(gridpoints, 2)
+            g = np.full(len(_NORMALS), self.amax * _INSCRIBE)
+            return ps, pss, np.zeros_like(ps), _NORMALS, g, None, None
+
+    class CurvePath(interp.AbstractGeometricPath):  # type: ignore[name-defined]
+        def __init__(self, curve: Curve) -> None:
+            self.curve = curve
+            self._dof = int(np.shape(curve(np.zeros(1), 0))[1])
+
+        def __call__(self, path_positions: Any, order: int = 0) -> Any:
+            s = np.atleast_1d(np.asarray(path_positions, dtype=float))
+            out = self.curve(s, order)
+            return out if np.ndim(path_positions) else out[0]
+
+        @property
+        def dof(self) -> int:
+            return self._dof
+
+        @property
+        def path_interval(self) -> NDArray[np.float64]:
+            return np.array([0.0, self.curve.interval])
+
+    return {"speed": SpeedNormConstraint, "accel": AccelNormConstraint, "curve": CurvePath}
+
+
+def make_speed_norm_constraint(vmax: float) -> Any:
+    """toppra constraint ``|p'(s)| sd <= vmax`` (a bound on ``x = sd^2`` per gridpoint)."""
+    return _classes()["speed"](vmax)
+
+
+def curve_path(curve: Curve) -> Any:
+    """A toppra geometric path evaluating an analytic :class:`Curve`."""
+    return _classes()["curve"](curve)
 
 
 def _ball_normals() -> NDArray[np.float64]:
@@ -62,23 +112,12 @@ def _ball_normals() -> NDArray[np.float64]:
 _INSCRIBE = 1.0 / 1.13
 
 
+_NORMALS = _ball_normals()
+
+
 def make_accel_norm_constraint(amax: float) -> Any:
     """toppra constraint ``|p'(s) sdd + p''(s) sd^2| <= amax`` (inscribed 26-face polytope)."""
-    lc = require("toppra.constraint")
-    normals = _ball_normals()
-
-    class AccelNormConstraint(lc.LinearConstraint):  # type: ignore[name-defined]
-        def __init__(self) -> None:
-            super().__init__()
-            self.dof = 3
-            self.identical = True
-
-        def compute_constraint_params(self, path: Any, gridpoints: Any, *a: Any, **k: Any) -> Any:
-            ps, pss = path(gridpoints, 1), path(gridpoints, 2)
-            g = np.full(len(normals), amax * _INSCRIBE)
-            return ps, pss, np.zeros_like(ps), normals, g, None, None
-
-    return AccelNormConstraint()
+    return _classes()["accel"](amax)
 
 
 @dataclass(frozen=True)

@@ -9,6 +9,8 @@ reference along its tangent. :func:`linear_approach` is the ablation's straight 
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 from numpy.typing import NDArray
 
@@ -86,3 +88,38 @@ def linear_approach(
     _check(np.asarray(x0), np.asarray(junction_point), n_steps)
     u = (np.arange(int(n_steps) + 1) / int(n_steps))[:, None]
     return np.asarray((1 - u) * np.asarray(x0, float) + u * np.asarray(junction_point, float))
+
+
+@dataclass(frozen=True)
+class HermiteCurve:
+    """The Eq. 8 curve as a callable ``curve(u, order) -> (n, 3)`` on u in [0, 1].
+
+    Attributes:
+        x0: Start, shape (3,), m.
+        junction_point: End r_{k*}, shape (3,), m.
+        tangent: Unit tangent t_{k*} at the end, shape (3,).
+    """
+
+    x0: NDArray[np.float64]
+    junction_point: NDArray[np.float64]
+    tangent: NDArray[np.float64]
+    interval: float = 1.0
+
+    def __call__(self, u: NDArray[np.float64], order: int) -> NDArray[np.float64]:
+        return hermite_curve(u, self.x0, self.junction_point, self.tangent, order=order)
+
+
+@dataclass(frozen=True)
+class LineCurve:
+    """The straight line ``x0 + u (r - x0)`` as a callable ``curve(u, order)`` on [0, 1]."""
+
+    x0: NDArray[np.float64]
+    junction_point: NDArray[np.float64]
+    interval: float = 1.0
+
+    def __call__(self, u: NDArray[np.float64], order: int) -> NDArray[np.float64]:
+        u = np.asarray(u, dtype=float)[:, None]
+        d = np.asarray(self.junction_point, float) - np.asarray(self.x0, float)
+        if order == 0:
+            return np.asarray(self.x0 + u * d)
+        return np.asarray(np.broadcast_to(d if order == 1 else 0.0 * d, (len(u), 3)).copy())

@@ -5,7 +5,7 @@ One iteration, with ``e = (p* - p, log(R* R^T))`` the pose error in base-frame a
 
     dq = J^T (J J^T + lambda^2 I)^-1 W e  +  (I - J^+ J) k_post (q_post - q)
 
-with ``J^+`` the undamped (SVD) pseudo-inverse, so the posture term stays in the
+with ``J^+`` the undamped pseudo-inverse, so the posture term stays in the
 nullspace; then ``dq`` is capped to ``max_step`` (inf-norm) and ``q + dq`` is clamped to the joint
 limits. Joints resting on a limit whose step points outward are frozen (their Jacobian
 columns zeroed) and the step recomputed, so the other joints take over the motion.
@@ -18,8 +18,8 @@ from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import NDArray
-from scipy.spatial.transform import Rotation
 
+from rrs._optional import require
 from rrs.errors import ConfigError
 from rrs.robot import RobotModel
 
@@ -89,7 +89,8 @@ class IKResult:
 
 
 def _rot_error(r_target: NDArray[np.float64], r: NDArray[np.float64]) -> NDArray[np.float64]:
-    return np.asarray(Rotation.from_matrix(r_target @ r.T).as_rotvec())
+    """Rotation vector of ``R* R^T`` (base-frame axes), rad."""
+    return np.asarray(require("pinocchio").log3(r_target @ r.T))
 
 
 def _dls_step(
@@ -98,6 +99,27 @@ def _dls_step(
     """Damped least-squares step ``J^T (J J^T + lambda^2 I)^-1 e``, shape (n,)."""
     jjt = jac @ jac.T + (damping**2) * np.eye(jac.shape[0])
     return np.asarray(jac.T @ np.linalg.solve(jjt, err))
+
+
+def _pinv(jac: NDArray[np.float64]) -> NDArray[np.float64]:
+    """Undamped pseudo-inverse (n, 6): ``J^T (J J^T)^-1``; SVD when J J^T is near-singular."""
+    try:
+        pinv = jac.T @ np.linalg.inv(jac @ jac.T)
+    except np.linalg.LinAlgError:
+        pinv = None
+    if pinv is None or not np.all(np.abs(pinv) < 1e4):
+        pinv = np.linalg.pinv(jac, rcond=1e-6)
+    return np.asarray(pinv)
+
+
+def _quat_matrix(quat: NDArray[np.float64]) -> NDArray[np.float64]:
+    """Rotation matrix (3, 3) of a quaternion (x, y, z, w) (normalised here)."""
+    x, y, z, w = np.asarray(quat, dtype=float).reshape(4) / np.linalg.norm(quat)
+    return np.array([
+        [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
+        [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
+        [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)],
+    ])  # fmt: skip
 
 
 def solve_ik(
@@ -126,7 +148,7 @@ def solve_ik(
     q = np.clip(np.asarray(q_init, dtype=float), lim.lower, lim.upper)
     posture = q.copy() if q_posture is None else np.asarray(q_posture, dtype=float)
     p_target = np.asarray(position, dtype=float).reshape(3)
-    r_target = Rotation.from_quat(np.asarray(quat, dtype=float).reshape(4)).as_matrix()
+    r_target = _quat_matrix(quat)
     weights = np.array([1.0, 1.0, 1.0] + [config.rotation_weight] * 3)
     eye = np.eye(robot.nq)
     dp: NDArray[np.float64] = np.zeros(3)
@@ -147,7 +169,7 @@ def solve_ik(
         jw = weights[:, None] * jac
         for _ in range(2):
             dq = _dls_step(jw, err, config.damping)
-            null = eye - np.linalg.pinv(jw, rcond=1e-6) @ jw
+            null = eye - _pinv(jw) @ jw
             dq += null @ (config.posture_gain * (posture - q))
             blocked = ((q <= lim.lower) & (dq < 0)) | ((q >= lim.upper) & (dq > 0))
             if not blocked.any():

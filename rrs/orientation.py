@@ -1,7 +1,7 @@
 """Orientation along the approach: slerp from the current to the junction orientation.
 
 Quaternions are (x, y, z, w), as scipy's ``Rotation.as_quat()``. The slerp takes the
-shorter arc (scipy composes rotations, so q and -q are the same orientation).
+shorter arc (q and -q are the same orientation).
 """
 
 from __future__ import annotations
@@ -30,10 +30,17 @@ def slerp(
     q0, q1 = np.asarray(quat_start, dtype=float), np.asarray(quat_end, dtype=float)
     if q0.shape != (4,) or q1.shape != (4,):
         raise ConfigError(f"quaternions must have shape (4,), got {q0.shape} and {q1.shape}")
-    f = np.clip(np.asarray(fractions, dtype=float), 0.0, 1.0)
-    r0 = Rotation.from_quat(q0)
-    delta = (Rotation.from_quat(q1) * r0.inv()).as_rotvec()
-    return np.asarray((Rotation.from_rotvec(f[:, None] * delta) * r0).as_quat())
+    q0, q1 = q0 / np.linalg.norm(q0), q1 / np.linalg.norm(q1)
+    f = np.clip(np.asarray(fractions, dtype=float), 0.0, 1.0)[:, None]
+    dot = float(q0 @ q1)
+    if dot < 0.0:  # q and -q are one orientation: take the shorter arc
+        q1, dot = -q1, -dot
+    theta = float(np.arccos(min(dot, 1.0)))
+    if theta < 1e-8:
+        out = (1.0 - f) * q0 + f * q1
+    else:
+        out = (np.sin((1.0 - f) * theta) * q0 + np.sin(f * theta) * q1) / np.sin(theta)
+    return np.asarray(out / np.linalg.norm(out, axis=1, keepdims=True))
 
 
 def angle_between(quat_a: NDArray[np.float64], quat_b: NDArray[np.float64]) -> NDArray[np.float64]:

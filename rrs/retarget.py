@@ -3,9 +3,10 @@
 1. junction k* on the reference (:func:`rrs.junction.select_junction`);
 2. approach geometry x0 -> r_{k*}: Hermite (``rrs``) or straight line (``linear``), N + 1
    waypoints; the geometric path of Eq. 10 is ``[C(u_0..u_N), r_{k*+1}, ..., r_{M-1}]``;
-3. TOPP-RA timing of the approach at the reference's fps, start speed the current
+3. TOPP-RA timing of the exact approach curve at the reference's fps (the N + 1
+   waypoints are the geometric path of Eq. 10, not the timing's input), start speed the current
    velocity along the approach, end speed the reference's speed at k*;
-4. orientation slerped from the current one to the reference's at k*, by the Hermite
+4. orientation slerped from the current one to the reference's at k*, by the curve
    parameter u of each timed sample; gripper held at the current command;
 5. approach actions from the timed samples, then the reference's recorded actions
    ``a_{k*}..a_{M-1}`` unchanged. Positions/orientations follow the same frames.
@@ -20,7 +21,7 @@ from numpy.typing import NDArray
 
 from rrs.actions import ActionSpaceLike, ee_delta_actions
 from rrs.errors import ConfigError
-from rrs.hermite import hermite_approach, linear_approach
+from rrs.hermite import HermiteCurve, LineCurve, hermite_approach, linear_approach
 from rrs.junction import JunctionResult, select_junction
 from rrs.limits import cartesian_limits_from_demos
 from rrs.orientation import slerp
@@ -33,9 +34,9 @@ from rrs.retarget_types import (
     RetargetResult,
     RetargetStatus,
 )
-from rrs.timing import TimedPath, time_cartesian_path
+from rrs.timing import time_cartesian_curve
 
-__all__ = ["approach_geometry", "reference_speed", "retarget_ee", "timed_fractions"]
+__all__ = ["approach_curve", "approach_geometry", "reference_speed", "retarget_ee"]
 
 
 def reference_speed(positions: NDArray[np.float64], k: int, fps: float) -> float:
@@ -47,7 +48,7 @@ def reference_speed(positions: NDArray[np.float64], k: int, fps: float) -> float
 def approach_geometry(
     reference: Reference, state: ApproachState, config: RetargetConfig
 ) -> tuple[JunctionResult, NDArray[np.float64] | None]:
-    """The junction and the approach waypoints (N + 1, 3), or None without a junction."""
+    """The junction and the approach waypoints C(u_i) (N + 1, 3), or None without one."""
     junction = select_junction(
         reference.positions,
         state.position,
@@ -72,10 +73,13 @@ def _start_speed(state: ApproachState, waypoints: NDArray[np.float64]) -> float:
     return max(0.0, float(state.velocity @ direction) / norm)
 
 
-def timed_fractions(timed: TimedPath, n_steps: int) -> NDArray[np.float64]:
-    """Approach parameter u (0..1) of each timed sample, from its chord-length position."""
-    u = np.arange(n_steps + 1) / n_steps
-    return np.asarray(np.interp(timed.path_s, timed.waypoint_s, u))
+def approach_curve(
+    state: ApproachState, junction: JunctionResult, method: ApproachMethod
+) -> HermiteCurve | LineCurve:
+    """The analytic approach curve on u in [0, 1] that TOPP-RA times."""
+    if method is ApproachMethod.RRS:
+        return HermiteCurve(state.position, junction.point, junction.tangent)
+    return LineCurve(state.position, junction.point)
 
 
 def retarget_ee(
@@ -109,8 +113,8 @@ def retarget_ee(
         [reference.positions], reference.fps, percentile=config.percentile
     )
     k = junction.index
-    timed = time_cartesian_path(
-        pts,
+    timed = time_cartesian_curve(
+        approach_curve(state, junction, config.method),
         limits=limits,
         fps=reference.fps,
         start_speed=_start_speed(state, pts),
@@ -121,7 +125,7 @@ def retarget_ee(
         return RetargetResult.failed(
             RetargetStatus.TIMING_FAILED, timed.reason, junction, timed, config.method
         )
-    quats = slerp(state.quat, reference.quats[k], timed_fractions(timed, config.n_steps))
+    quats = slerp(state.quat, reference.quats[k], timed.path_s)  # path_s is u
     quats[-1] = reference.quats[k]
     conv = ee_delta_actions(timed.positions, quats, state.gripper, space=space)
     return RetargetResult(

@@ -24,8 +24,10 @@ from numpy.typing import NDArray
 
 from rrs._optional import require
 from rrs._topp import (
+    Curve,
     TimeLaw,
     chord_parameter,
+    curve_path,
     make_accel_norm_constraint,
     make_speed_norm_constraint,
 )
@@ -98,8 +100,9 @@ class TimedPath:
         positions: Samples, shape (T + 1, dof); first and last equal the end waypoints.
         velocities: Shape (T + 1, dof), units/s.
         accelerations: Shape (T + 1, dof), units/s^2.
-        path_s: Chord-length path parameter of each sample, shape (T + 1,).
-        waypoint_s: Chord-length parameter of each input waypoint, shape (N,).
+        path_s: Path parameter of each sample, shape (T + 1,): chord length for waypoint
+            paths, the curve's own parameter for :func:`time_cartesian_curve`.
+        waypoint_s: Path parameter of each input waypoint, shape (N,).
         duration: T / fps, s.
         resolves: Shrink-and-resolve rounds used.
         peak_ratio: Largest (velocity, acceleration) over limit ratio in the dense check.
@@ -154,21 +157,36 @@ def _diagnose(inst: Any, v0: float, v1: float, d_ends: NDArray[np.float64]) -> s
     return f"end speed {v1:.3g}/s is not reachable: at most {top:.3g}/s under the limits"
 
 
-def _time_path(w: NDArray[np.float64], vlim: NDArray[np.float64], alim: NDArray[np.float64],
-               cartesian: bool, fps: float, v0: float, v1: float,
-               config: TimingConfig) -> TimedPath:  # fmt: skip
-    ta, cons = require("toppra"), require("toppra.constraint")
-    algo = require("toppra.algorithm")
+def _check_speeds(fps: float, v0: float, v1: float) -> None:
     if not fps > 0 or v0 < 0 or v1 < 0:
         raise ConfigError(f"need fps > 0 and speeds >= 0, got fps={fps}, {v0}, {v1}")
-    dof = w.shape[1]
+
+
+def _time_spline(w: NDArray[np.float64], vlim: NDArray[np.float64], alim: NDArray[np.float64],
+                 cartesian: bool, fps: float, v0: float, v1: float,
+                 config: TimingConfig) -> TimedPath:  # fmt: skip
+    _check_speeds(fps, v0, v1)
     ss, idx = chord_parameter(w)
     ws = np.interp(np.arange(len(w)), idx, ss)
     if len(ss) < 2:
-        return _fail(TimingStatus.DEGENERATE_PATH, "fewer than 2 distinct waypoints", dof, ws)
-    path = ta.SplineInterpolator(ss, w[idx])
-    grid = np.linspace(0.0, ss[-1], config.grid_points)
+        why = "fewer than 2 distinct waypoints"
+        return _fail(TimingStatus.DEGENERATE_PATH, why, w.shape[1], ws)
+    path = require("toppra").SplineInterpolator(ss, w[idx])
+    return _time_geometric(path, float(ss[-1]), ws, w[0], w[-1], vlim, alim, cartesian, fps,
+                           v0, v1, config)  # fmt: skip
+
+
+def _time_geometric(path: Any, s_end: float, ws: NDArray[np.float64], first: NDArray[np.float64],
+                    last: NDArray[np.float64], vlim: NDArray[np.float64],
+                    alim: NDArray[np.float64], cartesian: bool, fps: float, v0: float, v1: float,
+                    config: TimingConfig) -> TimedPath:  # fmt: skip
+    """TOPP-RA on a toppra geometric path over [0, s_end], then check and sample."""
+    cons, algo = require("toppra.constraint"), require("toppra.algorithm")
+    dof = len(first)
+    grid = np.linspace(0.0, s_end, config.grid_points, dtype=float)
     d_ends = np.linalg.norm(path(grid[[0, -1]], 1), axis=1)
+    if not np.all(d_ends > 1e-12):
+        return _fail(TimingStatus.DEGENERATE_PATH, "the path has zero tangent at an end", dof, ws)
     scale_v, scale_a, ratios = 1.0, 1.0, (0.0, 0.0)
     for rounds in range(config.max_resolves + 1):
         v, a = vlim * scale_v, alim * scale_a
@@ -184,15 +202,16 @@ def _time_path(w: NDArray[np.float64], vlim: NDArray[np.float64], alim: NDArray[
             return _fail(TimingStatus.INFEASIBLE, why, dof, ws, rounds, ratios)
         law = TimeLaw.build(grid, np.asarray(sd, dtype=float), fps)
         n = int(round(law.duration * fps))
-        dense = np.linspace(0.0, law.duration, max(64, n * config.check_factor + 1), dtype=float)
-        _, _, dvel, dacc = law.evaluate(path, dense)
-        ratios = _ratios(dvel, dacc, vlim, alim, cartesian)
+        factor = max(config.check_factor, -(-64 // max(n, 1)))
+        dense = np.arange(n * factor + 1, dtype=float) / (fps * factor)  # holds every sample
+        s, pos, vel, acc = law.evaluate(path, dense)
+        ratios = _ratios(vel, acc, vlim, alim, cartesian)
         if max(ratios) <= 1.0 + config.tolerance:
-            times = np.arange(n + 1) / fps
-            s, pos, vel, acc = law.evaluate(path, times)
-            pos[0], pos[-1] = w[0], w[-1]
-            return TimedPath(TimingStatus.OK, "", times, pos, vel, acc, s, ws,
-                             law.duration, rounds, ratios)  # fmt: skip
+            keep = slice(None, None, factor)
+            pos = pos[keep].copy()
+            pos[0], pos[-1] = first, last
+            return TimedPath(TimingStatus.OK, "", dense[keep], pos, vel[keep], acc[keep],
+                             s[keep], ws, law.duration, rounds, ratios)  # fmt: skip
         scale_v *= min(1.0, 0.99 / ratios[0])
         scale_a *= min(1.0, 0.99 / ratios[1])
     why = f"dense check over limits by {ratios} after {config.max_resolves} resolves"
@@ -220,7 +239,7 @@ def time_cartesian_path(
     """
     w = _check_waypoints(waypoints, 3)
     vlim, alim = np.array([limits.speed]), np.array([limits.acceleration])
-    return _time_path(w, vlim, alim, True, fps, start_speed, end_speed, config)
+    return _time_spline(w, vlim, alim, True, fps, start_speed, end_speed, config)
 
 
 def time_joint_path(
@@ -245,4 +264,37 @@ def time_joint_path(
     vlim = np.asarray(limits.velocity, dtype=float)
     w = _check_waypoints(waypoints, len(vlim))
     alim = np.asarray(limits.acceleration, dtype=float)
-    return _time_path(w, vlim, alim, False, fps, start_speed, end_speed, config)
+    return _time_spline(w, vlim, alim, False, fps, start_speed, end_speed, config)
+
+
+def time_cartesian_curve(
+    curve: Curve,
+    *,
+    limits: CartesianLimits,
+    fps: float,
+    start_speed: float = 0.0,
+    end_speed: float = 0.0,
+    config: TimingConfig = TimingConfig(),
+) -> TimedPath:
+    """Time an analytic EE curve p(s), s in [0, curve.interval] (e.g. the Hermite approach).
+
+    Same as :func:`time_cartesian_path` but toppra works on the exact curve instead of a
+    spline through samples; ``path_s`` is then the curve's own parameter and
+    ``waypoint_s`` is ``[0, interval]``.
+
+    Args:
+        curve: Callable ``curve(s, order) -> (n, 3)`` (order 0, 1, 2) with ``interval``.
+        limits: Speed (m/s) and acceleration (m/s^2) norm limits.
+        fps: Output sampling rate, Hz.
+        start_speed: Speed at s = 0, m/s.
+        end_speed: Speed at s = interval, m/s.
+        config: Grid, check and resolve options.
+    """
+    _check_speeds(fps, start_speed, end_speed)
+    ends = curve(np.array([0.0, curve.interval]), 0)
+    ws = np.array([0.0, curve.interval])
+    if not np.linalg.norm(ends[1] - ends[0]) > 1e-9:
+        return _fail(TimingStatus.DEGENERATE_PATH, "the curve's ends coincide", 3, ws)
+    vlim, alim = np.array([limits.speed]), np.array([limits.acceleration])
+    return _time_geometric(curve_path(curve), curve.interval, ws, ends[0], ends[1], vlim,
+                           alim, True, fps, start_speed, end_speed, config)  # fmt: skip

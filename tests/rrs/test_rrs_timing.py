@@ -104,3 +104,28 @@ def test_overshoot_between_gridpoints_is_shrunk_and_resolved() -> None:
     fine = time_cartesian_path(w, limits=CART, fps=2000.0, config=TimingConfig(grid_points=10))
     _, acc = _fd(fine.positions, 2000.0)
     assert np.max(np.linalg.norm(acc, axis=1)) <= CART.acceleration * 1.05
+
+
+def test_analytic_hermite_curve_is_timed_exactly_on_the_curve() -> None:
+    from rrs.hermite import HermiteCurve, LineCurve, hermite_curve
+    from rrs.timing import time_cartesian_curve
+
+    x0, r, t = np.array([0.4, 0.1, 0.3]), np.array([0.55, -0.05, 0.12]), np.array([0.0, 0, -1])
+    res = time_cartesian_curve(HermiteCurve(x0, r, t), limits=CART, fps=20.0, end_speed=0.15)
+    assert res.ok
+    np.testing.assert_allclose(res.positions, hermite_curve(res.path_s, x0, r, t), atol=1e-12)
+    assert res.path_s[0] == 0.0 and res.path_s[-1] == pytest.approx(1.0)
+    assert np.all(np.diff(res.path_s) > 0)
+    v_end = res.velocities[-1]
+    assert np.linalg.norm(v_end) == pytest.approx(0.15, rel=1e-6)
+    assert v_end @ t / np.linalg.norm(v_end) == pytest.approx(1.0)
+    fine = time_cartesian_curve(HermiteCurve(x0, r, t), limits=CART, fps=2000.0, end_speed=0.15)
+    vel, acc = _fd(fine.positions, 2000.0)
+    assert np.max(np.linalg.norm(vel, axis=1)) <= CART.speed * 1.01
+    assert np.max(np.linalg.norm(acc, axis=1)) <= CART.acceleration * 1.05
+    line = time_cartesian_curve(LineCurve(x0, r), limits=CART, fps=20.0)
+    offsets = np.cross(line.positions - x0, (r - x0) / np.linalg.norm(r - x0))
+    np.testing.assert_allclose(offsets, 0.0, atol=1e-12)
+    assert time_cartesian_curve(LineCurve(x0, x0), limits=CART, fps=20.0).status is (
+        TimingStatus.DEGENERATE_PATH
+    )
