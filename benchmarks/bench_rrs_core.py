@@ -123,7 +123,7 @@ def bench_joint(robot: RobotModel, ref: Reference, x0s: np.ndarray,
         if not j.ok:
             continue
         pts = hermite_approach(x0, j.point, j.tangent, cfg.n_steps)
-        qw = slerp(ref.quats[0], ref.quats[j.index], np.linspace(0, 1, len(pts)))
+        qw = slerp(ref.quats[0], ref.quats[j.index], np.arange(len(pts)) / (len(pts) - 1.0))
         c2 = time.perf_counter()
         ja = joint_approach(robot, pts, qw, ref.joints[0], ref.joints[j.index], config=cfg.ik)
         c3 = time.perf_counter()
@@ -168,7 +168,9 @@ def toppra_split(ref: Reference, x0s: np.ndarray, cfg: RetargetConfig) -> dict[s
         c2 = time.perf_counter()
         if sd is None:
             continue
-        law = TimeLaw.build(grid, np.asarray(sd), FPS)
+        law = TimeLaw.build(
+            np.asarray(grid, dtype=np.float64), np.asarray(sd, dtype=np.float64), FPS
+        )
         m = int(round(law.duration * FPS))
         law.evaluate(path, np.arange(8 * m + 1) / (8 * FPS))  # dense check holds the samples
         c3 = time.perf_counter()
@@ -206,6 +208,16 @@ def main() -> None:
         print(f"  toppra split over {n} paths:")
         for k, v in split.items():
             print(f"    {k:28s} {1e6 * v / n:8.1f} us  {100 * v / tot:5.1f} %")
+    import toppra.solverwrapper as sw
+
+    c0 = time.perf_counter()
+    for _ in range(200):
+        sw.available_solvers(output_msg=False)
+    probe = (time.perf_counter() - c0) / 200
+    print(
+        f"\n  of toppra's setup, {1e6 * probe:.0f} us per TOPPRA() is its solver probe "
+        "(importlib find_spec of qpoases and cvxpy on every construction)"
+    )
     cfg = RetargetConfig(limits=LIMITS)
     nj = max(20, args.trials // 4)
     bench_joint(robot, ref, x0s[:5], cfg)
@@ -221,11 +233,11 @@ def main() -> None:
     )
     res = [retarget_ee(ref, ApproachState(x, ref.quats[0], -1.0), space=SPACE)
            for x in x0s]  # fmt: skip
-    print(
-        f"with limits from the reference's 99th percentile: {sum(r.ok for r in res)}/"
-        f"{len(x0s)} OK; statuses: "
-        f"{dict(sorted({s: sum(r.status.value == s for r in res) for s in {r.status.value for r in res}}.items()))}"
-    )  # noqa: E501
+    statuses: dict[str, int] = defaultdict(int)
+    for r in res:
+        statuses[r.status.value] += 1
+    print(f"with limits from the reference's 99th percentile: {statuses.get('ok', 0)}/"
+          f"{len(x0s)} OK; statuses: {dict(sorted(statuses.items()))}")  # fmt: skip
 
 
 if __name__ == "__main__":

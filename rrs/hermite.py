@@ -25,19 +25,31 @@ def _check(x0: NDArray[np.float64], point: NDArray[np.float64], n_steps: int) ->
         raise ConfigError(f"n_steps must be >= 1, got {n_steps}")
 
 
-def hermite_basis(u: NDArray[np.float64], order: int = 0) -> NDArray[np.float64]:
-    """Basis (h00, h10, h01, h11) or its ``order``-th derivative at u, shape (len(u), 4)."""
-    u = np.asarray(u, dtype=float)[:, None]
-    one = np.ones_like(u)
+# Basis coefficients: row j holds the cubic coefficients (u^3, u^2, u, 1) of
+# (h00, h10, h01, h11)[j], so basis(u) = [u^3, u^2, u, 1] @ _COEF.T.
+_COEF = np.array(
+    [[2.0, -3.0, 0.0, 1.0], [1.0, -2.0, 1.0, 0.0], [-2.0, 3.0, 0.0, 0.0], [1.0, -1.0, 0.0, 0.0]]
+)
+
+
+def _powers(u: NDArray[np.float64], order: int) -> NDArray[np.float64]:
+    """d^order/du^order of (u^3, u^2, u, 1), shape (n, 4)."""
+    u = np.asarray(u, dtype=float)
+    one, zero = np.ones_like(u), np.zeros_like(u)
     if order == 0:
-        cols = [2 * u**3 - 3 * u**2 + 1, u**3 - 2 * u**2 + u, -2 * u**3 + 3 * u**2, u**3 - u**2]
+        cols = (u**3, u**2, u, one)
     elif order == 1:
-        cols = [6 * u**2 - 6 * u, 3 * u**2 - 4 * u + one, -6 * u**2 + 6 * u, 3 * u**2 - 2 * u]
+        cols = (3 * u**2, 2 * u, one, zero)
     elif order == 2:
-        cols = [12 * u - 6, 6 * u - 4, -12 * u + 6, 6 * u - 2]
+        cols = (6 * u, 2 * one, zero, zero)
     else:
         raise ConfigError(f"order must be 0, 1 or 2, got {order}")
-    return np.hstack(cols)
+    return np.stack(cols, axis=1)
+
+
+def hermite_basis(u: NDArray[np.float64], order: int = 0) -> NDArray[np.float64]:
+    """Basis (h00, h10, h01, h11) or its ``order``-th derivative at u, shape (len(u), 4)."""
+    return np.asarray(_powers(u, order) @ _COEF.T)
 
 
 def hermite_curve(
@@ -57,10 +69,17 @@ def hermite_curve(
         tangent: Unit tangent t_{k*} of the reference at the junction, shape (3,).
         order: Derivative order (0, 1 or 2).
     """
+    return np.asarray(_powers(u, order) @ _control(x0, junction_point, tangent))
+
+
+def _control(
+    x0: NDArray[np.float64], junction_point: NDArray[np.float64], tangent: NDArray[np.float64]
+) -> NDArray[np.float64]:
+    """Polynomial coefficients (4, 3) of C(u): rows for u^3, u^2, u, 1."""
     x0, r = np.asarray(x0, dtype=float), np.asarray(junction_point, dtype=float)
     length = float(np.linalg.norm(r - x0))
     ctrl = np.stack([x0, r - x0, r, length * np.asarray(tangent, dtype=float)])
-    return np.asarray(hermite_basis(u, order) @ ctrl)
+    return np.asarray(_COEF.T @ ctrl)
 
 
 def hermite_approach(
@@ -105,8 +124,11 @@ class HermiteCurve:
     tangent: NDArray[np.float64]
     interval: float = 1.0
 
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "_coef", _control(self.x0, self.junction_point, self.tangent))
+
     def __call__(self, u: NDArray[np.float64], order: int) -> NDArray[np.float64]:
-        return hermite_curve(u, self.x0, self.junction_point, self.tangent, order=order)
+        return np.asarray(_powers(u, order) @ self._coef)  # type: ignore[attr-defined]
 
 
 @dataclass(frozen=True)

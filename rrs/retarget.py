@@ -127,7 +127,9 @@ def retarget_ee(
         )
     quats = slerp(state.quat, reference.quats[k], timed.path_s)  # path_s is u
     quats[-1] = reference.quats[k]
-    conv = ee_delta_actions(timed.positions, quats, state.gripper, space=space)
+    approach = timed.positions.copy()
+    approach[0], approach[-1] = state.position, junction.point  # exact ends, not rounded C(u)
+    conv = ee_delta_actions(approach, quats, state.gripper, space=space)
     return RetargetResult(
         status=RetargetStatus.OK,
         reason="",
@@ -135,7 +137,7 @@ def retarget_ee(
         timing=timed,
         method=config.method,
         path=np.vstack([pts, reference.positions[k + 1 :]]),
-        positions=np.vstack([timed.positions, reference.positions[k + 1 :]]),
+        positions=np.vstack([approach, reference.positions[k + 1 :]]),
         quats=np.vstack([quats, reference.quats[k + 1 :]]),
         actions=np.vstack([conv.actions, reference.actions[k:]]),
         approach_steps=len(timed.times) - 1,

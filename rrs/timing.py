@@ -79,7 +79,7 @@ class TimingConfig:
         max_resolves: Shrink-and-resolve budget.
     """
 
-    grid_points: int = 40
+    grid_points: int = 20
     tolerance: float = 1e-3
     check_factor: int = 8
     max_resolves: int = 6
@@ -183,7 +183,8 @@ def _time_geometric(path: Any, s_end: float, ws: NDArray[np.float64], first: NDA
     """TOPP-RA on a toppra geometric path over [0, s_end], then check and sample."""
     cons, algo = require("toppra.constraint"), require("toppra.algorithm")
     dof = len(first)
-    grid = np.linspace(0.0, s_end, config.grid_points, dtype=float)
+    grid = np.arange(config.grid_points, dtype=float) * (s_end / (config.grid_points - 1))
+    grid[-1] = s_end
     d_ends = np.linalg.norm(path(grid[[0, -1]], 1), axis=1)
     if not np.all(d_ends > 1e-12):
         return _fail(TimingStatus.DEGENERATE_PATH, "the path has zero tangent at an end", dof, ws)
