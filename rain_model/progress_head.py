@@ -1,0 +1,85 @@
+"""Progress Head and the action-type embedding it shares with PlanDiT."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import torch
+from torch import Tensor, nn
+
+
+class ActionTypeEmbedding(nn.Module):
+    """e_c: a learned table, or a frozen CLIP text embedding of the word plus a learned projection.
+
+    Args:
+        num_types: Size of the action-type vocabulary.
+        dim: Output width D.
+        clip_dim: Width of the CLIP text features, or ``None`` for a learned table.
+        text_features: (num_types, clip_dim) CLIP features; zeros when ``None`` (they are then
+            expected from a checkpoint, where they are stored as a buffer).
+    """
+
+    text_features: Tensor
+
+    def __init__(
+        self, num_types: int, dim: int, *, clip_dim: int | None, text_features: Tensor | None
+    ):
+        super().__init__()
+        self.table: nn.Embedding | None = None
+        self.proj: nn.Linear | None = None
+        if clip_dim is None:
+            self.table = nn.Embedding(num_types, dim)
+        else:
+            feats = torch.zeros(num_types, clip_dim) if text_features is None else text_features
+            self.register_buffer("text_features", feats.detach().float().clone())
+            self.proj = nn.Linear(clip_dim, dim)
+
+    def forward(self, action_type: Tensor) -> Tensor:
+        """Embed indices (B,) -> (B, D)."""
+        if self.table is not None:
+            return self.table(action_type)
+        assert self.proj is not None  # internal invariant: one of the two branches exists
+        return self.proj(self.text_features[action_type])
+
+
+@dataclass(frozen=True)
+class Progress:
+    """Progress Head outputs, one value per sample.
+
+    Attributes:
+        completion_logit: Logit of the completion probability y_hat (B,).
+        distance: S_dist estimate in (0, 1) (B,).
+        alignment: S_align estimate in (0, 1) (B,).
+    """
+
+    completion_logit: Tensor
+    distance: Tensor
+    alignment: Tensor
+
+    @property
+    def completion(self) -> Tensor:
+        """Completion probability y_hat (B,)."""
+        return torch.sigmoid(self.completion_logit)
+
+
+class ProgressHead(nn.Module):
+    """Mean-pooled TCE context + action-type embedding -> completion logit, S_dist, S_align."""
+
+    def __init__(self, dim: int, hidden: int | None = None):
+        super().__init__()
+        hidden = hidden or dim
+        self.norm = nn.LayerNorm(dim)
+        self.mlp = nn.Sequential(
+            nn.Linear(2 * dim, hidden), nn.GELU(), nn.Linear(hidden, hidden), nn.GELU()
+        )
+        self.out = nn.Linear(hidden, 3)
+
+    def forward(self, context: Tensor, type_embedding: Tensor) -> Progress:
+        """context (B, L, D), type_embedding (B, D) -> :class:`Progress`."""
+        pooled = self.norm(context.mean(dim=1))
+        out = self.out(self.mlp(torch.cat([pooled, type_embedding], dim=-1))).float()
+        return Progress(
+            completion_logit=out[:, 0],
+            distance=torch.sigmoid(out[:, 1]),
+            alignment=torch.sigmoid(out[:, 2]),
+        )

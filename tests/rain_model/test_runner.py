@@ -1,0 +1,104 @@
+"""The subtask runner: 8 actions per chunk, switch at completion >= 0.7 twice in a row."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from dataset_tools.rain_meta import read_rain_meta
+from rain_model import get_preset
+from rain_model.modeling_rain import RainModel
+from rain_model.policy import PolicyOutput, RainPolicy
+from rain_model.runner import RunStatus, SubtaskRunner, SubtaskSpec, registry_from_meta
+from rrs.errors import ConfigError
+
+REGISTRY = [SubtaskSpec("grasp", "cube"), SubtaskSpec("release", "plate")]
+
+
+class ScriptedPolicy:
+    """Returns chunks whose rows encode (call, row) and a scripted completion sequence."""
+
+    def __init__(self, completions):
+        self.completions, self.calls = list(completions), []
+
+    def predict(self, observation, action_type, masks=None):
+        call = len(self.calls)
+        self.calls.append((action_type, dict(masks)))
+        chunk = np.array([[call, row] for row in range(16)], dtype=np.float32)
+        return PolicyOutput(
+            chunk=chunk,
+            plan=np.zeros((8, 3)),
+            completion=self.completions[call],
+            distance=0.0,
+            alignment=0.0,
+        )
+
+
+class RecordingEnv:
+    """Fixed observation; masks name the subtask's target; records every action."""
+
+    def __init__(self):
+        self.actions = []
+
+    def observe(self):
+        return {
+            "agentview": np.zeros((32, 32, 3), np.uint8),
+            "wrist": np.zeros((32, 32, 3), np.uint8),
+            "observation.state": np.zeros(8, np.float32),
+        }
+
+    def target_masks(self, subtask):
+        return {"agentview": np.full((32, 32), subtask.target == "cube")}
+
+    def step(self, action):
+        self.actions.append(np.asarray(action))
+
+
+def test_switches_after_two_consecutive_confident_steps():
+    policy = ScriptedPolicy([0.1, 0.8, 0.5, 0.75, 0.9, 0.95, 0.2, 0.7, 0.71])
+    env = RecordingEnv()
+    result = SubtaskRunner(policy, REGISTRY).run(env, max_env_steps=1000)
+    assert result.status is RunStatus.COMPLETED and result.subtasks_completed == 2
+    # calls 0-3 and 5-7 execute a chunk; calls 4 and 8 switch instead
+    assert result.env_steps == 7 * 8 == len(env.actions)
+    assert [(s.subtask, s.policy_step, s.env_step) for s in result.switches] == [
+        (0, 4, 32),
+        (1, 8, 56),
+    ]
+    assert [c[0] for c in policy.calls] == ["grasp"] * 5 + ["release"] * 4
+    assert policy.calls[0][1]["agentview"].all() and not policy.calls[5][1]["agentview"].any()
+    executed = np.stack(env.actions)
+    assert set(executed[:, 1].astype(int)) == set(range(8))  # only the first 8 rows of a chunk
+    assert list(executed[::8, 0].astype(int)) == [0, 1, 2, 3, 5, 6, 7]
+
+
+def test_runs_out_of_steps_mid_chunk():
+    result = SubtaskRunner(ScriptedPolicy([0.0] * 10), REGISTRY).run(
+        RecordingEnv(), max_env_steps=20
+    )
+    assert result.status is RunStatus.OUT_OF_STEPS
+    assert (result.env_steps, result.subtasks_completed, len(result.completions)) == (20, 0, 3)
+
+
+def test_runner_drives_a_real_policy(rain_dataset):
+    cfg = get_preset("rain-tiny").replace(
+        model={
+            "views": ("agentview", "wrist"),
+            "action_types": ("grasp", "release"),
+            "state_dim": 8,
+            "action_dim": 7,
+        }
+    )
+    env = RecordingEnv()
+    result = SubtaskRunner(RainPolicy(RainModel(cfg.model), cfg), REGISTRY).run(
+        env, max_env_steps=12
+    )
+    assert result.env_steps == 12 and all(a.shape == (7,) for a in env.actions)
+    assert all(0.0 <= c <= 1.0 for c in result.completions)
+
+
+def test_registry_from_dataset_metadata(rain_dataset):
+    reg = registry_from_meta(read_rain_meta(rain_dataset), 1)
+    assert reg == REGISTRY
+    with pytest.raises(ConfigError, match="registry is empty"):
+        SubtaskRunner(ScriptedPolicy([]), [])
