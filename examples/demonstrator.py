@@ -15,6 +15,7 @@ command closes (grasp) or opens (release), or the drawer reaches its closed posi
 from __future__ import annotations
 
 import enum
+import time
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -109,6 +110,7 @@ class Demonstrator:
         self._q = scene.HOME_Q.copy()
         self._grip = OPEN
         self._recording = True
+        self.render_seconds = 0.0  # time spent rendering, for benchmarks
 
     # -- execution ------------------------------------------------------------------------
     @property
@@ -118,13 +120,16 @@ class Demonstrator:
 
     def _record(self) -> None:
         sim = self.sim
+        sim.forward()  # images and predicates must describe the state being stored
         frame = Frame(state=sim.robot_state(), sim_state=sim.get_state(),
                       cmd_pose=self.robot.fk(self._q), gripper=self._grip,
                       drawer_opening=sim.drawer_opening)  # fmt: skip
         if self.render_size is not None:
+            t0 = time.perf_counter()
             for cam in CAMERAS:
                 view = sim.render(cam, self.render_size)
                 frame.rgb[cam], frame.instances[cam] = view.rgb, view.instances
+            self.render_seconds += time.perf_counter() - t0
         self._frames.append(frame)
 
     def _execute(self, motion: JointMotion, gripper: float) -> None:
@@ -199,7 +204,8 @@ class Demonstrator:
         first = self.frame
         self._line(np.array([start, y, LIFT_HEIGHT]), quat, CLOSED)
         self._line(np.array([start, y, z]), quat, CLOSED, slow=0.5)
-        self._line(np.array([front - 0.004, y, z]), quat, CLOSED, slow=0.3)
+        # fingertips (8.75 mm half-thickness) stop where the closed front face will be
+        self._line(np.array([front - 0.008, y, z]), quat, CLOSED, slow=0.3)
         self._dwell(0.25, CLOSED)
         closed = [i for i in range(first, self.frame)
                   if self._frames[i].drawer_opening <= scene.DRAWER_CLOSED_TOL]  # fmt: skip

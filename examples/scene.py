@@ -19,6 +19,7 @@ Every body that the data labels refer to carries an instance id (:data:`INSTANCE
 from __future__ import annotations
 
 import re
+import shutil
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -131,13 +132,16 @@ def _configure_robot(spec: mujoco.MjSpec) -> None:
         spec.joint(jname).damping = [1.0, 0.0, 0.0]
         pos = spec.add_actuator(name=f"pos_{jname}", target=jname)
         pos.trntype = mujoco.mjtTrn.mjTRN_JOINT
-        pos.gainprm[0], pos.biasprm[1], pos.biasprm[2] = kp[i], -kp[i], -kv[i]
+        # kp (q* - q) here and kv (qd* - qd) in the velocity actuator below: each force is
+        # error-driven, so the per-actuator force limits never clip the feed-forward.
+        pos.gainprm[0], pos.biasprm[1] = kp[i], -kp[i]
         pos.biastype = mujoco.mjtBias.mjBIAS_AFFINE
         pos.forcelimited, pos.forcerange = True, [-frc[i], frc[i]]
     for i, jname in enumerate(ARM_JOINTS):
         vel = spec.add_actuator(name=f"vel_{jname}", target=jname)
         vel.trntype = mujoco.mjtTrn.mjTRN_JOINT
-        vel.gainprm[0] = kv[i]
+        vel.gainprm[0], vel.biasprm[2] = kv[i], -kv[i]
+        vel.biastype = mujoco.mjtBias.mjBIAS_AFFINE
         vel.forcelimited, vel.forcerange = True, [-frc[i], frc[i]]
     for jname in FINGER_JOINTS:
         spec.joint(jname).damping = [5.0, 0.0, 0.0]
@@ -247,6 +251,29 @@ def build_model() -> tuple[mujoco.MjModel, str]:
     spec = build_spec()
     model = spec.compile()
     return model, spec.to_xml()
+
+
+def export_scene(dest: Path) -> str:
+    """Write the scene MJCF and its meshes under ``dest`` (``scene.xml`` + ``assets/``).
+
+    The result loads with ``mujoco.MjModel.from_xml_path(dest / "scene.xml")`` without
+    example-robot-data installed, so a simulation dataset carries its own scene.
+
+    Returns:
+        The MJCF text written.
+    """
+    spec = build_spec()
+    src = Path(spec.meshdir)
+    assets = dest / "assets"
+    assets.mkdir(parents=True, exist_ok=True)
+    for mesh in spec.meshes:
+        name = Path(mesh.file).name
+        shutil.copyfile(src / name, assets / name)
+    spec.meshdir = "assets"
+    spec.modelfiledir = str(dest)  # to_xml() compiles, resolving meshdir against this
+    xml = spec.to_xml()
+    (dest / "scene.xml").write_text(xml)
+    return xml
 
 
 def instance_lut(model: mujoco.MjModel) -> np.ndarray:

@@ -17,11 +17,14 @@ from scipy.spatial.transform import Rotation
 from examples import scene
 from examples.tasks import Layout
 from rrs._optional import require
+from rrs.errors import RainError
 
 mujoco = require("mujoco")
 
-#: The physics state a dataset frame stores (``label.sim_state``), as ``mj_getState`` returns it.
-STATE_SPEC = mujoco.mjtState.mjSTATE_FULLPHYSICS
+#: The state a dataset frame stores (``label.sim_state``), as ``mj_getState`` returns it:
+#: physics plus controls, mocap bodies (the plates) and warm start, so restoring it
+#: reproduces the simulation exactly.
+STATE_SPEC = mujoco.mjtState.mjSTATE_INTEGRATION
 CAMERAS: tuple[str, ...] = ("agentview", "wrist")
 
 
@@ -92,8 +95,16 @@ class TabletopSim:
         ctrl[14:16] = width
 
     def step(self, n: int = 1) -> None:
-        """Advance the physics ``n`` steps of ``model.opt.timestep``."""
+        """Advance the physics ``n`` steps of ``model.opt.timestep``.
+
+        After ``mj_step`` the derived quantities (body poses, contacts) still describe the
+        state *before* the last integration; call :meth:`forward` before observing.
+        """
         mujoco.mj_step(self.model, self.data, nstep=n)
+
+    def forward(self) -> None:
+        """Recompute poses and contacts from the current state (``mj_forward``)."""
+        mujoco.mj_forward(self.model, self.data)
 
     # -- observations -------------------------------------------------------------------
     @property
@@ -129,7 +140,13 @@ class TabletopSim:
         """RGB and instance-id map of ``camera`` at ``size`` x ``size`` pixels."""
         r = self._renderers.get(size)
         if r is None:
-            r = self._renderers[size] = mujoco.Renderer(self.model, size, size)
+            try:
+                r = self._renderers[size] = mujoco.Renderer(self.model, size, size)
+            except mujoco.FatalError as exc:
+                raise RainError(
+                    "offscreen rendering failed; on a machine without a display set "
+                    "MUJOCO_GL=egl before mujoco is imported (the rrs command does this)"
+                ) from exc
         r.update_scene(self.data, camera)
         rgb = r.render().copy()
         r.enable_segmentation_rendering()

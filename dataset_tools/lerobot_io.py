@@ -1,0 +1,158 @@
+"""Reading and writing LeRobot v3.0 datasets with lerobot's own classes (lerobot 0.4.x).
+
+:class:`DatasetWriter` creates a dataset in a temporary sibling of its destination, always
+calls ``finalize()`` (without it the parquet footers are missing and the dataset does not
+load), and renames it into place only when everything succeeded, so an interrupted run
+leaves nothing half-written. :func:`open_dataset` loads with the ``pyav`` video backend,
+which needs no system FFmpeg.
+
+Facts about lerobot 0.4.4 this module works around:
+
+- image features must have 3 channels: single-channel maps (segmentation) are stored
+  with the value replicated in all three channels (see :func:`to_rgb_ids`);
+- ``LeRobotDatasetMetadata.create`` refuses an existing root, and a missing local file
+  makes lerobot try the Hugging Face hub, so we check the files first.
+"""
+
+from __future__ import annotations
+
+import os
+import shutil
+from pathlib import Path
+from types import TracebackType
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from rrs._optional import require
+from rrs.errors import ConfigError, DatasetError
+
+VIDEO_BACKEND = "pyav"
+
+
+def check_output_path(out: str | Path, *, overwrite: bool) -> Path:
+    """Validate a destination directory before any work starts.
+
+    Raises:
+        ConfigError: ``out`` exists and ``overwrite`` is false, or its parent is not a
+            writable directory.
+    """
+    out = Path(out).absolute()
+    if out.exists() and not overwrite:
+        raise ConfigError(f"{out} already exists; pass --overwrite to replace it")
+    parent = out.parent
+    if not parent.is_dir():
+        raise ConfigError(f"cannot write {out}: {parent} is not a directory")
+    if not os.access(parent, os.W_OK):
+        raise ConfigError(f"cannot write {out}: {parent} is not writable")
+    return out
+
+
+def to_rgb_ids(ids: NDArray[np.uint8]) -> NDArray[np.uint8]:
+    """(H, W) instance ids -> (H, W, 3) with the id in every channel (lossless PNG)."""
+    return np.repeat(np.asarray(ids, dtype=np.uint8)[..., None], 3, axis=-1)
+
+
+def from_rgb_ids(image: Any) -> NDArray[np.uint8]:
+    """Inverse of :func:`to_rgb_ids` for what lerobot returns: (3, H, W) floats in [0, 1]."""
+    arr = np.asarray(image)
+    if arr.dtype != np.uint8:
+        arr = np.rint(arr.astype(np.float64) * 255.0).astype(np.uint8)
+    return arr[0] if arr.shape[0] == 3 else arr[..., 0]
+
+
+class DatasetWriter:
+    """Context manager that writes a new LeRobot dataset atomically.
+
+    Example::
+
+        with DatasetWriter(out, fps=20, features=features) as w:
+            for frames, task in episodes:
+                w.add_episode(frames, task)
+            write_rain_meta(w.root, meta)  # extra files go into the temporary root
+        # here `out` exists, finalized; on an exception nothing is left behind
+
+    Args:
+        out: Destination directory (must not exist unless ``overwrite``).
+        fps: Frame rate, Hz.
+        features: lerobot feature dictionary (dtype, shape, names per key).
+        repo_id: Dataset identifier stored in the metadata.
+        robot_type: Robot name stored in the metadata.
+        overwrite: Replace an existing ``out``.
+    """
+
+    def __init__(self, out: str | Path, *, fps: int, features: dict[str, dict[str, Any]],
+                 repo_id: str = "rain/dataset", robot_type: str | None = None,
+                 overwrite: bool = False) -> None:  # fmt: skip
+        self.out = check_output_path(out, overwrite=overwrite)
+        self.root = self.out.with_name(f".{self.out.name}.tmp-{os.getpid()}")
+        self._args = dict(repo_id=repo_id, fps=fps, features=features, robot_type=robot_type)
+        self.episodes = 0
+        self.frames = 0
+        self._ds: Any = None
+
+    def __enter__(self) -> DatasetWriter:
+        lerobot_dataset = require("lerobot.datasets.lerobot_dataset")
+        # lerobot encodes with SVT-AV1, which prints its configuration for every episode
+        # unless told otherwise; datasets draws a progress bar per saved episode.
+        os.environ.setdefault("SVT_LOG", "1")
+        require("datasets").disable_progress_bars()
+        if self.root.exists():
+            shutil.rmtree(self.root)
+        self._ds = lerobot_dataset.LeRobotDataset.create(
+            root=self.root, use_videos=True, video_backend=VIDEO_BACKEND, **self._args
+        )
+        return self
+
+    def add_episode(self, frames: list[dict[str, Any]], task: str) -> None:
+        """Add one episode: ``frames`` are feature dicts without ``task``."""
+        if not frames:
+            raise DatasetError("refusing to write an empty episode")
+        for frame in frames:
+            self._ds.add_frame({**frame, "task": task})
+        self._ds.save_episode()
+        self.episodes += 1
+        self.frames += len(frames)
+
+    def __exit__(self, exc_type: type[BaseException] | None, exc: BaseException | None,
+                 tb: TracebackType | None) -> None:  # fmt: skip
+        try:
+            if self._ds is not None:
+                self._ds.finalize()
+        finally:
+            if exc_type is not None or self.episodes == 0:
+                shutil.rmtree(self.root, ignore_errors=True)
+        if exc_type is not None:
+            return
+        if self.episodes == 0:
+            raise DatasetError(f"no episode was written; {self.out} was not created")
+        shutil.rmtree(self.root / "images", ignore_errors=True)  # lerobot's frame scratch
+        _replace_dir(self.root, self.out)
+
+
+def _replace_dir(src: Path, dst: Path) -> None:
+    """Rename ``src`` to ``dst``, replacing an existing ``dst`` only once ``src`` is complete."""
+    if dst.exists():
+        old = dst.with_name(f".{dst.name}.old-{os.getpid()}")
+        os.replace(dst, old)
+        os.replace(src, dst)
+        shutil.rmtree(old)
+    else:
+        os.replace(src, dst)
+
+
+def open_dataset(root: str | Path, *, episodes: list[int] | None = None) -> Any:
+    """Load a local LeRobot v3.0 dataset offline with the pyav video backend.
+
+    Raises:
+        DatasetError: ``root`` is not a LeRobot dataset directory.
+    """
+    root = Path(root)
+    info = root / "meta" / "info.json"
+    if not info.is_file():
+        raise DatasetError(f"{root} is not a LeRobot dataset: {info} is missing")
+    lerobot_dataset = require("lerobot.datasets.lerobot_dataset")
+    return lerobot_dataset.LeRobotDataset(
+        repo_id=f"local/{root.name}", root=root, episodes=episodes, video_backend=VIDEO_BACKEND
+    )

@@ -1,0 +1,196 @@
+"""``rrs demo-data``: record scripted demonstrations of the tabletop into a LeRobot v3 dataset.
+
+Episode ``i`` is of family ``families[i % len(families)]``; its task and layout come from
+``SeedSequence([seed, i, attempt])``, so the dataset depends only on the seed and a failed
+attempt (judged by the simulator, discarded and counted) never shifts later episodes.
+"""
+
+from __future__ import annotations
+
+import time
+from collections import Counter
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from tqdm import tqdm
+
+from dataset_tools.lerobot_io import DatasetWriter, check_output_path, to_rgb_ids
+from dataset_tools.rain_meta import RAIN_DIR, RainMeta, Subtask, write_rain_meta
+from examples import scene
+from examples.cameras import camera_calibration
+from examples.demonstrator import DemoStatus, Demonstrator, Episode
+from examples.sim import CAMERAS, STATE_SPEC, TabletopSim
+from examples.tasks import FAMILIES, make_task, sample_layout
+from rrs.errors import ConfigError, RainError, choice_error
+
+
+@dataclass(frozen=True)
+class DemoDataConfig:
+    """Options of ``rrs demo-data``.
+
+    Attributes:
+        out: Destination directory of the dataset.
+        episodes: Number of successful episodes to write.
+        seed: Seed of every task and layout draw.
+        resolution: Square image size, pixels.
+        families: Task families, used round-robin.
+        max_attempts: Attempts per episode before giving up.
+        overwrite: Replace an existing ``out``.
+        progress: Show a progress bar.
+    """
+
+    out: Path
+    episodes: int = 10
+    seed: int = 0
+    resolution: int = 128
+    families: tuple[str, ...] = FAMILIES
+    max_attempts: int = 5
+    overwrite: bool = False
+    progress: bool = True
+
+    def __post_init__(self) -> None:
+        if self.episodes < 1:
+            raise ConfigError(f"episodes={self.episodes}: must be at least 1")
+        if not 16 <= self.resolution <= 640:
+            raise ConfigError(f"resolution={self.resolution}: must be in 16..640 pixels")
+        if self.max_attempts < 1:
+            raise ConfigError(f"max_attempts={self.max_attempts}: must be at least 1")
+        for fam in self.families:
+            if fam not in FAMILIES:
+                raise choice_error("family", fam, FAMILIES)
+
+
+@dataclass
+class DemoDataSummary:
+    """What ``rrs demo-data`` did."""
+
+    out: str
+    episodes: int = 0
+    frames: int = 0
+    attempts: int = 0
+    discarded: dict[str, int] = field(default_factory=dict)
+    per_family: dict[str, int] = field(default_factory=dict)
+    seconds: dict[str, float] = field(default_factory=dict)
+
+    def to_text(self) -> str:
+        """A one-screen human summary."""
+        sec = self.seconds
+        lines = [
+            f"demo dataset: {self.out}",
+            f"  episodes written : {self.episodes} ({self.frames} frames at 20 Hz)",
+            f"  attempts         : {self.attempts} ({self.attempts - self.episodes} discarded"
+            + (f": {self.discarded}" if self.discarded else "") + ")",
+            f"  per family       : {self.per_family}",
+            f"  time             : {sec.get('total', 0):.1f} s (physics+planning "
+            f"{sec.get('physics', 0):.1f} s, rendering {sec.get('render', 0):.1f} s, "
+            f"writing {sec.get('write', 0):.1f} s)",
+        ]
+        return "\n".join(lines)
+
+
+def features(resolution: int, state_size: int) -> dict[str, dict[str, Any]]:
+    """The demo dataset's lerobot features."""
+    img = {"shape": (resolution, resolution, 3), "names": ["height", "width", "channels"]}
+    feats: dict[str, dict[str, Any]] = {}
+    for cam in CAMERAS:
+        feats[f"observation.images.{cam}"] = {"dtype": "video", **img}
+    joints = [f"panda_joint{i}" for i in range(1, 8)]
+    feats["observation.state"] = {"dtype": "float32", "shape": (8,),
+                                  "names": [*joints, "gripper_width"]}  # fmt: skip
+    feats["action"] = {"dtype": "float32", "shape": (7,),
+                       "names": ["dx", "dy", "dz", "drx", "dry", "drz", "gripper"]}  # fmt: skip
+    for cam in CAMERAS:
+        feats[f"label.segmentation.{cam}"] = {"dtype": "image", **img}
+    feats["label.sim_state"] = {"dtype": "float64", "shape": (state_size,), "names": None}
+    return feats
+
+
+def _frames(ep: Episode) -> list[dict[str, Any]]:
+    rows = []
+    for f, action in zip(ep.frames, ep.actions, strict=True):
+        row: dict[str, Any] = {"observation.state": f.state, "action": action,
+                               "label.sim_state": f.sim_state}  # fmt: skip
+        for cam in CAMERAS:
+            row[f"observation.images.{cam}"] = f.rgb[cam]
+            row[f"label.segmentation.{cam}"] = to_rgb_ids(f.instances[cam])
+        rows.append(row)
+    return rows
+
+
+def _meta(sim: TabletopSim, episodes: list[Episode], cfg: DemoDataConfig) -> RainMeta:
+    subtasks = [
+        Subtask(episode=i, index=j, start=s.start, end=s.end,
+                interaction_frame=s.interaction_frame, action_type=s.spec.action_type,
+                target=s.spec.target, target_id=scene.INSTANCE_IDS[s.spec.target],
+                held_object=s.held_object)  # fmt: skip
+        for i, ep in enumerate(episodes)
+        for j, s in enumerate(ep.subtasks)
+    ]
+    res = cfg.resolution
+    return RainMeta(
+        objects={v: k for k, v in scene.INSTANCE_IDS.items()},
+        robot={"name": "franka_panda", "urdf": "example-robot-data:panda_description/urdf/"
+               "panda.urdf", "ee_frame": "panda_hand_tcp",
+               "arm_joints": list(scene.ARM_JOINTS), "state_gripper": "finger width (m)"},
+        shapes={f"label.segmentation.{c}": [res, res, 1] for c in CAMERAS},
+        cameras=camera_calibration(sim, res),
+        extra={
+            "source": "simulation",
+            "segmentation_storage": "instance id replicated in the 3 image channels",
+            "sim_state_spec": str(STATE_SPEC).split(".")[-1],
+            "generator": {"seed": cfg.seed, "resolution": res, "families": list(cfg.families)},
+            "episodes": [{"episode": i, "family": ep.task.family,
+                          "instruction": ep.task.instruction, "layout": asdict(ep.layout)}
+                         for i, ep in enumerate(episodes)],  # fmt: skip
+        },
+        subtasks=subtasks,
+    )
+
+
+def generate(cfg: DemoDataConfig) -> DemoDataSummary:
+    """Record ``cfg.episodes`` successful demonstrations into ``cfg.out``."""
+    out = check_output_path(cfg.out, overwrite=cfg.overwrite)
+    t0 = time.perf_counter()
+    summary = DemoDataSummary(out=str(out))
+    discarded: Counter[str] = Counter()
+    with TabletopSim() as sim:
+        demo = Demonstrator(sim, render_size=cfg.resolution)
+        state_size = len(sim.get_state())
+        written: list[Episode] = []
+        bar = tqdm(total=cfg.episodes, desc="demo episodes", unit="ep", disable=not cfg.progress)
+        with DatasetWriter(out, fps=sim.fps, features=features(cfg.resolution, state_size),
+                           repo_id=f"rain/{out.name}", robot_type="franka_panda",
+                           overwrite=cfg.overwrite) as writer:  # fmt: skip
+            for i in range(cfg.episodes):
+                fam = cfg.families[i % len(cfg.families)]
+                for attempt in range(cfg.max_attempts):
+                    rng = np.random.default_rng(np.random.SeedSequence([cfg.seed, i, attempt]))
+                    task, layout = make_task(fam, rng), sample_layout(rng)
+                    ep = demo.run(task, layout)
+                    summary.attempts += 1
+                    if ep.status is DemoStatus.SUCCESS:
+                        break
+                    discarded[ep.status.value] += 1
+                else:
+                    raise RainError(f"episode {i} ({fam}): {cfg.max_attempts} attempts failed; "
+                                    f"last: {ep.reason}")  # fmt: skip
+                tw = time.perf_counter()
+                writer.add_episode(_frames(ep), task.instruction)
+                summary.seconds["write"] = summary.seconds.get("write", 0.0) + (
+                    time.perf_counter() - tw)
+                written.append(ep)
+                bar.update(1)
+            write_rain_meta(writer.root, _meta(sim, written, cfg))
+            scene.export_scene(writer.root / RAIN_DIR)
+        bar.close()
+        summary.seconds["render"] = demo.render_seconds
+    summary.episodes = len(written)
+    summary.frames = sum(len(ep.frames) for ep in written)
+    summary.discarded = dict(discarded)
+    summary.per_family = dict(Counter(ep.task.family for ep in written))
+    summary.seconds["total"] = time.perf_counter() - t0
+    summary.seconds["physics"] = (summary.seconds["total"] - summary.seconds["render"]
+                                  - summary.seconds.get("write", 0.0))  # fmt: skip
+    return summary

@@ -1,0 +1,88 @@
+"""The ``rrs`` command line: thin wrappers that build a config and call a library function.
+
+Every subcommand prints a one-screen summary and, with ``--json PATH``, writes it as JSON.
+Errors the toolkit raises on purpose (:class:`rrs.errors.RainError`) end the command with
+exit code 2 and their message; anything else is a bug and keeps its traceback.
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import json
+import os
+import sys
+from collections.abc import Callable, Sequence
+from pathlib import Path
+from typing import Any
+
+from rrs.errors import RainError
+
+
+def _write_json(path: str | None, summary: Any) -> None:
+    if path is None:
+        return
+    data = dataclasses.asdict(summary) if dataclasses.is_dataclass(summary) else summary
+    Path(path).write_text(json.dumps(data, indent=2, sort_keys=True, default=str) + "\n")
+
+
+def _positive_int(text: str) -> int:
+    value = int(text)
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"{text} is not a positive integer")
+    return value
+
+
+def cmd_demo_data(args: argparse.Namespace) -> Any:
+    """``rrs demo-data``: scripted MuJoCo demonstrations -> LeRobot v3 dataset."""
+    from examples.demo_data import DemoDataConfig, generate
+
+    cfg = DemoDataConfig(
+        out=Path(args.out), episodes=args.episodes, seed=args.seed, resolution=args.resolution,
+        families=tuple(args.families) if args.families else DemoDataConfig.families,
+        overwrite=args.overwrite, progress=not args.quiet,
+    )  # fmt: skip
+    summary = generate(cfg)
+    print(summary.to_text())
+    return summary
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The argument parser of ``rrs`` (exposed for tests and documentation)."""
+    parser = argparse.ArgumentParser(prog="rrs", description=__doc__.splitlines()[0])
+    sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
+
+    demo = sub.add_parser("demo-data", help="generate the embedded MuJoCo demonstration dataset")
+    demo.add_argument("--out", required=True, help="output dataset directory (must not exist)")
+    demo.add_argument("--episodes", type=int, default=10, help="successful episodes to write")
+    demo.add_argument("--seed", type=int, default=0)
+    demo.add_argument("--resolution", type=int, default=128, help="square image size, pixels")
+    demo.add_argument(
+        "--families",
+        nargs="+",
+        default=None,
+        help="task families (default: all: place_one place_two drawer_store)",
+    )
+    demo.add_argument("--overwrite", action="store_true", help="replace an existing --out")
+    demo.add_argument("--quiet", action="store_true", help="no progress bar")
+    demo.add_argument("--json", metavar="PATH", help="also write the summary as JSON")
+    demo.set_defaults(func=cmd_demo_data)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Entry point of the ``rrs`` console script."""
+    os.environ.setdefault("MUJOCO_GL", "egl")  # offscreen rendering on CPU-only machines
+    args = build_parser().parse_args(argv)
+    func: Callable[[argparse.Namespace], Any] = args.func
+    try:
+        summary = func(args)
+    except RainError as exc:
+        print(f"rrs {args.command}: error: {exc}", file=sys.stderr)
+        return 2
+    _write_json(getattr(args, "json", None), summary)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
