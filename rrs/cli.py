@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
+import importlib
 import json
 import os
 import sys
@@ -26,13 +27,6 @@ def _write_json(path: str | None, summary: Any) -> None:
     Path(path).write_text(json.dumps(data, indent=2, sort_keys=True, default=str) + "\n")
 
 
-def _positive_int(text: str) -> int:
-    value = int(text)
-    if value < 1:
-        raise argparse.ArgumentTypeError(f"{text} is not a positive integer")
-    return value
-
-
 def cmd_demo_data(args: argparse.Namespace) -> Any:
     """``rrs demo-data``: scripted MuJoCo demonstrations -> LeRobot v3 dataset."""
     from examples.demo_data import DemoDataConfig, generate
@@ -47,26 +41,41 @@ def cmd_demo_data(args: argparse.Namespace) -> Any:
     return summary
 
 
-def build_parser() -> argparse.ArgumentParser:
-    """The argument parser of ``rrs`` (exposed for tests and documentation)."""
-    parser = argparse.ArgumentParser(prog="rrs", description=__doc__.splitlines()[0])
-    sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
-
+def register_demo_data(sub: Any) -> None:
+    """Add ``rrs demo-data`` to the subcommand parsers ``sub``."""
     demo = sub.add_parser("demo-data", help="generate the embedded MuJoCo demonstration dataset")
     demo.add_argument("--out", required=True, help="output dataset directory (must not exist)")
     demo.add_argument("--episodes", type=int, default=10, help="successful episodes to write")
     demo.add_argument("--seed", type=int, default=0)
     demo.add_argument("--resolution", type=int, default=128, help="square image size, pixels")
-    demo.add_argument(
-        "--families",
-        nargs="+",
-        default=None,
-        help="task families (default: all: place_one place_two drawer_store)",
-    )
+    demo.add_argument("--families", nargs="+", default=None,
+                      help="task families (default: all: place_one place_two drawer_store)")
     demo.add_argument("--overwrite", action="store_true", help="replace an existing --out")
     demo.add_argument("--quiet", action="store_true", help="no progress bar")
-    demo.add_argument("--json", metavar="PATH", help="also write the summary as JSON")
+    add_json_option(demo)
     demo.set_defaults(func=cmd_demo_data)
+
+
+def add_json_option(parser: argparse.ArgumentParser) -> None:
+    """The ``--json PATH`` option every subcommand has."""
+    parser.add_argument("--json", metavar="PATH", help="also write the summary as JSON")
+
+
+#: Subcommand registrars, in ``rrs --help`` order. Each is ``"module:function"`` taking the
+#: subparsers object; modules are imported only to register, so keep their imports light
+#: (import heavy dependencies inside the command function).
+COMMANDS: tuple[str, ...] = (
+    "rrs.cli:register_demo_data",
+)
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The argument parser of ``rrs`` (exposed for tests and documentation)."""
+    parser = argparse.ArgumentParser(prog="rrs", description=__doc__.splitlines()[0])
+    sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
+    for entry in COMMANDS:
+        module, func = entry.split(":")
+        getattr(importlib.import_module(module), func)(sub)
     return parser
 
 
