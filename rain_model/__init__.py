@@ -24,8 +24,8 @@ from rain_model.configuration_rain import (
 from rain_model.presets import PRESET_NAMES, get_preset
 
 _LAZY = {
-    "fit": "rain_model.fit",
-    "FitResult": "rain_model.fit",
+    "fit": "rain_model.trainer",
+    "FitResult": "rain_model.trainer",
     "RainPolicy": "rain_model.policy",
     "PolicyOutput": "rain_model.policy",
     "SubtaskRunner": "rain_model.runner",
@@ -52,5 +52,7 @@ __all__ = [
 
 def __getattr__(name: str) -> Any:
     if name in _LAZY:
-        return getattr(importlib.import_module(_LAZY[name]), name)
+        value = getattr(importlib.import_module(_LAZY[name]), name)
+        globals()[name] = value  # later look-ups skip this hook
+        return value
     raise AttributeError(f"module 'rain_model' has no attribute {name!r}")

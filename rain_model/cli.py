@@ -90,7 +90,7 @@ class TrainRequest:
 
 def train(request: TrainRequest) -> Any:
     """Run :func:`rain_model.fit` for ``request``, print a summary and return the FitResult."""
-    from rain_model.fit import fit
+    from rain_model.trainer import fit
 
     result = fit(
         request.dataset,

@@ -33,7 +33,7 @@ def train_rank(rank: int, world: int, port: int, dataset: str, out: str, result_
         LOCAL_RANK=str(rank),
     )
     torch.set_num_threads(1)
-    from rain_model.fit import fit
+    from rain_model import fit
 
     result = fit(dataset, ddp_config(), output_dir=out, device="cpu", progress=False)
     state = {k: v.contiguous() for k, v in result.model.state_dict().items()}

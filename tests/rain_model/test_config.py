@@ -72,6 +72,16 @@ def test_dict_round_trip_and_unknown_keys():
         RainConfig.from_dict(bad)
 
 
+def test_lazy_names_resolve_to_the_callables():
+    import rain_model
+    import rain_model.trainer  # noqa: F401  (a submodule import must not shadow `fit`)
+
+    assert callable(rain_model.fit) and rain_model.fit.__name__ == "fit"
+    assert rain_model.RainPolicy.__name__ == "RainPolicy"
+    with pytest.raises(AttributeError):
+        rain_model.does_not_exist  # noqa: B018
+
+
 def test_configs_import_without_torch():
     code = "import sys, rain_model; rain_model.get_preset('rain-s'); print('torch' in sys.modules)"
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)

@@ -9,8 +9,8 @@ import torch.multiprocessing as mp
 from ddp_worker import ddp_config, train_rank
 from safetensors.torch import load_file
 
+from rain_model import fit
 from rain_model.checkpoint import load_pretrained
-from rain_model.fit import fit
 from rain_model.loss_log import read_log
 from rain_model.modeling_rain import RainModel
 

@@ -6,12 +6,12 @@ import numpy as np
 import pytest
 import torch
 
-from rain_model import get_preset
+from rain_model import fit, get_preset
 from rain_model.checkpoint import list_checkpoints, load_pretrained
 from rain_model.data import RainDataset
-from rain_model.fit import fit, lr_factor
 from rain_model.loss_log import read_log
 from rain_model.policy import RainPolicy
+from rain_model.train_stage import lr_factor
 from rrs.errors import ConfigError
 
 
