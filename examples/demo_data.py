@@ -20,7 +20,7 @@ from dataset_tools.lerobot_io import DatasetWriter, check_output_path, to_rgb_id
 from dataset_tools.rain_meta import RAIN_DIR, RainMeta, Subtask, write_rain_meta
 from examples import scene
 from examples.cameras import camera_calibration
-from examples.demonstrator import DemoStatus, Demonstrator, Episode
+from examples.demonstrator import Demonstrator, DemoStatus, Episode
 from examples.sim import CAMERAS, STATE_SPEC, TabletopSim
 from examples.tasks import FAMILIES, make_task, sample_layout
 from rrs.errors import ConfigError, RainError, choice_error

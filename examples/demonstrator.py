@@ -27,6 +27,7 @@ from examples import scene
 from examples.motions import JointMotion, MotionError, MotionPlanner, top_down
 from examples.sim import CAMERAS, TabletopSim
 from examples.tasks import Layout, SubtaskSpec, Task
+from rrs.actions import ee_delta_actions
 from rrs.robot import RobotModel
 
 LIFT_HEIGHT = 0.16  # m, TCP height for transfers
@@ -78,16 +79,6 @@ class Episode:
     subtasks: list[SubtaskRecord] = field(default_factory=list)
 
 
-def ee_delta_actions(poses: list[tuple[NDArray[np.float64], NDArray[np.float64]]],
-                     gripper: NDArray[np.float64], space: ActionSpace) -> NDArray[np.float32]:
-    """LIBERO-style actions between consecutive poses: (T + 1) poses -> (T, 7) actions."""
-    pos = np.array([p for p, _ in poses])
-    rot = Rotation.from_quat(np.array([q for _, q in poses]))
-    dpos = np.diff(pos, axis=0) / space.pos_scale
-    drot = (rot[1:] * rot[:-1].inv()).as_rotvec() / space.rot_scale
-    return np.hstack([dpos, drot, gripper[:, None]]).astype(np.float32)
-
-
 class Demonstrator:
     """Runs tasks in a :class:`TabletopSim` and records frames.
 
@@ -98,11 +89,11 @@ class Demonstrator:
     """
 
     def __init__(self, sim: TabletopSim, *, render_size: int | None,
-                 action_space: ActionSpace = ActionSpace()) -> None:  # fmt: skip
+                 action_space: ActionSpace | None = None) -> None:  # fmt: skip
         self.sim = sim
         self.robot = RobotModel.panda()
         self.render_size = render_size
-        self.space = action_space
+        self.space = action_space or ActionSpace()
         rate = 1.0 / sim.model.opt.timestep
         self.planner = MotionPlanner(self.robot, rate=rate, posture=scene.HOME_Q)
         self._frames: list[Frame] = []
@@ -244,9 +235,16 @@ class Demonstrator:
             episode.status, episode.reason = DemoStatus.TASK_FAILED, str(exc)
             return episode
         episode.frames = self._frames
+        poses = [f.cmd_pose for f in self._frames] + [final_pose]
         grip = np.array([f.gripper for f in self._frames])
-        episode.actions = ee_delta_actions([f.cmd_pose for f in self._frames] + [final_pose],
-                                           grip, self.space)  # fmt: skip
+        actions = ee_delta_actions(np.array([p for p, _ in poses]), np.array([q for _, q in poses]),
+                                   grip, space=self.space)  # fmt: skip
+        if actions.saturation.saturated:
+            episode.status = DemoStatus.TASK_FAILED
+            episode.reason = f"actions saturate at frames {actions.saturation.steps.tolist()}"
+            episode.frames = []
+            return episode
+        episode.actions = actions.actions.astype(np.float32)
         return episode
 
 

@@ -23,13 +23,11 @@ import shutil
 from dataclasses import dataclass
 from pathlib import Path
 
+import mujoco
 import numpy as np
 
-from rrs._optional import require
 from rrs.errors import ConfigError
 from rrs.robot import panda_urdf_path
-
-mujoco = require("mujoco")
 
 ARM_JOINTS: tuple[str, ...] = tuple(f"panda_joint{i}" for i in range(1, 8))
 FINGER_JOINTS: tuple[str, ...] = ("panda_finger_joint1", "panda_finger_joint2")

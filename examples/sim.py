@@ -10,16 +10,14 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+import mujoco
 import numpy as np
 from numpy.typing import NDArray
 from scipy.spatial.transform import Rotation
 
 from examples import scene
 from examples.tasks import Layout
-from rrs._optional import require
 from rrs.errors import RainError
-
-mujoco = require("mujoco")
 
 #: The state a dataset frame stores (``label.sim_state``), as ``mj_getState`` returns it:
 #: physics plus controls, mocap bodies (the plates) and warm start, so restoring it

@@ -41,7 +41,12 @@ class Task:
 
 @dataclass(frozen=True)
 class Layout:
-    """Per-episode placements: objects ``name -> (x, y, yaw)``, plates ``name -> (x, y)`` (m, rad)."""
+    """Per-episode placements (m, rad).
+
+    Attributes:
+        objects: ``name -> (x, y, yaw)`` of each graspable object.
+        plates: ``name -> (x, y)`` of each plate.
+    """
 
     objects: dict[str, tuple[float, float, float]] = field(default_factory=dict)
     plates: dict[str, tuple[float, float]] = field(default_factory=dict)
@@ -68,7 +73,8 @@ def make_task(family: str, rng: np.random.Generator) -> Task:
     if family == "place_two":
         a, b = (str(n) for n in rng.choice(names, size=2, replace=False))
         p1, p2 = (str(p) for p in rng.permutation(scene.PLATES))
-        text = f"place the {_words(a)} on the {_words(p1)}, then the {_words(b)} on the {_words(p2)}"
+        text = (f"place the {_words(a)} on the {_words(p1)}, "
+                f"then the {_words(b)} on the {_words(p2)}")
         return Task(family, text, _pick_place(a, p1) + _pick_place(b, p2))
     if family == "drawer_store":
         obj = str(rng.choice(names))

@@ -23,7 +23,8 @@ from rrs.errors import RainError
 def _write_json(path: str | None, summary: Any) -> None:
     if path is None:
         return
-    data = dataclasses.asdict(summary) if dataclasses.is_dataclass(summary) else summary
+    is_instance = dataclasses.is_dataclass(summary) and not isinstance(summary, type)
+    data = dataclasses.asdict(summary) if is_instance else summary
     Path(path).write_text(json.dumps(data, indent=2, sort_keys=True, default=str) + "\n")
 
 

@@ -7,7 +7,6 @@ from pathlib import Path
 
 import numpy as np
 import pyarrow.parquet as pq
-import pytest
 from scipy.spatial.transform import Rotation
 
 from dataset_tools.cameras import project
@@ -126,15 +125,18 @@ def _labels(root: Path) -> dict[str, np.ndarray]:
 
 
 def test_same_seed_same_dataset(tmp_path: Path) -> None:
-    cfgs = [DemoDataConfig(out=tmp_path / n, episodes=1, seed=7, resolution=32,
-                           families=("place_one",), progress=False) for n in ("a", "b")]  # fmt: skip
+    cfgs = [
+        DemoDataConfig(out=tmp_path / n, episodes=1, seed=7, resolution=32,
+                       families=("place_one",), progress=False)
+        for n in ("a", "b")
+    ]  # fmt: skip
     for cfg in cfgs:
         generate(cfg)
     a, b = (_labels(c.out) for c in cfgs)
     for key in a:
         assert a[key].tobytes() == b[key].tobytes(), key
-    seg = [pq.read_table(next((c.out / "data").rglob("*.parquet")))["label.segmentation.wrist"]
-           for c in cfgs]  # fmt: skip
+    files = [next((c.out / "data").rglob("*.parquet")) for c in cfgs]
+    seg = [pq.read_table(f)["label.segmentation.wrist"] for f in files]
     assert seg[0].equals(seg[1])
     for name in ("subtasks.json", "info.json"):
         assert (cfgs[0].out / "meta/rain" / name).read_bytes() == (

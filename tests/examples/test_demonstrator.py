@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from examples import scene
-from examples.demonstrator import DemoStatus, Demonstrator
+from examples.demonstrator import Demonstrator, DemoStatus
 from examples.sim import TabletopSim
 from examples.tasks import FAMILIES, Layout, make_task, sample_layout
 

@@ -1,0 +1,36 @@
+# The two commands a newcomer needs (see README.md). Each sets up its own environment.
+PYTHON ?= python3.11
+VENV   ?= .venv
+PY     := $(VENV)/bin/python
+STAMP  := $(VENV)/.installed
+OUT    ?= out
+export MUJOCO_GL ?= egl
+
+.PHONY: demo test lint bench clean
+
+$(STAMP): pyproject.toml
+	@command -v $(PYTHON) >/dev/null || { echo "need $(PYTHON) on PATH (or run: make PYTHON=/path/to/python3.11)"; exit 1; }
+	test -x $(PY) || $(PYTHON) -m venv $(VENV)
+	$(PY) -m pip install --quiet --upgrade pip
+	$(PY) -m pip install --quiet -e ".[dev]"
+	touch $(STAMP)
+
+## demo: the main job on the embedded default (MuJoCo tabletop demos -> LeRobot dataset)
+demo: $(STAMP)
+	$(VENV)/bin/rrs demo-data --out $(OUT)/demo --episodes 6 --seed 0 --resolution 128 \
+		--overwrite --json $(OUT)/demo-summary.json
+
+## test: the whole offline test suite
+test: $(STAMP)
+	$(PY) -m pytest -q
+
+lint: $(STAMP)
+	$(VENV)/bin/ruff check .
+	$(VENV)/bin/mypy rrs dataset_tools annotators validators rain_model examples
+
+bench: $(STAMP)
+	$(PY) benchmarks/bench_demo_data.py
+	$(PY) benchmarks/bench_rrs_core.py
+
+clean:
+	rm -rf $(OUT) .pytest_cache .mypy_cache .ruff_cache
