@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 from collections.abc import Sequence
 from dataclasses import dataclass, replace
 from pathlib import Path
@@ -100,6 +101,8 @@ def train(request: TrainRequest) -> Any:
         overwrite=request.overwrite,
         device=request.device,
     )
+    if int(os.environ.get("RANK", "0")) != 0:  # under torchrun, rank 0 reports
+        return result
     summary = {
         "output_dir": str(result.output_dir),
         "preset": request.preset,

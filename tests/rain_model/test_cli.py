@@ -1,0 +1,70 @@
+"""The ``rrs train`` entry point: option parsing, config overrides and one short run."""
+
+from __future__ import annotations
+
+import argparse
+import json
+
+import pytest
+
+from rain_model.cli import TrainRequest, add_train_arguments, main, request_from_args
+from rain_model.policy import RainPolicy
+
+
+def test_options_become_config_overrides():
+    parser = argparse.ArgumentParser()
+    add_train_arguments(parser)
+    ns = parser.parse_args(
+        [
+            "ds",
+            "--preset",
+            "rain-s",
+            "--output-dir",
+            "out",
+            "--lr",
+            "3e-4",
+            "--clip-path",
+            "/models/clip",
+            "--encoder-path",
+            "/models/dino",
+            "--stage1-steps",
+            "10",
+            "--rrs-probability",
+            "0.25",
+        ]
+    )
+    req = request_from_args(ns)
+    assert (req.dataset, req.output_dir, req.preset) == ("ds", "out", "rain-s")
+    cfg = req.to_config()
+    assert (cfg.train.lr, cfg.train.stage1_steps, cfg.train.rrs_probability) == (3e-4, 10, 0.25)
+    assert cfg.train.stage2_steps == 10_000  # untouched fields keep the preset's value
+    assert cfg.model.encoder.path == "/models/dino" and cfg.model.encoder.pretrained
+    assert (cfg.model.action_embedding, cfg.model.clip_path) == ("clip", "/models/clip")
+    assert not TrainRequest("d", "o", random_encoder=True).to_config().model.encoder.pretrained
+    with pytest.raises(SystemExit):
+        parser.parse_args(["ds", "--preset", "rain-xl", "--output-dir", "o"])
+
+
+def test_main_trains_and_writes_a_summary(small_dataset, tmp_path, capsys):
+    out, summary = tmp_path / "run", tmp_path / "summary.json"
+    argv = [
+        str(small_dataset),
+        "--preset",
+        "rain-tiny",
+        "--output-dir",
+        str(out),
+        "--stage1-steps",
+        "2",
+        "--stage2-steps",
+        "1",
+        "--rrs-probability",
+        "0",
+        "--json",
+        str(summary),
+    ]
+    assert main(argv) == 0
+    data = json.loads(summary.read_text())
+    assert (data["steps"], data["finished"]) == (3, True)
+    assert set(data["last_losses"]) == {"plandit", "progress"}
+    assert "3 steps, finished=True" in capsys.readouterr().out
+    assert RainPolicy.from_pretrained(out).config.model.views == ("agentview", "wrist")
