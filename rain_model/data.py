@@ -95,12 +95,31 @@ class RainDataset(torch.utils.data.Dataset):
         self.action_dim = int(features["action"]["shape"][0])
         self.chunk_size = int(features["label.action_chunk"]["shape"][0]) // self.action_dim
         self.plan_size = int(features["label.plan"]["shape"][0]) // 3
+        self._check_shapes(features)
         cols = self.lerobot.hf_dataset.select_columns(
             ["episode_index", "frame_index", "label.subtask"]
         ).with_format("numpy")
         self.episode = np.asarray(cols["episode_index"]).reshape(-1)
         self.frame = np.asarray(cols["frame_index"]).reshape(-1)
         self.subtask = np.asarray(cols["label.subtask"]).reshape(-1)
+
+    def _check_shapes(self, features: dict[str, Any]) -> None:
+        """Flattened sizes must match the logical shapes recorded in ``meta/rain/``."""
+        expected = {
+            "label.action_chunk": [self.chunk_size, self.action_dim],
+            "label.plan": [self.plan_size, 3],
+        }
+        for key, shape in self.meta.shapes.items():
+            if key in expected and list(shape) != expected[key]:
+                raise DatasetError(
+                    f"{self.root}: meta/rain shapes[{key!r}]={shape} but the "
+                    f"feature holds {expected[key]}"
+                )
+            if key in features and int(np.prod(shape)) != int(np.prod(features[key]["shape"])):
+                raise DatasetError(
+                    f"{self.root}: meta/rain shapes[{key!r}]={shape} does not "
+                    f"match the feature's {features[key]['shape']} values"
+                )
 
     def __len__(self) -> int:
         return len(self.episode)

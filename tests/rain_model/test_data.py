@@ -2,11 +2,14 @@
 
 from __future__ import annotations
 
+import shutil
+
 import numpy as np
 import pytest
 import torch
 from dataset_factory import CENTRES, A, H, N
 
+from dataset_tools.rain_meta import read_rain_meta, write_rain_meta
 from rain_model.data import RainDataset
 from rain_model.sampler import GroupBatchSampler
 from rrs.errors import DatasetError
@@ -85,3 +88,13 @@ def test_sampler_groups_share_a_subtask_and_replay(ds):
     other_rank = list(GroupBatchSampler(groups, **kw, rank=1))
     assert other_rank != batches
     assert np.all([len(b) == 12 for b in batches])
+
+
+def test_logical_shapes_must_match_the_metadata(small_dataset, tmp_path):
+    root = tmp_path / "copy"
+    shutil.copytree(small_dataset, root)
+    meta = read_rain_meta(root)
+    meta.shapes["label.action_chunk"] = [8, 14]  # same count, wrong logical shape
+    write_rain_meta(root, meta)
+    with pytest.raises(DatasetError, match="label.action_chunk"):
+        RainDataset(root, image_size=32)
