@@ -25,21 +25,20 @@ class ActionTypeEmbedding(nn.Module):
         self, num_types: int, dim: int, *, clip_dim: int | None, text_features: Tensor | None
     ):
         super().__init__()
-        self.table: nn.Embedding | None = None
-        self.proj: nn.Linear | None = None
+        self.uses_clip = clip_dim is not None
+        self.embed: nn.Module
         if clip_dim is None:
-            self.table = nn.Embedding(num_types, dim)
+            self.embed = nn.Embedding(num_types, dim)
         else:
             feats = torch.zeros(num_types, clip_dim) if text_features is None else text_features
             self.register_buffer("text_features", feats.detach().float().clone())
-            self.proj = nn.Linear(clip_dim, dim)
+            self.embed = nn.Linear(clip_dim, dim)
 
     def forward(self, action_type: Tensor) -> Tensor:
         """Embed indices (B,) -> (B, D)."""
-        if self.table is not None:
-            return self.table(action_type)
-        assert self.proj is not None  # internal invariant: one of the two branches exists
-        return self.proj(self.text_features[action_type])
+        if self.uses_clip:
+            return self.embed(self.text_features[action_type])
+        return self.embed(action_type)
 
 
 @dataclass(frozen=True)

@@ -72,6 +72,17 @@ def test_a_mask_change_changes_the_tce_context():
     assert (a[:, 16:] - b[:, 16:]).abs().max() > 1e-4
 
 
+def test_three_views_each_query_the_other_two():
+    torch.manual_seed(0)
+    tce = TCE(3, 24, D, num_heads=4, head_dim=8, mlp_ratio=2.0, tarln_hidden=8)
+    feats, masks = torch.randn(1, 3, 16, 24), torch.zeros(1, 3, 4, 4)
+    moved = masks.clone()
+    moved[0, 2, 1, 1] = 1.0  # only the third view's mask changes
+    a, b = tce(feats, masks), tce(feats, moved)
+    for v in range(3):
+        assert (a[:, 16 * v : 16 * (v + 1)] - b[:, 16 * v : 16 * (v + 1)]).abs().max() > 1e-4
+
+
 def _dit() -> PlanDiT:
     dit = PlanDiT(
         D,
