@@ -157,6 +157,17 @@ def request_from_args(ns: argparse.Namespace) -> TrainRequest:
     return TrainRequest(**{k: v for k, v in vars(ns).items() if k in fields})
 
 
+def _run_train(ns: argparse.Namespace) -> Any:
+    return train(request_from_args(ns))
+
+
+def register_train(sub: Any) -> None:
+    """Add ``rrs train`` to the ``rrs`` subcommand parsers ``sub``."""
+    parser = sub.add_parser("train", help="train a RAIN policy on a labelled dataset")
+    add_train_arguments(parser)
+    parser.set_defaults(func=_run_train)
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """``python -m rain_model.cli DATASET --preset ... --output-dir ...``."""
     parser = argparse.ArgumentParser(prog="python -m rain_model.cli", description=__doc__)

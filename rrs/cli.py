@@ -67,6 +67,7 @@ def add_json_option(parser: argparse.ArgumentParser) -> None:
 #: (import heavy dependencies inside the command function).
 COMMANDS: tuple[str, ...] = (
     "rrs.cli:register_demo_data",
+    "rain_model.cli:register_train",
 )
 
 
