@@ -257,12 +257,8 @@ def _yaw(quat: NDArray[np.float64]) -> float:
 
 
 def _judge(sim: TabletopSim, task: Task) -> None:
-    """Raise :class:`_TaskFailure` unless every subtask's effect holds in the final state."""
+    """Raise :class:`_TaskFailure` unless every placing/closing effect holds at the end."""
     for st in task.subtasks:
-        if st.action_type == "release":
-            ok = sim.is_in_drawer(st.obj) if st.target == "drawer" else sim.is_on_plate(
-                st.obj, st.target)
-            if not ok:
-                raise _TaskFailure(f"{st.obj} is not on/in {st.target} at the end")
-        elif st.action_type == "close" and not sim.is_drawer_closed():
-            raise _TaskFailure(f"drawer is open by {sim.drawer_opening:.3f} m at the end")
+        if st.action_type != "grasp" and not sim.subtask_done(st.action_type, st.target, st.obj):
+            raise _TaskFailure(f"{st.action_type} {st.obj or ''} -> {st.target} does not hold "
+                               "at the end")  # fmt: skip

@@ -17,7 +17,7 @@ from scipy.spatial.transform import Rotation
 
 from examples import scene
 from examples.tasks import Layout
-from rrs.errors import RainError
+from rrs.errors import RainError, choice_error
 
 #: The state a dataset frame stores (``label.sim_state``), as ``mj_getState`` returns it:
 #: physics plus controls, mocap bodies (the plates) and warm start, so restoring it
@@ -193,6 +193,24 @@ class TabletopSim:
     def is_drawer_closed(self) -> bool:
         """The drawer's opening is below :data:`examples.scene.DRAWER_CLOSED_TOL`."""
         return self.drawer_opening <= scene.DRAWER_CLOSED_TOL
+
+    def subtask_done(self, action_type: str, target: str, obj: str = "") -> bool:
+        """Whether the effect of a subtask holds now.
+
+        Args:
+            action_type: ``"grasp"`` (``target`` lifted and held), ``"release"`` (``obj``
+                rests on the plate or in the drawer ``target``) or ``"close"`` (the drawer
+                is closed).
+            target: The subtask's target name.
+            obj: The object carried, for release.
+        """
+        if action_type == "grasp":
+            return self.is_held(target)
+        if action_type == "release":
+            return self.is_in_drawer(obj) if target == "drawer" else self.is_on_plate(obj, target)
+        if action_type == "close":
+            return self.is_drawer_closed()
+        raise choice_error("action_type", action_type, ("grasp", "release", "close"))
 
     def _contact_bodies(self, obj: str) -> set[str]:
         m, d, bid = self.model, self.data, self.model.body(obj).id

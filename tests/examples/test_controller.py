@@ -1,0 +1,53 @@
+"""The EE-delta controller replays recorded actions into the recorded outcome."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pyarrow.parquet as pq
+import pytest
+
+from dataset_tools.rain_meta import read_rain_meta
+from examples.controller import EEDeltaController
+from examples.sim import TabletopSim
+from rrs.errors import ConfigError
+
+
+def _episodes(root: Path):
+    table = pq.read_table(next((root / "data").rglob("*.parquet"))).to_pandas()
+    return table.groupby("episode_index")
+
+
+def test_replaying_recorded_actions_repeats_each_demo(demo_dataset: Path) -> None:
+    meta = read_rain_meta(demo_dataset)
+    with TabletopSim() as sim:
+        for ep, d in _episodes(demo_dataset):
+            sim.set_state(np.asarray(d.iloc[0]["label.sim_state"]))
+            reports = EEDeltaController(sim).run(np.stack(d["action"].values))
+            assert all(r.ik_converged for r in reports)
+            # free-space tracking within 2 mm; pushing the drawer shut up to 1 cm into contact
+            assert max(r.tracking_error for r in reports) < 0.01
+            for s in meta.episode_subtasks(int(ep)):
+                if s.action_type != "grasp":
+                    assert sim.subtask_done(s.action_type, s.target, s.held_object), (ep, s)
+
+
+def test_a_displaced_object_makes_the_replay_fail(demo_dataset: Path) -> None:
+    meta = read_rain_meta(demo_dataset)
+    ep, d = next(iter(_episodes(demo_dataset)))
+    grasp, release = meta.episode_subtasks(int(ep))[:2]
+    with TabletopSim() as sim:
+        sim.set_state(np.asarray(d.iloc[0]["label.sim_state"]))
+        adr = sim.model.joint(f"{grasp.target}_free").qposadr[0]
+        sim.data.qpos[adr + 1] += 0.08  # 8 cm sideways: the recorded grasp closes on air
+        sim.forward()
+        EEDeltaController(sim).run(np.stack(d["action"].values))
+        assert not sim.subtask_done("release", release.target, release.held_object)
+
+
+def test_bad_action_is_rejected(demo_dataset: Path) -> None:
+    with TabletopSim() as sim:
+        c = EEDeltaController(sim)
+        with pytest.raises(ConfigError, match="7 finite"):
+            c.step(np.array([0.0, np.nan, 0, 0, 0, 0, 1]))
