@@ -1,0 +1,296 @@
+"""``rrs annotate``: a LeRobot dataset -> a labelled RAIN dataset (DESIGN.md sections 3, 4, 7).
+
+Per episode: EE poses (:mod:`annotators.ee_pose`), gripper events and arm holds, subtasks
+and hand state (:mod:`annotators.subtasks`, named by the task registry when one is given),
+progress, plan and action-chunk labels (:mod:`annotators.labels`). Then target masks for
+cameras without simulator segmentation (:mod:`annotators.mask_stage`), and DST is written
+(:mod:`annotators.output`). Where SRC carries a subtask table, the segmented boundaries are
+compared with it (:func:`annotators.report.compare_subtasks`).
+
+Example::
+
+    summary = annotate(AnnotateConfig(src=Path("demo"), out=Path("demo_labelled"),
+                                      registry="tabletop"))
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import enum
+import time
+from collections import Counter
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from tqdm import tqdm
+
+from annotators.ee_pose import EEPoser, EESource
+from annotators.gripper import GripperConfig, gripper_events, width_columns
+from annotators.labels import LabelParams, episode_labels
+from annotators.mask_stage import check_seeds, track_view
+from annotators.masks import load_tracker
+from annotators.motion import MotionConfig, still_frames
+from annotators.output import write_annotated
+from annotators.registry import TaskRegistry, load_registry
+from annotators.report import AnnotateSummary, compare_subtasks
+from annotators.seeds import BoxSeed, load_seeds
+from annotators.sim_joint import SimJointReader
+from annotators.source import EpisodeSpan, SourceDataset
+from annotators.subtasks import (
+    EpisodeSignals,
+    Segmentation,
+    rules_from_events,
+    segment_episode,
+    segmentation_from_table,
+)
+from dataset_tools import schema
+from dataset_tools.lerobot_io import check_output_path
+from dataset_tools.rain_meta import RainMeta, Subtask, has_rain_meta, read_rain_meta
+from rrs.errors import ConfigError, choice_error
+
+SUBTASK_SOURCES = ("events", "meta")
+
+
+class MaskMode(enum.Enum):
+    """What to do with box seeds for a camera that already has segmentation."""
+
+    AUTO = "auto"  # keep the simulator segmentation, track only cameras without it
+    TRACK = "track"  # replace it with tracked masks (benchmarks, checking the tracker)
+
+
+@dataclass(frozen=True)
+class AnnotateConfig:
+    """Options of ``rrs annotate``.
+
+    Attributes:
+        src: Source dataset root (never modified).
+        out: Destination root.
+        registry: Task registry file or preset name (:data:`annotators.registry.PRESETS`).
+        boxes: File of mask seed boxes (added to the registry's).
+        ee: Where EE poses come from.
+        labels: Label sizes, alpha and completion window.
+        gripper: Gripper-event thresholds.
+        motion: Arm-hold thresholds.
+        subtask_source: ``"events"`` (segment) or ``"meta"`` (use SRC's subtask table).
+        mask_mode: See :class:`MaskMode`.
+        mask_tracker: ``"opencv"`` or ``"module:attr"`` of a plug-in tracker.
+        overwrite: Replace an existing ``out``.
+        progress: Show progress bars.
+    """
+
+    src: Path
+    out: Path
+    registry: str | None = None
+    boxes: str | None = None
+    ee: EESource = field(default_factory=EESource)
+    labels: LabelParams = field(default_factory=LabelParams)
+    gripper: GripperConfig = field(default_factory=GripperConfig)
+    motion: MotionConfig = field(default_factory=MotionConfig)
+    subtask_source: str = "events"
+    mask_mode: MaskMode = MaskMode.AUTO
+    mask_tracker: str = "opencv"
+    overwrite: bool = False
+    progress: bool = True
+
+    def __post_init__(self) -> None:
+        if self.subtask_source not in SUBTASK_SOURCES:
+            raise choice_error("subtask_source", self.subtask_source, SUBTASK_SOURCES)
+        if Path(self.src).absolute() == Path(self.out).absolute():
+            raise ConfigError(f"--out {self.out} is the source dataset; SRC is never modified")
+
+
+class _Objects:
+    """Object name -> id: fixed by meta/rain, or assigned in order of appearance."""
+
+    def __init__(self, meta: RainMeta) -> None:
+        self.ids = {name: oid for oid, name in sorted(meta.objects.items())}
+        self.fixed = bool(self.ids)
+
+    def add(self, names: list[str]) -> None:
+        for name in names:
+            if name and not self.fixed and name not in self.ids:
+                self.ids[name] = max(self.ids.values(), default=0) + 1
+
+
+def _signals(
+    src: SourceDataset, span: EpisodeSpan, meta: RainMeta, cfg: AnnotateConfig, joints: Any
+) -> EpisodeSignals:
+    state, actions = src.episode(span, schema.STATE), src.episode(span, schema.ACTION)
+    wcols = width_columns(src.state_names)
+    width = np.abs(state[:, wcols]).sum(axis=1) if wcols else None
+    events = gripper_events(actions, width, space=meta.action_space, config=cfg.gripper)
+    kind = meta.action_space.kind
+    still = still_frames(
+        actions,
+        kind=kind,
+        arm_dims=6 if kind == "ee_delta" else src.action_dim - 1,
+        config=cfg.motion,
+    )
+    joint = None
+    if joints is not None:
+        sim = src.episode(span, schema.SIM_STATE)
+        joint = lambda name: joints().joint(sim, name)  # noqa: E731
+    return EpisodeSignals(
+        span.index,
+        span.length,
+        tuple(events),
+        still,
+        hold_search=int(round(cfg.motion.hold_search_s * src.fps)),
+        min_hold=cfg.motion.min_hold_frames,
+        joint=joint,
+    )
+
+
+def _segment(
+    src: SourceDataset,
+    span: EpisodeSpan,
+    meta: RainMeta,
+    cfg: AnnotateConfig,
+    registry: TaskRegistry | None,
+    objects: _Objects,
+    joints: Any,
+) -> Segmentation:
+    if cfg.subtask_source == "meta":
+        return segmentation_from_table(meta.episode_subtasks(span.index), span.length)
+    sig = _signals(src, span, meta, cfg, joints)
+    rules = (
+        registry.resolve(span.task, episode=span.index)
+        if registry
+        else rules_from_events(sig.events)
+    )
+    objects.add([n for r in rules for n in (r.target, r.held_object or "")])
+    return segment_episode(sig, rules, objects=objects.ids)
+
+
+def _lazy_joints(src: SourceDataset, meta: RainMeta) -> Any:
+    if schema.SIM_STATE not in src.features or "sim_state_spec" not in meta.extra:
+        return None
+    cache: list[SimJointReader] = []
+
+    def get() -> SimJointReader:
+        if not cache:
+            cache.append(SimJointReader(src.root, str(meta.extra["sim_state_spec"])))
+        return cache[0]
+
+    return get
+
+
+def annotate(cfg: AnnotateConfig) -> AnnotateSummary:
+    """Annotate ``cfg.src`` into ``cfg.out``; returns the summary."""
+    t0 = time.perf_counter()
+    check_output_path(cfg.out, overwrite=cfg.overwrite)
+    registry = load_registry(cfg.registry) if cfg.registry else None
+    seeds: tuple[BoxSeed, ...] = (registry.boxes if registry else ()) + (
+        load_seeds(cfg.boxes) if cfg.boxes else ()
+    )
+    tracker = load_tracker(cfg.mask_tracker) if seeds else None
+    src = SourceDataset(cfg.src)
+    meta = read_rain_meta(cfg.src) if has_rain_meta(cfg.src) else RainMeta()
+    truth = list(meta.subtasks)
+    types = (
+        list(registry.action_types)
+        if registry and registry.action_types
+        else list(meta.action_types)
+    )
+    objects = _Objects(meta)
+    if registry is not None:
+        registry.check_names(objects.ids if objects.fixed else (), types)
+    poser = EEPoser(cfg.ee, meta.robot, src.state_names)
+    joints = _lazy_joints(src, meta)
+    parts: dict[str, list[Any]] = {}
+    rows: list[Subtask] = []
+    summary = AnnotateSummary(src=str(cfg.src), out=str(Path(cfg.out).absolute()))
+    for span in tqdm(src.episodes, desc="annotate", unit="ep", disable=not cfg.progress):
+        seg = _segment(src, span, meta, cfg, registry, objects, joints)
+        ee = poser(src.episode(span, schema.STATE))
+        labels = episode_labels(
+            ee,
+            seg,
+            src.episode(span, schema.ACTION),
+            action_types=types,
+            fps=src.fps,
+            params=cfg.labels,
+        )
+        for k, v in labels.items():
+            parts.setdefault(k, []).append(v)
+        rows.extend(seg.subtasks)
+        summary.trailing_frames += seg.trailing
+    all_labels = {k: np.concatenate(v) for k, v in parts.items()}
+    features = schema.frame_label_features(
+        src.action_dim, chunk=cfg.labels.chunk, plan=cfg.labels.plan
+    )
+    summary.seconds["labels"] = time.perf_counter() - t0
+    t1 = time.perf_counter()
+    features += _masks(src, seeds, objects, tracker, cfg, all_labels, summary)
+    summary.seconds["masks"] = time.perf_counter() - t1
+    t2 = time.perf_counter()
+    out_meta = dataclasses.replace(
+        meta,
+        action_types=types,
+        objects={i: n for n, i in objects.ids.items()},
+        shapes={**meta.shapes, **schema.logical_shapes(features)},
+        label_params=cfg.labels.to_meta(),
+        subtasks=rows,
+    )
+    spans = [(s.index, s.start, s.stop) for s in src.episodes]
+    write_annotated(
+        src.lerobot,
+        Path(cfg.out),
+        features=features,
+        labels=all_labels,
+        episodes=spans,
+        meta=out_meta,
+        overwrite=cfg.overwrite,
+    )
+    summary.seconds["write"] = time.perf_counter() - t2
+    summary.episodes, summary.frames, summary.subtasks = (
+        len(spans),
+        len(src.columns["action"]),
+        len(rows),
+    )
+    summary.action_types = dict(Counter(r.action_type for r in rows))
+    summary.unnamed_targets = sum(1 for r in rows if not r.target)
+    summary.boundary = compare_subtasks(rows, truth) if cfg.subtask_source == "events" else None
+    summary.seconds["total"] = time.perf_counter() - t0
+    return summary
+
+
+def _masks(
+    src: SourceDataset,
+    seeds: tuple[BoxSeed, ...],
+    objects: _Objects,
+    tracker: Any,
+    cfg: AnnotateConfig,
+    labels: dict[str, Any],
+    summary: AnnotateSummary,
+) -> tuple[schema.LabelFeature, ...]:
+    objects.add([s.object for s in seeds])
+    check_seeds(seeds, src, objects.ids)
+    added = []
+    for view in src.views:
+        mine = [s for s in seeds if s.view == view]
+        has_seg = src.has_segmentation(view)
+        if has_seg and (not mine or cfg.mask_mode is MaskMode.AUTO):
+            summary.masks[view] = "simulator segmentation passed through" + (
+                f" ({len(mine)} seeds ignored)" if mine else ""
+            )
+            continue
+        if not mine:
+            summary.masks[view] = "none (no segmentation, no seed boxes)"
+            continue
+        bar = tqdm(
+            total=len({s.episode for s in mine}),
+            desc=f"masks {view}",
+            unit="ep",
+            disable=not cfg.progress,
+        )
+        feat = schema.segmentation_feature(view, *src.image_size(view))
+        labels[feat.name] = track_view(
+            src, view, mine, objects.ids, tracker, progress=lambda b=bar: b.update(1)
+        )
+        bar.close()
+        added.append(feat)
+        summary.masks[view] = f"tracked from {len(mine)} seed boxes ({cfg.mask_tracker})"
+    return tuple(added)

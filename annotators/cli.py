@@ -1,0 +1,137 @@
+"""``rrs annotate`` and ``rrs inspect``: thin wrappers that build a config and call the library.
+
+Registered in :data:`rrs.cli.COMMANDS`; heavy imports happen inside the command functions.
+"""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+from typing import Any
+
+from rrs.cli import add_json_option
+
+
+def cmd_annotate(args: argparse.Namespace) -> Any:
+    """``rrs annotate``: label a LeRobot dataset for RAIN."""
+    from annotators.annotate import AnnotateConfig, MaskMode, annotate
+    from annotators.ee_pose import EESource
+    from annotators.labels import LabelParams
+    from annotators.progress import ProgressParams
+
+    ee = EESource(
+        kind="state" if args.ee_from_state is not None else "fk",
+        urdf=args.robot,
+        ee_frame=args.ee_frame,
+        joints=tuple(args.joints) if args.joints else None,
+        state_offset=args.ee_from_state or 0,
+    )
+    labels = LabelParams(
+        chunk=args.chunk,
+        plan=args.plan,
+        progress=ProgressParams(alpha=args.alpha, completion_window=args.completion_window),
+    )
+    cfg = AnnotateConfig(
+        src=Path(args.src),
+        out=Path(args.out),
+        registry=args.registry,
+        boxes=args.boxes,
+        ee=ee,
+        labels=labels,
+        subtask_source=args.subtasks,
+        mask_mode=MaskMode.TRACK if args.replace_segmentation else MaskMode.AUTO,
+        mask_tracker=args.mask_tracker,
+        overwrite=args.overwrite,
+        progress=not args.quiet,
+    )
+    summary = annotate(cfg)
+    print(summary.to_text())
+    return summary
+
+
+def register_annotate(sub: Any) -> None:
+    """Add ``rrs annotate`` to the subcommand parsers ``sub``."""
+    p = sub.add_parser(
+        "annotate",
+        help="add RAIN labels (subtasks, masks, progress, plans, chunks) to a LeRobot dataset",
+    )
+    p.add_argument("src", help="source LeRobot v3 dataset (never modified)")
+    p.add_argument("--out", required=True, help="output dataset directory")
+    p.add_argument("--registry", help="task registry file (YAML/JSON) or preset name (tabletop)")
+    p.add_argument("--boxes", help="file of seed boxes for cameras without segmentation")
+    p.add_argument(
+        "--robot", metavar="URDF", help="URDF for forward kinematics (default: meta/rain robot)"
+    )
+    p.add_argument("--ee-frame", help="EE frame of the URDF (default: meta/rain robot)")
+    p.add_argument("--joints", nargs="+", help="arm joint names in observation.state")
+    p.add_argument(
+        "--ee-from-state",
+        type=int,
+        metavar="OFFSET",
+        help="read the EE pose from observation.state[OFFSET:OFFSET+6] "
+        "(position + axis-angle) instead of forward kinematics",
+    )
+    p.add_argument("--alpha", type=float, default=10.0, help="S_dist alpha, 1/m (default 10)")
+    p.add_argument(
+        "--completion-window",
+        type=float,
+        default=0.25,
+        help="seconds before a subtask end with completion 1 (default 0.25)",
+    )
+    p.add_argument("--chunk", type=int, default=16, help="action chunk length H (default 16)")
+    p.add_argument("--plan", type=int, default=8, help="plan waypoints N (default 8)")
+    p.add_argument(
+        "--subtasks",
+        choices=("events", "meta"),
+        default="events",
+        help="segment from gripper events (default) or use SRC's subtask table",
+    )
+    p.add_argument(
+        "--mask-tracker",
+        default="opencv",
+        help="'opencv' or module:attr of a plug-in tracker (e.g. SAM 2)",
+    )
+    p.add_argument(
+        "--replace-segmentation",
+        action="store_true",
+        help="track seeded cameras even where simulator segmentation exists",
+    )
+    p.add_argument("--overwrite", action="store_true", help="replace an existing --out")
+    p.add_argument("--quiet", action="store_true", help="no progress bars")
+    add_json_option(p)
+    p.set_defaults(func=cmd_annotate)
+
+
+def cmd_inspect(args: argparse.Namespace) -> Any:
+    """``rrs inspect``: draw an episode's labels."""
+    from annotators.inspection import InspectConfig, inspect_episode
+
+    cfg = InspectConfig(
+        dataset=Path(args.dataset),
+        episode=args.episode,
+        out=Path(args.out),
+        frames=tuple(args.frames) if args.frames else None,
+        scale=args.scale,
+        video=not args.no_video,
+    )
+    summary = inspect_episode(cfg)
+    print(summary.to_text())
+    return summary
+
+
+def register_inspect(sub: Any) -> None:
+    """Add ``rrs inspect`` to the subcommand parsers ``sub``."""
+    p = sub.add_parser("inspect", help="draw an annotated episode: masks, plans, timeline")
+    p.add_argument("dataset", help="annotated dataset")
+    p.add_argument("--episode", type=int, required=True)
+    p.add_argument(
+        "--frames",
+        type=int,
+        nargs="+",
+        help="episode-local frames to draw (default: start, interaction and end of every subtask)",
+    )
+    p.add_argument("--out", required=True, help="output directory")
+    p.add_argument("--scale", type=int, default=4, help="image upscaling factor (default 4)")
+    p.add_argument("--no-video", action="store_true", help="skip the episode MP4")
+    add_json_option(p)
+    p.set_defaults(func=cmd_inspect)

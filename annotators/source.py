@@ -1,0 +1,121 @@
+"""The source dataset as the annotators read it: checked features, per-episode arrays.
+
+Checks (each failure a :class:`DatasetError` naming the dataset, feature, episode, frame):
+``observation.state`` and ``action`` exist, at least one camera exists, and state and
+actions are finite.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from dataset_tools import schema
+from dataset_tools.lerobot_io import open_dataset
+from rrs.errors import DatasetError
+
+
+@dataclass(frozen=True)
+class EpisodeSpan:
+    """One episode: its index, task text and rows ``[start, stop)`` of the dataset."""
+
+    index: int
+    task: str
+    start: int
+    stop: int
+
+    @property
+    def length(self) -> int:
+        """Number of frames."""
+        return self.stop - self.start
+
+
+def feature_names(info: dict[str, Any]) -> list[str] | None:
+    """Component names of a vector feature (lists, or lerobot's older ``{"motors": [...]}``)."""
+    names = info.get("names")
+    if isinstance(names, dict):
+        names = next(iter(names.values()), None)
+    return [str(n) for n in names] if isinstance(names, list) else None
+
+
+class SourceDataset:
+    """A LeRobot dataset opened for annotation.
+
+    Args:
+        root: Dataset root.
+    """
+
+    def __init__(self, root: str | Path) -> None:
+        self.root = Path(root)
+        self.lerobot = open_dataset(self.root)
+        feats = self.lerobot.meta.features
+        for key in (schema.STATE, schema.ACTION):
+            if key not in feats:
+                raise DatasetError(
+                    f"{self.root}: feature {key!r} is missing; annotation needs "
+                    f"observation.state and action (features: {sorted(feats)})"
+                )
+        self.views = tuple(
+            k[len(schema.IMAGE_PREFIX) :] for k in feats if k.startswith(schema.IMAGE_PREFIX)
+        )
+        if not self.views:
+            raise DatasetError(f"{self.root}: no camera feature observation.images.<view>")
+        self.features: dict[str, Any] = dict(feats)
+        self.fps = float(self.lerobot.meta.fps)
+        self.state_names = feature_names(feats[schema.STATE])
+        self.action_dim = int(feats[schema.ACTION]["shape"][0])
+        self.episodes = self._spans()
+        cols = [schema.STATE, schema.ACTION, "episode_index"]
+        if schema.SIM_STATE in feats:
+            cols.append(schema.SIM_STATE)
+        table = self.lerobot.hf_dataset.select_columns(cols).with_format("numpy")[:]
+        self.columns: dict[str, NDArray[Any]] = {k: np.asarray(table[k]) for k in cols}
+        self._check_rows()
+
+    def _spans(self) -> list[EpisodeSpan]:
+        eps = self.lerobot.meta.episodes
+        spans = []
+        for row in eps:
+            tasks = row["tasks"]
+            spans.append(
+                EpisodeSpan(
+                    int(row["episode_index"]),
+                    str(tasks[0]) if tasks else "",
+                    int(row["dataset_from_index"]),
+                    int(row["dataset_to_index"]),
+                )
+            )
+        return sorted(spans, key=lambda s: s.start)
+
+    def _check_rows(self) -> None:
+        ep = self.columns["episode_index"].reshape(-1)
+        for span in self.episodes:
+            if np.any(ep[span.start : span.stop] != span.index):
+                raise DatasetError(
+                    f"{self.root}: rows {span.start}..{span.stop - 1} are not all "
+                    f"episode {span.index} (meta/episodes disagrees with data)"
+                )
+            for key in (schema.STATE, schema.ACTION):
+                bad = ~np.isfinite(self.columns[key][span.start : span.stop]).all(axis=1)
+                if bad.any():
+                    raise DatasetError(
+                        f"{self.root}: episode {span.index} frame "
+                        f"{int(np.flatnonzero(bad)[0])}: {key} has NaN or inf"
+                    )
+
+    def episode(self, span: EpisodeSpan, key: str) -> NDArray[Any]:
+        """Rows of column ``key`` for one episode."""
+        return self.columns[key][span.start : span.stop]
+
+    def has_segmentation(self, view: str) -> bool:
+        """Whether the dataset carries ``label.segmentation.<view>``."""
+        return f"{schema.SEGMENTATION_PREFIX}{view}" in self.features
+
+    def image_size(self, view: str) -> tuple[int, int]:
+        """(height, width) of a camera's images."""
+        h, w = self.features[f"{schema.IMAGE_PREFIX}{view}"]["shape"][:2]
+        return int(h), int(w)
