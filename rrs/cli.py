@@ -68,6 +68,8 @@ def add_json_option(parser: argparse.ArgumentParser) -> None:
 COMMANDS: tuple[str, ...] = (
     "rrs.cli:register_demo_data",
     "rain_model.cli:register_train",
+    "annotators.cli:register_annotate",
+    "annotators.cli:register_inspect",
 )
 
 
