@@ -70,6 +70,8 @@ COMMANDS: tuple[str, ...] = (
     "rain_model.cli:register_train",
     "annotators.cli:register_annotate",
     "annotators.cli:register_inspect",
+    "examples.eval_cli:register_eval",
+    "examples.eval_cli:register_ablate",
 )
 
 

@@ -1,0 +1,95 @@
+"""``rrs eval`` and ``rrs ablate``: argument parsing only (imports stay light)."""
+
+from __future__ import annotations
+
+import argparse
+from typing import Any
+
+from rrs.cli import add_json_option
+
+
+def cmd_eval(args: argparse.Namespace) -> Any:
+    """``rrs eval CHECKPOINT... --split NAME...``."""
+    from examples.evaluation.evaluate import EvalRequest, evaluate
+    from examples.evaluation.table import plot_table, write_table
+
+    req = EvalRequest(checkpoints=tuple(args.checkpoints), splits=tuple(args.split),
+                      variants=tuple(args.variants or ()), render_size=args.render_size,
+                      max_episodes=args.max_episodes, open_loop=args.open_loop,
+                      stride=args.stride, device=args.device,
+                      progress=not args.quiet)  # fmt: skip
+    summary = evaluate(req)
+    print(summary.to_text())
+    if args.table:
+        write_table(args.table, summary.rows(), summary.splits)
+    if args.plot:
+        plot_table(args.plot, summary.rows(), summary.splits)
+    return summary
+
+
+def register_eval(sub: Any) -> None:
+    """Add ``rrs eval`` to the subcommand parsers ``sub``."""
+    p = sub.add_parser("eval", help="closed-loop success of RAIN checkpoints on the MuJoCo splits")
+    p.add_argument(
+        "checkpoints",
+        nargs="+",
+        metavar="CHECKPOINT",
+        help="trained RAIN directories (rrs train --output-dir)",
+    )
+    p.add_argument(
+        "--split",
+        nargs="+",
+        default=["all"],
+        help="id, object, layout, task, all, or a split JSON file (default: all)",
+    )
+    p.add_argument("--variants", nargs="+", help="row label per checkpoint (default: dir names)")
+    p.add_argument("--render-size", type=int, default=64, help="image size, pixels")
+    p.add_argument("--max-episodes", type=int, help="only the first N episodes of each split")
+    p.add_argument(
+        "--open-loop",
+        action="store_true",
+        help="also plan-endpoint and action-chunk errors on demonstrated episodes",
+    )
+    p.add_argument("--stride", type=int, default=8, help="frame stride of open-loop samples")
+    p.add_argument("--device", default="cpu")
+    p.add_argument("--table", help="write the Markdown table here")
+    p.add_argument("--plot", help="write the PNG bar chart here")
+    p.add_argument("--quiet", action="store_true", help="no progress bars")
+    add_json_option(p)
+    p.set_defaults(func=cmd_eval)
+
+
+def cmd_ablate(args: argparse.Namespace) -> Any:
+    """``rrs ablate --out DIR``."""
+    from examples.ablation import AblationConfig, run_ablation
+
+    cfg = AblationConfig(out=args.out, episodes=args.episodes, resolution=args.resolution,
+                         seed=args.seed, stage1_steps=args.stage1_steps,
+                         stage2_steps=args.stage2_steps, variants=tuple(args.variants),
+                         splits=tuple(args.split), max_episodes=args.max_episodes,
+                         open_loop=not args.no_open_loop, resume=args.resume)  # fmt: skip
+    summary = run_ablation(cfg)
+    print(summary.to_text())
+    return summary
+
+
+def register_ablate(sub: Any) -> None:
+    """Add ``rrs ablate`` to the subcommand parsers ``sub``."""
+    from examples.ablation import VARIANTS
+
+    p = sub.add_parser("ablate", help="no retarget vs linear vs RRS: train rain-tiny, evaluate")
+    p.add_argument("--out", required=True, help="work directory (datasets, runs, table)")
+    p.add_argument("--episodes", type=int, default=15, help="demo episodes")
+    p.add_argument("--resolution", type=int, default=64, help="demo image size, pixels")
+    p.add_argument("--seed", type=int, default=0, help="demo, augment and training seed")
+    p.add_argument("--stage1-steps", type=int, default=300)
+    p.add_argument("--stage2-steps", type=int, default=100)
+    p.add_argument("--variants", nargs="+", default=list(VARIANTS), choices=VARIANTS)
+    p.add_argument("--split", nargs="+", default=["all"])
+    p.add_argument("--max-episodes", type=int, help="only the first N episodes of each split")
+    p.add_argument("--no-open-loop", action="store_true", help="skip the open-loop errors")
+    p.add_argument(
+        "--resume", action="store_true", help="skip steps whose output already exists in --out"
+    )
+    add_json_option(p)
+    p.set_defaults(func=cmd_ablate)

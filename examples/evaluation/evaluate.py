@@ -1,0 +1,132 @@
+"""``rrs eval``: closed-loop success (and open-loop errors) of checkpoints on the splits.
+
+Several checkpoints can be evaluated in one call: they share the simulator and the rendered
+open-loop samples, and each row of the result names its checkpoint's variant (by default
+the checkpoint directory's name).
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+from typing import Any
+
+from examples.evaluation.closed_loop import evaluate_split
+from examples.evaluation.open_loop import collect_samples, open_loop_errors
+from examples.evaluation.splits import check_split_names, load_split
+from examples.evaluation.table import TableRow
+from examples.sim import TabletopSim
+from rrs.errors import ConfigError
+
+
+@dataclass(frozen=True)
+class EvalRequest:
+    """Options of ``rrs eval``.
+
+    Attributes:
+        checkpoints: ``RainPolicy.from_pretrained`` directories.
+        splits: Split names (``"all"`` for every split) or JSON paths.
+        variants: Row label per checkpoint (default: the directory names).
+        render_size: Image size of the rollouts, pixels (the training data's resolution).
+        max_episodes: Evaluate only the first episodes of each split.
+        open_loop: Also compute open-loop errors on the demonstrated episodes.
+        stride: Frame stride of the open-loop samples.
+        device: Torch device of the policies.
+        progress: Show progress bars.
+    """
+
+    checkpoints: tuple[str, ...]
+    splits: tuple[str, ...] = ("all",)
+    variants: tuple[str, ...] = ()
+    render_size: int = 64
+    max_episodes: int | None = None
+    open_loop: bool = False
+    stride: int = 8
+    device: str = "cpu"
+    progress: bool = True
+
+    def __post_init__(self) -> None:
+        if not self.checkpoints:
+            raise ConfigError("give at least one checkpoint directory")
+        for c in self.checkpoints:
+            if not (Path(c) / "config.json").is_file():
+                raise ConfigError(f"{c} is not a RAIN checkpoint (no config.json)")
+        if self.variants and len(self.variants) != len(self.checkpoints):
+            raise ConfigError(f"{len(self.variants)} variant names for "
+                              f"{len(self.checkpoints)} checkpoints")  # fmt: skip
+        if self.max_episodes is not None and self.max_episodes < 1:
+            raise ConfigError(f"max_episodes={self.max_episodes}: must be at least 1")
+
+
+@dataclass
+class EvalSummary:
+    """What ``rrs eval`` measured: ``results[variant][split]`` dictionaries."""
+
+    checkpoints: dict[str, str]
+    splits: list[str]
+    results: dict[str, dict[str, dict[str, Any]]] = field(default_factory=dict)
+    seconds: float = 0.0
+
+    def rows(self) -> list[TableRow]:
+        """One :class:`TableRow` per variant."""
+        out = []
+        for v, per in self.results.items():
+            ol = {s: r for s, r in per.items() if "interaction_error_m" in r}
+            out.append(TableRow(
+                v, {s: r["successes"] for s, r in per.items()},
+                {s: r["episodes"] for s, r in per.items()},
+                {s: r["interaction_error_m"] for s, r in ol.items()},
+                {s: r["chunk_mae"] for s, r in ol.items()},
+            ))  # fmt: skip
+        return out
+
+    def to_text(self) -> str:
+        """A one-screen summary."""
+        lines = [f"rrs eval: {len(self.checkpoints)} checkpoint(s), {self.seconds:.0f} s"]
+        for v, per in self.results.items():
+            lines.append(f"  {v} ({self.checkpoints[v]})")
+            for s, r in per.items():
+                ol = (f", plan end err {100 * r['interaction_error_m']:.1f} cm, chunk MAE "
+                      f"{r['chunk_mae']:.3f}" if "interaction_error_m" in r else "")  # fmt: skip
+                lines.append(f"    {s:7s} success {r['successes']}/{r['episodes']} "
+                             f"{r['outcomes']}{ol}")  # fmt: skip
+        return "\n".join(lines)
+
+
+def evaluate(req: EvalRequest) -> EvalSummary:
+    """Run the closed-loop (and open-loop) evaluation of ``req``."""
+    from rain_model.policy import RainPolicy
+
+    t0 = time.perf_counter()
+    names = check_split_names(req.splits)
+    variants = req.variants or tuple(Path(c).name for c in req.checkpoints)
+    policies = {v: RainPolicy.from_pretrained(c, device=req.device)
+                for v, c in zip(variants, req.checkpoints, strict=True)}  # fmt: skip
+    summary = EvalSummary(dict(zip(variants, req.checkpoints, strict=True)), list(names))
+    with TabletopSim() as sim:
+        for name in names:
+            split = load_split(name)
+            if req.max_episodes:
+                split = type(split)(split.name, split.description,
+                                    split.episodes[: req.max_episodes])  # fmt: skip
+            views = next(iter(policies.values())).config.model.views
+            samples = (collect_samples(split, sim=sim, views=views, render_size=req.render_size,
+                                       stride=req.stride) if req.open_loop else [])  # fmt: skip
+            for v, policy in policies.items():
+                res = evaluate_split(policy, split, sim=sim, render_size=req.render_size,
+                                     progress=req.progress)  # fmt: skip
+                entry: dict[str, Any] = {
+                    "successes": sum(e.success for e in res.episodes),
+                    "episodes": len(res.episodes), "success_rate": res.success_rate,
+                    "outcomes": res.outcomes(),
+                    "per_episode": [asdict(e) | {"outcome": e.outcome.value}
+                                    for e in res.episodes],
+                }  # fmt: skip
+                if samples:
+                    ol = open_loop_errors(policy, name, samples)
+                    entry |= {"samples": ol.samples, "chunk_mae": ol.chunk_mae,
+                              "interaction_error_m": ol.interaction_error_m}  # fmt: skip
+                summary.results.setdefault(v, {})[name] = entry
+    summary.seconds = time.perf_counter() - t0
+    return summary

@@ -1,0 +1,113 @@
+"""Open-loop errors on held-out demonstrations: final plan waypoint and action chunk.
+
+The scripted demonstrator solves each episode of a split (physics only); every ``stride``-th
+frame from a subtask's start up to its interaction frame is restored from the recorded
+simulator state and rendered, and the policy is queried with the subtask's action type and
+target masks. Against the demonstration:
+
+- interaction-point error: ``|plan[-1] - p_int|`` (m), ``p_int`` the TCP position (forward
+  kinematics of the joint state) at the subtask's interaction frame, which is what the
+  annotators put as the plan's last waypoint;
+- action-chunk error: mean absolute difference to the next ``H`` recorded actions, over the
+  steps before the episode's end, in the dataset's action units.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from examples import scene
+from examples.demonstrator import Demonstrator, DemoStatus
+from examples.evaluation.splits import Split
+from examples.sim import CAMERAS, TabletopSim
+from rrs.errors import ConfigError, RainError
+
+if TYPE_CHECKING:
+    from rain_model.policy import RainPolicy
+
+IMAGE_PREFIX = "observation.images."
+
+
+@dataclass(frozen=True)
+class OpenLoopSample:
+    """One query with its demonstrated answer.
+
+    Attributes:
+        episode: Episode id. action_type, target: the subtask queried.
+        observation: Images per view and ``observation.state``.
+        masks: Target mask (H, W) per view.
+        interaction_point: Demonstrated interaction point (3,), m.
+        chunk: The next recorded actions (H, A); rows past the episode's end are zeros.
+        valid: (H,) bool, rows inside the episode.
+    """
+
+    episode: str
+    action_type: str
+    target: str
+    observation: dict[str, Any]
+    masks: dict[str, NDArray[np.float32]]
+    interaction_point: NDArray[np.float64]
+    chunk: NDArray[np.float32]
+    valid: NDArray[np.bool_]
+
+
+@dataclass(frozen=True)
+class OpenLoopResult:
+    """Mean errors of one policy on one split's samples."""
+
+    split: str
+    samples: int
+    interaction_error_m: float
+    chunk_mae: float
+
+
+def collect_samples(split: Split, *, sim: TabletopSim, views: Sequence[str] = CAMERAS,
+                    render_size: int = 64, stride: int = 8,
+                    chunk_size: int = 16) -> list[OpenLoopSample]:  # fmt: skip
+    """Demonstrate every episode of ``split`` and render every ``stride``-th frame."""
+    if stride < 1 or chunk_size < 1:
+        raise ConfigError(f"stride={stride}, chunk_size={chunk_size}: both must be >= 1")
+    demo = Demonstrator(sim, render_size=None)
+    out: list[OpenLoopSample] = []
+    for spec in split.episodes:
+        ep = demo.run(spec.task, spec.layout)
+        if ep.status is not DemoStatus.SUCCESS:
+            raise RainError(f"{spec.id}: the demonstrator failed ({ep.reason})")
+        actions, n = ep.actions, len(ep.frames)
+        for rec in ep.subtasks:
+            p_int = demo.robot.fk(ep.frames[rec.interaction_frame].state[:7].astype(float))[0]
+            tid = scene.INSTANCE_IDS[rec.spec.target]
+            for t in range(rec.start, rec.interaction_frame + 1, stride):
+                sim.set_state(ep.frames[t].sim_state)
+                obs: dict[str, Any] = {"observation.state": ep.frames[t].state}
+                masks = {}
+                for v in views:
+                    frame = sim.render(v, render_size)
+                    obs[IMAGE_PREFIX + v] = frame.rgb
+                    masks[v] = (frame.instances == tid).astype(np.float32)
+                idx = np.arange(t, t + chunk_size)
+                chunk = np.where((idx < n)[:, None], actions[np.minimum(idx, n - 1)], 0.0)
+                out.append(OpenLoopSample(spec.id, rec.spec.action_type, rec.spec.target, obs,
+                                          masks, p_int, chunk.astype(np.float32),
+                                          idx < n))  # fmt: skip
+    return out
+
+
+def open_loop_errors(policy: RainPolicy, split: str, samples: Sequence[OpenLoopSample], *,
+                     seed: int = 0) -> OpenLoopResult:  # fmt: skip
+    """Mean interaction-point and chunk errors of ``policy`` over ``samples``."""
+    if not samples:
+        raise ConfigError(f"split {split!r}: no open-loop samples")
+    point, chunk = [], []
+    for s in samples:
+        out = policy.predict(s.observation, s.action_type, s.masks, seed=seed)
+        point.append(float(np.linalg.norm(out.plan[-1] - s.interaction_point)))
+        h = min(len(out.chunk), len(s.chunk))
+        valid = s.valid[:h]
+        chunk.append(float(np.abs(out.chunk[:h][valid] - s.chunk[:h][valid]).mean()))
+    return OpenLoopResult(split, len(samples), float(np.mean(point)), float(np.mean(chunk)))

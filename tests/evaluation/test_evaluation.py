@@ -1,0 +1,146 @@
+"""The env adapter, closed- and open-loop evaluation on a few-step checkpoint, and the table."""
+
+from __future__ import annotations
+
+import json
+from dataclasses import replace
+
+import numpy as np
+import pytest
+from PIL import Image
+
+from examples import scene
+from examples.demonstrator import Demonstrator
+from examples.evaluation.closed_loop import evaluate_split, run_episode
+from examples.evaluation.env import EpisodeEnded, SimEnv
+from examples.evaluation.open_loop import collect_samples, open_loop_errors
+from examples.evaluation.splits import Split, load_split
+from examples.evaluation.success import Outcome
+from examples.evaluation.table import TableRow, plot_table, read_table, write_table
+from rain_model.policy import PolicyOutput
+from rain_model.runner import SubtaskSpec
+from rrs.cli import main
+
+ID = load_split("id")
+
+
+def _short(split: Split, n: int, steps: int) -> Split:
+    eps = tuple(replace(e, max_env_steps=steps) for e in split.episodes[:n])
+    return Split(split.name, split.description, eps)
+
+
+def test_masks_are_the_segmentation_of_the_registry_target(sim):
+    env = SimEnv(sim, render_size=48)
+    env.reset(ID.episodes[0])
+    obs = env.observe()
+    assert obs["observation.images.agentview"].shape == (48, 48, 3)
+    for spec in ID.episodes[0].registry:
+        masks = env.target_masks(SubtaskSpec(spec.action_type, spec.target))
+        ids = sim.render("agentview", 48).instances
+        np.testing.assert_array_equal(masks["agentview"], ids == scene.INSTANCE_IDS[spec.target])
+        assert masks["agentview"].sum() > 0  # objects and plates are in view at the start
+    assert env.subtasks_reached == 1 and env.queries == 2
+
+
+def test_replaying_the_demonstration_succeeds_at_its_goal(sim):
+    """The scripted actions through the env's controller reach the goal: SUCCESS, early."""
+    e = ID.episodes[0]
+    ep = Demonstrator(sim, render_size=None).run(e.task, e.layout)
+    env = SimEnv(sim, render_size=32)
+    env.reset(e)
+    with pytest.raises(EpisodeEnded):
+        for a in ep.actions:
+            env.step(a)
+    assert env.outcome is Outcome.SUCCESS
+    assert env.env_steps < len(ep.actions)  # judged every step: ends at the first success
+
+
+def test_closed_loop_rollouts_are_seeded_and_respect_the_budget(checkpoint, sim):
+    from rain_model.policy import RainPolicy
+
+    policy = RainPolicy.from_pretrained(checkpoint)
+    split = _short(ID, 2, 24)
+    res = evaluate_split(policy, split, sim=sim, render_size=32)
+    assert len(res.episodes) == 2
+    for r in res.episodes:
+        assert r.outcome in set(Outcome)
+        if r.outcome is Outcome.TIMEOUT:
+            assert r.env_steps == 24
+        assert r.env_steps <= 24 + 10 and r.policy_queries >= 1
+        assert r.env_steps <= 8 * r.policy_queries + 10  # 8 actions per chunk (+ settle)
+    assert res.success_rate == sum(r.success for r in res.episodes) / 2
+    again = run_episode(policy, SimEnv(sim, render_size=32), split.episodes[0])
+    assert again == res.episodes[0]  # the episode seed fixes the flow noise
+
+
+def test_open_loop_errors_against_the_demonstration(sim):
+    split = _short(load_split("task"), 1, 999)  # 2 subtasks of place_two's second half
+    samples = collect_samples(split, sim=sim, render_size=32, stride=10)
+    assert {s.action_type for s in samples} == {"grasp", "release"}
+    for s in samples:
+        assert s.chunk.shape == (16, 7) and s.valid.dtype == bool
+        if s.action_type == "grasp":  # interaction point: the TCP at the closing frame
+            assert s.interaction_point[2] < 0.05
+        assert s.masks["agentview"].shape == (32, 32)
+    by_state = {s.observation["observation.state"].tobytes(): s for s in samples}
+    assert len(by_state) == len(samples)
+
+    class Exact:
+        def __init__(self, offset):
+            self.offset = offset
+
+        def predict(self, observation, action_type, masks=None, *, seed=None):
+            s = by_state[observation["observation.state"].tobytes()]
+            plan = np.tile(s.interaction_point + [self.offset, 0, 0], (8, 1))
+            return PolicyOutput(s.chunk + self.offset, plan, 0.0, 0.0, 0.0)
+
+    exact = open_loop_errors(Exact(0.0), "task", samples)  # type: ignore[arg-type]
+    assert exact.interaction_error_m == 0.0 and exact.chunk_mae == 0.0
+    off = open_loop_errors(Exact(0.03), "task", samples)  # type: ignore[arg-type]
+    assert off.interaction_error_m == pytest.approx(0.03)
+    assert off.chunk_mae == pytest.approx(0.03, rel=1e-5)
+
+
+def test_table_is_parsed_back_and_plotted(tmp_path):
+    splits = ["id", "object", "layout", "task"]
+    rows = [
+        TableRow(
+            "plain",
+            dict(zip(splits, (1, 0, 2, 0), strict=True)),
+            dict.fromkeys(splits, 6),
+            {"id": 0.05},
+            {"id": 0.2},
+        ),
+        TableRow("rrs", dict(zip(splits, (3, 1, 2, 1), strict=True)), dict.fromkeys(splits, 6)),
+    ]
+    path = write_table(tmp_path / "t.md", rows, splits, preamble="# title", epilogue="end")
+    got_splits, got = read_table(path)
+    assert got_splits == splits
+    assert [(r.variant, dict(r.successes), dict(r.episodes)) for r in got] == [
+        (r.variant, r.successes, r.episodes) for r in rows
+    ]
+    assert got[1].average(splits) == pytest.approx((3 + 1 + 2 + 1) / 24)
+    text = path.read_text()
+    assert "| plain | id | 5.00 | 0.2000 |" in text and text.endswith("end\n")
+    png = plot_table(tmp_path / "t.png", rows, splits)
+    assert Image.open(png).size[0] > 200
+
+
+def test_rrs_eval_command_writes_json(checkpoint, tmp_path):
+    split = _short(load_split("task"), 1, 16)
+    (tmp_path / "s.json").write_text(split.to_json())
+    out = tmp_path / "eval.json"
+    rc = main(["eval", str(checkpoint), "--split", str(tmp_path / "s.json"), "--render-size",
+               "32", "--quiet", "--json", str(out), "--table", str(tmp_path / "t.md")])  # fmt: skip
+    assert rc == 0
+    res = json.loads(out.read_text())["results"][checkpoint.name]
+    entry = next(iter(res.values()))
+    assert entry["episodes"] == 1 and entry["per_episode"][0]["env_steps"] <= 16 + 10
+    assert read_table(tmp_path / "t.md")[1][0].episodes == {str(tmp_path / "s.json"): 1}
+
+
+def test_rrs_eval_rejects_a_non_checkpoint_and_an_unknown_split(checkpoint, tmp_path, capsys):
+    assert main(["eval", str(tmp_path), "--split", "id"]) == 2
+    assert "not a RAIN checkpoint" in capsys.readouterr().err
+    assert main(["eval", str(checkpoint), "--split", "bogus"]) == 2
+    assert "choose one of" in capsys.readouterr().err
