@@ -1,0 +1,208 @@
+"""Reading a ROS 2 MCAP recording in two passes, with clear errors for broken files.
+
+Pass 1 (:meth:`Bag.read_series`) reads every small message (joint states, poses, markers)
+and only the header stamp of each image; pass 2 (:meth:`Bag.iter_images`) decodes the
+images an episode uses, seeking to its time window. Messages are read in file order;
+each topic must be sorted in time there (``ros2 bag record`` writes them so), which makes
+a message's index on its topic the same in both passes.
+"""
+
+from __future__ import annotations
+
+import struct
+from collections.abc import Callable, Iterator, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from types import TracebackType
+from typing import IO, Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from dataset_tools.ros_msgs import cdr_header_stamp_ns, stamp_ns
+from dataset_tools.ros_schemas import short_type
+from rrs._optional import require
+from rrs.errors import DatasetError
+
+MCAP_MAGIC = b"\x89MCAP0\r\n"
+#: (decoded message, index on its topic) -> value stored in a :class:`Series`.
+Extractor = Callable[[Any, int], Any]
+
+
+@dataclass
+class Series:
+    """One topic's messages from pass 1: times (ns) and, when extracted, values."""
+
+    stamps_ns: NDArray[np.int64]
+    log_ns: NDArray[np.int64]
+    values: dict[str, list[Any]] = field(default_factory=dict)
+
+
+class Bag:
+    """An open MCAP file (context manager) with its topics and types.
+
+    Raises:
+        DatasetError: the file is not MCAP, is truncated (no footer: the recording was
+            interrupted; ``mcap recover`` repairs such files) or has no summary section.
+    """
+
+    def __init__(self, path: str | Path) -> None:
+        self.path = Path(path)
+        if not self.path.is_file():
+            raise DatasetError(f"bag {self.path} does not exist")
+        self._f: IO[bytes] = self.path.open("rb")
+        head = self._f.read(8)
+        self._f.seek(max(self.path.stat().st_size - 8, 0))
+        tail = self._f.read(8) if self.path.stat().st_size >= 16 else b""
+        if head != MCAP_MAGIC:
+            self.close()
+            raise DatasetError(f"{self.path} is not an MCAP file (bad magic {head!r})")
+        if tail != MCAP_MAGIC:
+            self.close()
+            raise DatasetError(
+                f"{self.path} is truncated: it has no MCAP footer (the recording was "
+                "interrupted?); repair it with `mcap recover`"
+            )
+        self._f.seek(0)
+        self._reader = require("mcap.reader").make_reader(self._f)
+        with self._errors("summary"):
+            summary = self._reader.get_summary()
+        if summary is None:
+            self.close()
+            raise DatasetError(f"{self.path} has no summary section; re-index it with "
+                               "`mcap recover`")  # fmt: skip
+        schemas = summary.schemas
+        self.types: dict[str, str] = {
+            ch.topic: short_type(schemas[ch.schema_id].name) if ch.schema_id in schemas else "?"
+            for ch in summary.channels.values()
+        }
+        self._factory = require("mcap_ros2.decoder").DecoderFactory()
+        self._decoders: dict[int, Callable[[bytes], Any]] = {}
+
+    def __enter__(self) -> Bag:
+        return self
+
+    def __exit__(self, exc_type: type[BaseException] | None, exc: BaseException | None,
+                 tb: TracebackType | None) -> None:  # fmt: skip
+        self.close()
+
+    def close(self) -> None:
+        """Close the file."""
+        self._f.close()
+
+    def topic_listing(self) -> str:
+        """``topic (type)`` for every topic, for error messages."""
+        return ", ".join(f"{t} ({ty})" for t, ty in sorted(self.types.items()))
+
+    def check_topic(self, topic: str, types: Sequence[str], role: str) -> str:
+        """The short type of ``topic``; raises listing the bag's topics if absent or mistyped."""
+        if topic not in self.types:
+            raise DatasetError(f"{self.path.name}: topic {topic} ({role}) is not in the bag; "
+                               f"it has: {self.topic_listing()}")  # fmt: skip
+        if self.types[topic] not in types:
+            raise DatasetError(f"{self.path.name}: topic {topic} ({role}) is "
+                               f"{self.types[topic]}, expected {' or '.join(types)}")  # fmt: skip
+        return self.types[topic]
+
+    def _errors(self, what: str) -> _ReadErrors:
+        return _ReadErrors(self.path, what)
+
+    def _decode(self, schema: Any, channel: Any, message: Any) -> Any:
+        dec = self._decoders.get(channel.id)
+        if dec is None:
+            dec = self._factory.decoder_for(channel.message_encoding, schema)
+            if dec is None:
+                raise DatasetError(f"{self.path.name}: topic {channel.topic} is not CDR/ros2msg")
+            self._decoders[channel.id] = dec
+        return dec(message.data)
+
+    def read_series(self, *, header_time: bool, image_topics: Sequence[str],
+                    extractors: dict[str, dict[str, Extractor]]) -> dict[str, Series]:  # fmt: skip
+        """Pass 1: times of every message on the topics, and the extracted values.
+
+        Args:
+            header_time: Use ``header.stamp`` (else the log time) of messages with a header.
+            image_topics: Topics whose header stamp is read without decoding.
+            extractors: Per decoded topic, named functions of (message, index).
+
+        Raises:
+            DatasetError: a topic is not sorted in time (unsorted file), all its header
+                stamps are zero, or the file is corrupt.
+        """
+        topics = [*image_topics, *extractors]
+        stamps: dict[str, list[int]] = {t: [] for t in topics}
+        logs: dict[str, list[int]] = {t: [] for t in topics}
+        values: dict[str, dict[str, list[Any]]] = {t: {k: [] for k in extractors.get(t, {})}
+                                                   for t in topics}  # fmt: skip
+        with self._errors("messages"):
+            for schema, channel, msg in self._reader.iter_messages(topics, log_time_order=False):
+                t, i = channel.topic, len(logs[channel.topic])
+                logs[t].append(msg.log_time)
+                if t in extractors:
+                    decoded = self._decode(schema, channel, msg)
+                    has_header = hasattr(decoded, "header")
+                    stamps[t].append(stamp_ns(decoded) if header_time and has_header
+                                     else msg.log_time)  # fmt: skip
+                    for key, fn in extractors[t].items():
+                        values[t][key].append(fn(decoded, i))
+                else:
+                    stamps[t].append(cdr_header_stamp_ns(msg.data, topic=t, index=i)
+                                     if header_time else msg.log_time)  # fmt: skip
+        return {t: self._series(t, stamps[t], logs[t], values[t]) for t in topics}
+
+    def _series(self, topic: str, stamps: list[int], logs: list[int],
+                values: dict[str, list[Any]]) -> Series:  # fmt: skip
+        s = Series(np.asarray(stamps, np.int64), np.asarray(logs, np.int64), values)
+        for name, arr in (("log time", s.log_ns), ("header stamp", s.stamps_ns)):
+            bad = np.flatnonzero(np.diff(arr) < 0)
+            if bad.size:
+                i = int(bad[0]) + 1
+                raise DatasetError(
+                    f"{self.path.name}: topic {topic} is unsorted: message {i} has {name} "
+                    f"{arr[i]} ns, before message {i - 1} ({arr[i - 1]} ns)")  # fmt: skip
+        if s.stamps_ns.size and not s.stamps_ns.any():
+            raise DatasetError(f"{self.path.name}: topic {topic} has zero header stamps; "
+                               "set time_source: log in the mapping")  # fmt: skip
+        return s
+
+    def iter_images(self, topics: Sequence[str], start_log_ns: int, end_log_ns: int,
+                    first_index: dict[str, int]) -> Iterator[tuple[str, int, Any]]:  # fmt: skip
+        """Pass 2: decoded messages of ``topics`` logged in [start, end], with their index.
+
+        ``first_index[topic]`` is the index of the topic's first message logged at or after
+        ``start_log_ns`` (from pass 1's log times).
+        """
+        count = dict(first_index)
+        with self._errors("images"):
+            for schema, channel, msg in self._reader.iter_messages(
+                topics, log_time_order=False, starting_at=start_log_ns,
+                ending_before=end_log_ns + 1):  # fmt: skip
+                i = count[channel.topic]
+                count[channel.topic] += 1
+                yield channel.topic, i, self._decode(schema, channel, msg)
+
+
+class _ReadErrors:
+    """Turns the MCAP and decompression libraries' errors into :class:`DatasetError`."""
+
+    def __init__(self, path: Path, what: str) -> None:
+        self.path, self.what = path, what
+
+    def __enter__(self) -> None:
+        return None
+
+    def __exit__(self, exc_type: type[BaseException] | None, exc: BaseException | None,
+                 tb: TracebackType | None) -> None:  # fmt: skip
+        if exc is None or not isinstance(exc, _read_error_types()):
+            return
+        raise DatasetError(f"{self.path}: corrupt MCAP ({self.what}): "
+                           f"{type(exc).__name__}: {exc}") from exc  # fmt: skip
+
+
+def _read_error_types() -> tuple[type[BaseException], ...]:
+    errs: list[type[BaseException]] = [require("mcap.exceptions").McapError, struct.error,
+                                       EOFError]  # fmt: skip
+    zstd = require("zstandard")
+    errs.append(zstd.ZstdError)
+    errs.append(require("mcap_ros2.decoder").McapROS2DecodeError)
+    return tuple(errs)

@@ -1,0 +1,145 @@
+"""``rrs import-mcap``, ``rrs info``, ``rrs merge``, ``rrs split``, ``rrs delete-episodes``.
+
+Registrars for :data:`rrs.cli.COMMANDS`; the library functions are imported inside each
+command so that building the parser stays light.
+"""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+from typing import Any
+
+from rrs.cli import add_json_option
+from rrs.errors import ConfigError
+
+
+def cmd_import_mcap(args: argparse.Namespace) -> Any:
+    """``rrs import-mcap``: ROS 2 MCAP recordings -> LeRobot v3 dataset with meta/rain."""
+    from dataset_tools.mapping import load_mapping
+    from dataset_tools.mcap_import import import_mcap
+
+    summary = import_mcap(args.bags, load_mapping(args.config), out=Path(args.out),
+                          overwrite=args.overwrite, progress=not args.quiet,
+                          repo_id=args.repo_id)  # fmt: skip
+    print(summary.to_text())
+    return summary
+
+
+def register_import_mcap(sub: Any) -> None:
+    """Add ``rrs import-mcap``."""
+    p = sub.add_parser("import-mcap", help="import ROS 2 MCAP recordings as a LeRobot dataset")
+    p.add_argument("bags", nargs="+", help="MCAP files (one episode each unless markers split)")
+    p.add_argument("--config", required=True, help="mapping file (YAML or TOML)")
+    p.add_argument("--out", required=True, help="output dataset directory (must not exist)")
+    p.add_argument("--repo-id", default=None, help="dataset id stored in the metadata")
+    p.add_argument("--overwrite", action="store_true", help="replace an existing --out")
+    p.add_argument("--quiet", action="store_true", help="no progress bars")
+    add_json_option(p)
+    p.set_defaults(func=cmd_import_mcap)
+
+
+def cmd_info(args: argparse.Namespace) -> Any:
+    """``rrs info``: episodes, frames, features, labels, RRS acceptance, disk size."""
+    from dataset_tools.info import dataset_info
+
+    info = dataset_info(args.dataset)
+    print(info.to_text())
+    return info
+
+
+def register_info(sub: Any) -> None:
+    """Add ``rrs info``."""
+    p = sub.add_parser("info", help="summarise a LeRobot / RAIN dataset")
+    p.add_argument("dataset", help="dataset directory")
+    add_json_option(p)
+    p.set_defaults(func=cmd_info)
+
+
+def cmd_merge(args: argparse.Namespace) -> Any:
+    """``rrs merge``: datasets -> one, RAIN metadata merged."""
+    from dataset_tools.edit import merge_datasets
+
+    summary = merge_datasets(args.datasets, out=args.out, overwrite=args.overwrite)
+    print(summary.to_text())
+    return summary
+
+
+def register_merge(sub: Any) -> None:
+    """Add ``rrs merge``."""
+    p = sub.add_parser("merge", help="merge datasets, keeping meta/rain consistent")
+    p.add_argument("datasets", nargs="+", help="dataset directories, in episode order")
+    p.add_argument("--out", required=True, help="output dataset directory")
+    p.add_argument("--overwrite", action="store_true", help="replace an existing --out")
+    add_json_option(p)
+    p.set_defaults(func=cmd_merge)
+
+
+def parse_episodes(text: str) -> list[int]:
+    """``"0-3,7,9"`` -> ``[0, 1, 2, 3, 7, 9]``."""
+    out: list[int] = []
+    try:
+        for part in filter(None, (s.strip() for s in text.split(","))):
+            a, _, b = part.partition("-")
+            out += list(range(int(a), int(b) + 1)) if b else [int(a)]
+    except ValueError as exc:
+        raise ConfigError(f"episodes {text!r}: expected e.g. 0-3,7,9") from exc
+    return out
+
+
+def parse_splits(items: list[str]) -> dict[str, float | list[int]]:
+    """``["train=0.8", "val=0.2"]`` or ``["a=0-4", "b=5,6"]`` -> split specification."""
+    out: dict[str, float | list[int]] = {}
+    for item in items:
+        name, sep, value = item.partition("=")
+        if not sep or not name:
+            raise ConfigError(f"split {item!r}: expected NAME=FRACTION or NAME=EPISODES")
+        out[name] = float(value) if "." in value else parse_episodes(value)
+    return out
+
+
+def cmd_split(args: argparse.Namespace) -> Any:
+    """``rrs split``: one dataset -> OUT/<name> per split."""
+    from dataset_tools.edit import split_dataset
+
+    summary = split_dataset(args.dataset, parse_splits(args.splits), out=args.out,
+                            overwrite=args.overwrite)  # fmt: skip
+    print(summary.to_text())
+    return summary
+
+
+def register_split(sub: Any) -> None:
+    """Add ``rrs split``."""
+    p = sub.add_parser("split", help="split a dataset by episodes, keeping meta/rain")
+    p.add_argument("dataset", help="dataset directory")
+    p.add_argument(
+        "splits",
+        nargs="+",
+        metavar="NAME=SPEC",
+        help="train=0.8 val=0.2 (fractions, with a dot) or a=0-9 b=10,12 (episodes)",
+    )
+    p.add_argument("--out", required=True, help="directory that receives one dataset per split")
+    p.add_argument("--overwrite", action="store_true", help="replace an existing --out")
+    add_json_option(p)
+    p.set_defaults(func=cmd_split)
+
+
+def cmd_delete_episodes(args: argparse.Namespace) -> Any:
+    """``rrs delete-episodes``: a copy without some episodes."""
+    from dataset_tools.edit import delete_episodes
+
+    summary = delete_episodes(args.dataset, parse_episodes(args.episodes), out=args.out,
+                              overwrite=args.overwrite)  # fmt: skip
+    print(summary.to_text())
+    return summary
+
+
+def register_delete_episodes(sub: Any) -> None:
+    """Add ``rrs delete-episodes``."""
+    p = sub.add_parser("delete-episodes", help="copy a dataset without some episodes")
+    p.add_argument("dataset", help="dataset directory")
+    p.add_argument("--episodes", required=True, help="episodes to delete, e.g. 0-3,7")
+    p.add_argument("--out", required=True, help="output dataset directory")
+    p.add_argument("--overwrite", action="store_true", help="replace an existing --out")
+    add_json_option(p)
+    p.set_defaults(func=cmd_delete_episodes)
