@@ -72,6 +72,11 @@ COMMANDS: tuple[str, ...] = (
     "annotators.cli:register_inspect",
     "examples.eval_cli:register_eval",
     "examples.eval_cli:register_ablate",
+    "dataset_tools.cli:register_import_mcap",
+    "dataset_tools.cli:register_info",
+    "dataset_tools.cli:register_merge",
+    "dataset_tools.cli:register_split",
+    "dataset_tools.cli:register_delete_episodes",
 )
 
 
