@@ -16,8 +16,10 @@ Facts about lerobot 0.4.4 this module works around:
 
 from __future__ import annotations
 
+import contextlib
 import os
 import shutil
+from collections.abc import Iterator
 from pathlib import Path
 from types import TracebackType
 from typing import Any
@@ -128,10 +130,33 @@ class DatasetWriter:
         if self.episodes == 0:
             raise DatasetError(f"no episode was written; {self.out} was not created")
         shutil.rmtree(self.root / "images", ignore_errors=True)  # lerobot's frame scratch
-        _replace_dir(self.root, self.out)
+        replace_dir(self.root, self.out)
 
 
-def _replace_dir(src: Path, dst: Path) -> None:
+@contextlib.contextmanager
+def atomic_output_dir(out: str | Path, *, overwrite: bool = False) -> Iterator[Path]:
+    """Yield a temporary sibling of ``out`` to write into; rename it to ``out`` on success.
+
+    On an exception (or Ctrl-C) the temporary directory is removed and ``out`` is left as it
+    was. An existing ``out`` is replaced only with ``overwrite`` and only once the new one is
+    complete.
+
+    Raises:
+        ConfigError: ``out`` exists without ``overwrite``, or its parent is not writable.
+    """
+    out = check_output_path(out, overwrite=overwrite)
+    tmp = out.with_name(f".{out.name}.tmp-{os.getpid()}")
+    shutil.rmtree(tmp, ignore_errors=True)
+    tmp.mkdir()
+    try:
+        yield tmp
+    except BaseException:
+        shutil.rmtree(tmp, ignore_errors=True)
+        raise
+    replace_dir(tmp, out)
+
+
+def replace_dir(src: Path, dst: Path) -> None:
     """Rename ``src`` to ``dst``, replacing an existing ``dst`` only once ``src`` is complete."""
     if dst.exists():
         old = dst.with_name(f".{dst.name}.old-{os.getpid()}")
