@@ -1,0 +1,40 @@
+"""atomic_output_dir: complete outputs appear at once, failures leave nothing behind."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from dataset_tools.lerobot_io import atomic_output_dir
+from rrs.errors import ConfigError
+
+
+def test_success_renames_into_place(tmp_path: Path) -> None:
+    out = tmp_path / "out"
+    with atomic_output_dir(out) as tmp:
+        (tmp / "a.txt").write_text("new")
+        assert not out.exists() and tmp.parent == tmp_path
+    assert (out / "a.txt").read_text() == "new"
+    assert [p.name for p in tmp_path.iterdir()] == ["out"]
+
+
+def test_failure_leaves_the_old_output_untouched(tmp_path: Path) -> None:
+    out = tmp_path / "out"
+    out.mkdir()
+    (out / "a.txt").write_text("old")
+    with pytest.raises(RuntimeError), atomic_output_dir(out, overwrite=True) as tmp:
+        (tmp / "a.txt").write_text("half")
+        raise RuntimeError("interrupted")
+    assert (out / "a.txt").read_text() == "old"
+    assert [p.name for p in tmp_path.iterdir()] == ["out"]
+
+
+def test_overwrite_replaces_and_refusal_names_the_flag(tmp_path: Path) -> None:
+    out = tmp_path / "out"
+    out.mkdir()
+    with pytest.raises(ConfigError, match="--overwrite"), atomic_output_dir(out):
+        pass
+    with atomic_output_dir(out, overwrite=True) as tmp:
+        (tmp / "b.txt").write_text("b")
+    assert [p.name for p in out.iterdir()] == ["b.txt"]
