@@ -208,6 +208,8 @@ def merge_datasets(srcs: Sequence[str | Path], *, out: str | Path,
         if diff:
             raise DatasetError(f"cannot merge: features {diff} differ between {srcs[0]} and {s}")
     offsets = [sum(d.meta.total_episodes for d in dss[:i]) for i in range(len(dss))]
+    indexed = "subtask_index" in ref.features
+    carry_merge([d.root for d in dss], None, offsets, subtask_indexed=indexed)  # check first
     tools = require("lerobot.datasets.dataset_tools")
     summary = EditSummary(command="merge")
     report = CarryReport()
@@ -215,8 +217,7 @@ def merge_datasets(srcs: Sequence[str | Path], *, out: str | Path,
     def write(tmp: Path) -> None:
         nonlocal report
         tools.merge_datasets(dss, output_repo_id=f"rain/{Path(out).name}", output_dir=tmp)
-        report = carry_merge([d.root for d in dss], tmp, offsets,
-                             subtask_indexed="subtask_index" in ref.features)  # fmt: skip
+        report = carry_merge([d.root for d in dss], tmp, offsets, subtask_indexed=indexed)
 
     summary._add(_atomic(out, overwrite, write), report)
     summary.seconds = time.perf_counter() - t0

@@ -18,9 +18,10 @@ lerobot's delete/split/merge tools drop both. Every file under ``meta/rain/`` is
 
 from __future__ import annotations
 
+import filecmp
 import json
 import shutil
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -112,12 +113,19 @@ def _merge(vals: list[tuple[int, Any]], where: str, strict: bool, report: CarryR
     return datas[0]
 
 
-def _merge_subtasks(paths: list[Path], dst: Path, indexed: bool) -> None:
+def _text(text: str) -> Callable[[Path], object]:
+    return lambda dst: dst.write_text(text)
+
+
+def _copy(src: Path) -> Callable[[Path], object]:
+    return lambda dst: shutil.copy2(src, dst)
+
+
+def _merge_subtasks(paths: list[Path], indexed: bool) -> Callable[[Path], object]:
     pd = require("pandas")
     tables = [pd.read_parquet(p) for p in paths]
     if all(t.equals(tables[0]) for t in tables[1:]):
-        shutil.copy2(paths[0], dst)
-        return
+        return _copy(paths[0])
     if indexed:
         raise DatasetError(f"cannot merge: {SUBTASKS_PARQUET} differs between the datasets "
                            "and their frames index it (subtask_index); give them one subtask "
@@ -125,38 +133,42 @@ def _merge_subtasks(paths: list[Path], dst: Path, indexed: bool) -> None:
     names = list(dict.fromkeys(n for t in tables for n in t.index))
     col = tables[0].columns[0] if len(tables[0].columns) else "subtask_index"
     out = pd.DataFrame({col: range(len(names))}, index=pd.Index(names, name=tables[0].index.name))
-    out.to_parquet(dst)
+    return lambda dst: out.to_parquet(dst)
 
 
-def carry_merge(srcs: Sequence[Path], dst: Path, offsets: Sequence[int], *,
+def carry_merge(srcs: Sequence[Path], dst: Path | None, offsets: Sequence[int], *,
                 subtask_indexed: bool) -> CarryReport:  # fmt: skip
     """Carry the RAIN files of ``srcs`` into the merge ``dst``; source i's episodes start
     at ``offsets[i]``. ``subtask_indexed``: the datasets have a ``subtask_index`` feature.
+    With ``dst=None`` nothing is written: a check to run before merging the data.
 
     Raises:
         DatasetError: ``info.json`` values (outside ``extra``), non-JSON files, or
             indexed subtask vocabularies differ.
     """
     report = CarryReport()
-    rels = sorted({rel for s in srcs for rel in _files(s)})
-    for rel in rels:
+    writes: list[tuple[Path, Callable[[Path], object]]] = []
+    for rel in sorted({rel for s in srcs for rel in _files(s)}):
         have = [(off, s) for off, s in zip(offsets, srcs, strict=True) if (s / rel).is_file()]
-        (dst / rel).parent.mkdir(parents=True, exist_ok=True)
         report.files.append(str(rel))
         if rel.suffix == ".json":
             vals = [(off, _read_json(s / rel)) for off, s in have]
-            strict = rel == RAIN_DIR / "info.json"
-            (dst / rel).write_text(_dump(_merge(vals, str(rel), strict, report)))
+            text = _dump(_merge(vals, str(rel), rel == RAIN_DIR / "info.json", report))
+            writes.append((rel, _text(text)))
         elif rel == SUBTASKS_PARQUET:
             if subtask_indexed and len(have) < len(srcs):
                 raise DatasetError(f"cannot merge: frames index subtasks but {rel} is missing "
                                    "from some datasets")  # fmt: skip
-            _merge_subtasks([s / rel for _, s in have], dst / rel, subtask_indexed)
+            writes.append((rel, _merge_subtasks([s / rel for _, s in have], subtask_indexed)))
         else:
-            first = (have[0][1] / rel).read_bytes()
+            first = have[0][1] / rel
             for _, s in have[1:]:
-                if (s / rel).read_bytes() != first:
+                if not filecmp.cmp(first, s / rel, shallow=False):
                     raise DatasetError(f"cannot merge: {rel} differs between {have[0][1]} "
                                        f"and {s}")  # fmt: skip
-            shutil.copy2(have[0][1] / rel, dst / rel)
+            writes.append((rel, _copy(first)))
+    if dst is not None:
+        for rel, write in writes:
+            (dst / rel).parent.mkdir(parents=True, exist_ok=True)
+            write(dst / rel)
     return report
