@@ -36,6 +36,7 @@ class SynthCamera:
     size: tuple[int, int] = (32, 48)  # (height, width), pixels
     jitter_s: float = 0.0
     gap_s: tuple[float, float] | None = None  # no messages in [t0, t1) s from the start
+    texture: int = 0  # amplitude of per-pixel noise, so images compress like real ones
 
 
 @dataclass(frozen=True)
@@ -112,6 +113,9 @@ def _times(rate: float, duration: float, jitter: float, rng: np.random.Generator
 
 def _image_msg(cam: SynthCamera, i: int, t_ns: int) -> dict[str, object]:
     rgb = index_image(i, cam.size)
+    if cam.texture:
+        noise = np.random.default_rng(i).integers(0, cam.texture, rgb.shape, dtype=np.uint8)
+        rgb = np.minimum(rgb.astype(np.uint16) + noise, 255).astype(np.uint8)
     header = {"stamp": _stamp(t_ns), "frame_id": cam.topic.strip("/").split("/")[0]}
     if cam.compressed:
         ok, jpg = require("cv2").imencode(".jpg", rgb[..., ::-1].copy())
