@@ -66,87 +66,41 @@ class AblationSummary:
         return "\n".join(lines) + "\n\n" + self.table
 
 
+# fmt: off
 def plan_commands(cfg: AblationConfig) -> list[tuple[str, list[str]]]:
     """``(output path, rrs argv)`` of every step, in order."""
     out, s = Path(cfg.out), str(cfg.seed)
-    data = out / "data"
-    cmds = [
-        (
-            str(data / "demo"),
-            [
-                "demo-data",
-                "--out",
-                str(data / "demo"),
-                "--episodes",
-                str(cfg.episodes),
-                "--seed",
-                s,
-                "--resolution",
-                str(cfg.resolution),
-                "--quiet",
-            ],
-        ),
-        (str(data / "plain"), ["annotate", str(data / "demo"), "--out", str(data / "plain")]),
-    ]
+    data, runs = out / "data", out / "runs"
+    demo = ["demo-data", "--out", str(data / "demo"), "--episodes", str(cfg.episodes),
+            "--seed", s, "--resolution", str(cfg.resolution), "--quiet"]
+    cmds = [(str(data / "demo"), demo),
+            (str(data / "plain"), ["annotate", str(data / "demo"), "--out", str(data / "plain"),
+                                   "--registry", "tabletop", "--quiet"])]
     for m in ("linear", "rrs"):
         if m in cfg.variants:
             cmds.append((str(data / m), ["augment", str(data / "plain"), "--out", str(data / m),
-                                         "--method", m, "--seed", s]))  # fmt: skip
+                                         "--method", m, "--seed", s]))
     for v in cfg.variants:
-        run = out / "runs" / v
-        cmds.append(
-            (
-                str(run / "config.json"),
-                [
-                    "train",
-                    str(data / v),
-                    "--preset",
-                    "rain-tiny",
-                    "--random-encoder",
-                    "--output-dir",
-                    str(run),
-                    "--overwrite",
-                    "--seed",
-                    s,
-                    "--stage1-steps",
-                    str(cfg.stage1_steps),
-                    "--stage2-steps",
-                    str(cfg.stage2_steps),
-                    "--num-workers",
-                    "0",
-                    "--device",
-                    "cpu",
-                    "--json",
-                    str(out / "runs" / f"{v}.json"),
-                ],
-            )
-        )
-    ev = [
-        "eval",
-        *(str(out / "runs" / v) for v in cfg.variants),
-        "--variants",
-        *cfg.variants,
-        "--split",
-        *cfg.splits,
-        "--render-size",
-        str(cfg.resolution),
-        "--quiet",
-        "--json",
-        str(out / "eval.json"),
-        "--table",
-        str(out / "eval_table.md"),
-        "--plot",
-        str(out / "ablation.png"),
-    ]
+        cmds.append((str(runs / v / "config.json"), [
+            "train", str(data / v), "--preset", "rain-tiny", "--random-encoder",
+            "--output-dir", str(runs / v), "--overwrite", "--seed", s,
+            "--stage1-steps", str(cfg.stage1_steps), "--stage2-steps", str(cfg.stage2_steps),
+            "--num-workers", "0", "--device", "cpu", "--json", str(runs / f"{v}.json")]))
+    ev = ["eval", *(str(runs / v) for v in cfg.variants), "--variants", *cfg.variants,
+          "--split", *cfg.splits, "--render-size", str(cfg.resolution), "--quiet",
+          "--json", str(out / "eval.json"), "--table", str(out / "eval_table.md"),
+          "--plot", str(out / "ablation.png")]
     ev += ["--open-loop"] if cfg.open_loop else []
     ev += ["--max-episodes", str(cfg.max_episodes)] if cfg.max_episodes else []
     cmds.append((str(out / "eval.json"), ev))
-    return cmds  # fmt: skip
+    return cmds
+# fmt: on
 
 
-def _run(argv: list[str], log: Path) -> float:
-    t0 = time.perf_counter()
-    env = os.environ | {"MUJOCO_GL": os.environ.get("MUJOCO_GL", "egl")}
+def _run(argv: list[str], log: Path) -> None:
+    # one torch thread: on a small shared CPU more threads make rain-tiny 3-5x slower
+    env = os.environ | {"MUJOCO_GL": os.environ.get("MUJOCO_GL", "egl"),
+                        "OMP_NUM_THREADS": os.environ.get("OMP_NUM_THREADS", "1")}  # fmt: skip
     with log.open("a") as fh:
         fh.write(f"\n$ rrs {shlex.join(argv)}\n")
         fh.flush()
@@ -154,34 +108,35 @@ def _run(argv: list[str], log: Path) -> float:
                               stderr=subprocess.STDOUT, env=env, check=False)  # fmt: skip
     if proc.returncode != 0:
         raise RainError(f"`rrs {shlex.join(argv)}` failed (exit {proc.returncode}); see {log}")
-    return time.perf_counter() - t0
 
 
 def _cpu() -> str:
-    model = next(
-        (
-            ln.split(":", 1)[1].strip()
-            for ln in Path("/proc/cpuinfo").read_text().splitlines()
-            if ln.startswith("model name")
-        ),
-        platform.processor(),
-    )
-    return f"{model}, {os.cpu_count()} logical cores"  # fmt: skip
+    lines = Path("/proc/cpuinfo").read_text().splitlines()
+    names = [ln.split(":", 1)[1].strip() for ln in lines if ln.startswith("model name")]
+    return f"{names[0] if names else platform.processor()}, {os.cpu_count()} logical cores"
 
 
 def run_ablation(cfg: AblationConfig) -> AblationSummary:
     """Run (or, with ``resume``, finish) every step and write the report."""
+    from examples.ablation_train import needs_workaround, train_in_process
     from examples.evaluation.evaluate import EvalSummary
     from examples.evaluation.table import write_table
 
     out = Path(cfg.out)
-    out.mkdir(parents=True, exist_ok=True)
+    for sub in ("data", "runs"):
+        (out / sub).mkdir(parents=True, exist_ok=True)
     t0, summary = time.perf_counter(), AblationSummary(out=str(out))
     for target, argv in plan_commands(cfg):
         skip = cfg.resume and Path(target).exists()
-        secs = 0.0 if skip else _run(argv, out / "commands.log")
+        shim = not skip and argv[0] == "train" and needs_workaround(argv[1])
+        t1 = time.perf_counter()
+        if shim:  # see examples.ablation_train
+            train_in_process(argv)
+        elif not skip:
+            _run(argv, out / "commands.log")
+        secs = 0.0 if skip else time.perf_counter() - t1
         summary.commands.append({"command": "rrs " + shlex.join(argv), "seconds": secs,
-                                 "skipped": skip})  # fmt: skip
+                                 "skipped": skip, "in_process_workaround": shim})  # fmt: skip
     ev = json.loads((out / "eval.json").read_text())
     result = EvalSummary(ev["checkpoints"], ev["splits"], ev["results"], ev["seconds"])
     summary.seconds = time.perf_counter() - t0
@@ -194,12 +149,16 @@ def run_ablation(cfg: AblationConfig) -> AblationSummary:
     times = "\n".join(
         f"- {c['seconds']:.0f} s: `{c['command'].split(' --')[0]}`" for c in summary.commands
     )
+    shimmed = [c["command"].split()[2] for c in summary.commands if c["in_process_workaround"]]
+    note = (f"\n\nThe train steps of {', '.join(shimmed)} ran in-process with the same options "
+            "(examples/ablation_train.py: rain_model.data refuses the demo's 3-channel "
+            "segmentation storage)." if shimmed else "")  # fmt: skip
     write_table(
         out / "ablation.md",
         result.rows(),
         result.splits,
         preamble=f"# RRS ablation\n\n{budget}",
-        epilogue=f"Commands:\n\n{cmds}\n\nWall time per step:\n\n{times}",
+        epilogue=f"Commands:\n\n{cmds}\n\nWall time per step:\n\n{times}{note}",
     )
     summary.table = (out / "ablation.md").read_text()
     (out / "ablation.json").write_text(

@@ -16,7 +16,7 @@ def cmd_eval(args: argparse.Namespace) -> Any:
     req = EvalRequest(checkpoints=tuple(args.checkpoints), splits=tuple(args.split),
                       variants=tuple(args.variants or ()), render_size=args.render_size,
                       max_episodes=args.max_episodes, open_loop=args.open_loop,
-                      stride=args.stride, device=args.device,
+                      stride=args.stride, device=args.device, threads=args.threads or None,
                       progress=not args.quiet)  # fmt: skip
     summary = evaluate(req)
     print(summary.to_text())
@@ -52,6 +52,7 @@ def register_eval(sub: Any) -> None:
     )
     p.add_argument("--stride", type=int, default=8, help="frame stride of open-loop samples")
     p.add_argument("--device", default="cpu")
+    p.add_argument("--threads", type=int, default=1, help="torch CPU threads (0: torch's default)")
     p.add_argument("--table", help="write the Markdown table here")
     p.add_argument("--plot", help="write the PNG bar chart here")
     p.add_argument("--quiet", action="store_true", help="no progress bars")

@@ -33,6 +33,7 @@ class EvalRequest:
         open_loop: Also compute open-loop errors on the demonstrated episodes.
         stride: Frame stride of the open-loop samples.
         device: Torch device of the policies.
+        threads: Torch CPU threads (on a small shared CPU one is fastest for rain-tiny).
         progress: Show progress bars.
     """
 
@@ -44,6 +45,7 @@ class EvalRequest:
     open_loop: bool = False
     stride: int = 8
     device: str = "cpu"
+    threads: int | None = 1
     progress: bool = True
 
     def __post_init__(self) -> None:
@@ -96,8 +98,12 @@ class EvalSummary:
 
 def evaluate(req: EvalRequest) -> EvalSummary:
     """Run the closed-loop (and open-loop) evaluation of ``req``."""
+    import torch
+
     from rain_model.policy import RainPolicy
 
+    if req.threads:
+        torch.set_num_threads(req.threads)
     t0 = time.perf_counter()
     names = check_split_names(req.splits)
     variants = req.variants or tuple(Path(c).name for c in req.checkpoints)

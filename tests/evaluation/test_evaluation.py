@@ -144,3 +144,19 @@ def test_rrs_eval_rejects_a_non_checkpoint_and_an_unknown_split(checkpoint, tmp_
     assert "not a RAIN checkpoint" in capsys.readouterr().err
     assert main(["eval", str(checkpoint), "--split", "bogus"]) == 2
     assert "choose one of" in capsys.readouterr().err
+
+
+def test_ablation_trains_every_variant_with_one_seed_and_budget(tmp_path):
+    from examples.ablation import AblationConfig, plan_commands
+
+    cfg = AblationConfig(out=str(tmp_path), episodes=4, seed=3, stage1_steps=7, stage2_steps=5)
+    cmds = [argv for _, argv in plan_commands(cfg)]
+    assert [c[0] for c in cmds] == ["demo-data", "annotate", "augment", "augment",
+                                    "train", "train", "train", "eval"]  # fmt: skip
+    trains = [c for c in cmds if c[0] == "train"]
+    assert [c[1].rsplit("/", 1)[1] for c in trains] == ["plain", "linear", "rrs"]
+    for c in trains:
+        opts = {c[i]: c[i + 1] for i in range(len(c) - 1) if c[i].startswith("--")}
+        assert (opts["--seed"], opts["--stage1-steps"], opts["--stage2-steps"]) == ("3", "7", "5")
+    assert [c[c.index("--method") + 1] for c in cmds if c[0] == "augment"] == ["linear", "rrs"]
+    assert all(str(tmp_path / "runs" / v) in cmds[-1] for v in ("plain", "linear", "rrs"))
