@@ -51,14 +51,29 @@ class Bag:
         if not self.path.is_file():
             raise DatasetError(f"bag {self.path} does not exist")
         self._f: IO[bytes] = self.path.open("rb")
+        ok = False
+        try:
+            summary = self._summary()
+            ok = True
+        finally:
+            if not ok:
+                self.close()
+        schemas = summary.schemas
+        self.types: dict[str, str] = {
+            ch.topic: short_type(schemas[ch.schema_id].name) if ch.schema_id in schemas else "?"
+            for ch in summary.channels.values()
+        }
+        self._factory = require("mcap_ros2.decoder").DecoderFactory()
+        self._decoders: dict[int, Callable[[bytes], Any]] = {}
+
+    def _summary(self) -> Any:
+        size = self.path.stat().st_size
         head = self._f.read(8)
-        self._f.seek(max(self.path.stat().st_size - 8, 0))
-        tail = self._f.read(8) if self.path.stat().st_size >= 16 else b""
+        self._f.seek(max(size - 8, 0))
+        tail = self._f.read(8) if size >= 16 else b""
         if head != MCAP_MAGIC:
-            self.close()
             raise DatasetError(f"{self.path} is not an MCAP file (bad magic {head!r})")
         if tail != MCAP_MAGIC:
-            self.close()
             raise DatasetError(
                 f"{self.path} is truncated: it has no MCAP footer (the recording was "
                 "interrupted?); repair it with `mcap recover`"
@@ -68,16 +83,9 @@ class Bag:
         with self._errors("summary"):
             summary = self._reader.get_summary()
         if summary is None:
-            self.close()
             raise DatasetError(f"{self.path} has no summary section; re-index it with "
                                "`mcap recover`")  # fmt: skip
-        schemas = summary.schemas
-        self.types: dict[str, str] = {
-            ch.topic: short_type(schemas[ch.schema_id].name) if ch.schema_id in schemas else "?"
-            for ch in summary.channels.values()
-        }
-        self._factory = require("mcap_ros2.decoder").DecoderFactory()
-        self._decoders: dict[int, Callable[[bytes], Any]] = {}
+        return summary
 
     def __enter__(self) -> Bag:
         return self

@@ -60,6 +60,8 @@ class ImportSummary:
                  f"  time     : {self.seconds:.1f} s "
                  f"({self.frames / max(self.seconds, 1e-9):.1f} frames/s)",
                  "  features :"]  # fmt: skip
+        if self.empty_windows:
+            lines.insert(2, f"  skipped  : {self.empty_windows} marker window(s) without frames")
         lines += [f"    {k:<32} {v}" for k, v in self.features.items()]
         return "\n".join(lines)
 
