@@ -70,6 +70,8 @@ COMMANDS: tuple[str, ...] = (
     "rain_model.cli:register_train",
     "annotators.cli:register_annotate",
     "annotators.cli:register_inspect",
+    "rrs.augment.cli:register_augment",
+    "validators.cli:register_validate",
     "examples.eval_cli:register_eval",
     "examples.eval_cli:register_ablate",
     "dataset_tools.cli:register_import_mcap",

@@ -1,0 +1,25 @@
+"""The dataset-level RRS pipeline behind ``rrs augment`` (DESIGN.md sections 3, 4, 6).
+
+For every frame of a labelled LeRobot dataset: the candidate rules on the episode's
+subtask table (:mod:`rrs.augment.frame_candidates`), then junction, approach, TOPP-RA
+timing and action conversion (:func:`rrs.retarget_ee`) for up to K candidates, stored as
+the ``label.rrs.*`` features (:mod:`rrs.augment.features`) with a report of every
+candidate under ``meta/rain/`` (:mod:`rrs.augment.report`). Episodes run in worker
+processes (:mod:`rrs.augment.parallel`), shards split the episodes across machines
+(:mod:`rrs.augment.shards`).
+
+Example::
+
+    from rrs.augment import AugmentConfig, augment
+    summary = augment(AugmentConfig(src=Path("demo_labelled"), method="rrs", workers=2))
+    print(summary.to_text())
+"""
+
+from __future__ import annotations
+
+from rrs.augment.config import AugmentConfig, ShardSpec
+from rrs.augment.pipeline import augment
+from rrs.augment.settings import Workspace
+from rrs.augment.summary import AugmentSummary
+
+__all__ = ["AugmentConfig", "AugmentSummary", "ShardSpec", "Workspace", "augment"]

@@ -1,0 +1,92 @@
+"""``rrs augment``: a thin wrapper that builds an :class:`AugmentConfig` and runs the pipeline.
+
+Registered in :data:`rrs.cli.COMMANDS`; the pipeline is imported inside the command.
+"""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+from typing import Any
+
+from rrs.cli import add_json_option
+
+
+def cmd_augment(args: argparse.Namespace) -> Any:
+    """``rrs augment``: add K retarget label sets per frame to a labelled dataset."""
+    from rrs.augment import AugmentConfig, ShardSpec, augment
+    from rrs.errors import ConfigError
+    from rrs.timing import CartesianLimits
+
+    if (args.speed is None) != (args.acceleration is None):
+        raise ConfigError("--speed and --acceleration go together (explicit limits)")
+    if args.merge and args.shard:
+        raise ConfigError("--merge joins shards into DST; it does not take --shard")
+    limits = None if args.speed is None else CartesianLimits(args.speed, args.acceleration)
+    cfg = AugmentConfig(
+        src=Path(args.src),
+        out=Path(args.out) if args.out else None,
+        method=args.method,
+        max_candidates=args.max_candidates,
+        seed=args.seed,
+        workers=args.workers,
+        shard=ShardSpec.parse(args.shard) if args.shard else None,
+        limits=limits,
+        percentile=args.percentile,
+        registry=args.registry,
+        overwrite=args.overwrite,
+        progress=not args.quiet,
+    )
+    summary = augment(cfg, merge=[Path(m) for m in args.merge] if args.merge else None)
+    print(summary.to_text())
+    return summary
+
+
+def register_augment(sub: Any) -> None:
+    """Add ``rrs augment`` to the subcommand parsers ``sub``."""
+    p = sub.add_parser("augment", help="synthesise RRS retarget label sets for every frame")
+    p.add_argument("src", help="source dataset (labelled by rrs annotate, or annotated first)")
+    p.add_argument(
+        "--out",
+        help="output dataset (default: <src>_<method> beside SRC; "
+        "with --shard: <src>_<method>.shard-I-of-N)",
+    )
+    p.add_argument(
+        "--method",
+        default="rrs",
+        choices=["rrs", "linear"],
+        help="approach: rrs (tangent Hermite, default) or linear (ablation)",
+    )
+    p.add_argument(
+        "--max-candidates",
+        type=int,
+        default=4,
+        metavar="K",
+        help="label-set slots per frame (default 4)",
+    )
+    p.add_argument("--seed", type=int, default=0, help="seed of the candidate order")
+    p.add_argument("--workers", type=int, default=1, help="worker processes (default 1)")
+    p.add_argument(
+        "--shard",
+        metavar="I/N",
+        help="process episode range I of N (0-based) into a shard directory",
+    )
+    p.add_argument(
+        "--merge",
+        nargs="+",
+        metavar="SHARD",
+        help="join shard directories of SRC into the output dataset",
+    )
+    p.add_argument("--speed", type=float, help="explicit EE speed limit, m/s")
+    p.add_argument("--acceleration", type=float, help="explicit EE acceleration limit, m/s^2")
+    p.add_argument(
+        "--percentile",
+        type=float,
+        default=99.0,
+        help="percentile of the data-derived limits over all episodes (default 99)",
+    )
+    p.add_argument("--registry", help="task registry for annotating an unlabelled SRC")
+    p.add_argument("--overwrite", action="store_true", help="replace an existing output")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    add_json_option(p)
+    p.set_defaults(func=cmd_augment)

@@ -1,0 +1,166 @@
+"""The labelled source as ``rrs augment`` reads it: checked files, per-episode arrays.
+
+Only the columns augment needs are read from ``data/*/*.parquet`` with pyarrow (videos are
+never decoded): ``label.ee_pose``, ``label.hand_state``, ``label.subtask``, ``action`` and
+the ``label.segmentation.<view>`` PNGs (decoded later, in the workers). Every failure is
+a :class:`~rrs.errors.DatasetError` naming the file, feature or episode.
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from dataset_tools import schema
+from dataset_tools.rain_meta import RainMeta, Subtask
+from rrs._optional import require
+from rrs.errors import DatasetError
+
+#: Labels augment reads; a source without them is annotated first.
+REQUIRED_LABELS = (schema.EE_POSE, schema.SUBTASK, schema.HAND_STATE)
+
+
+@dataclass(frozen=True)
+class EpisodeData:
+    """One episode's inputs.
+
+    Attributes:
+        episode: Episode index.
+        row_start: Dataset row of its frame 0.
+        ee: EE poses (T, 7): position (m) + quaternion (x, y, z, w), base frame.
+        actions: Recorded actions (T, A), dataset convention.
+        hand: Hand state (T,): 0 empty, 1 holding.
+        subtask: ``label.subtask`` (T,).
+        subtasks: Its rows of the subtask table, by index.
+        segmentation: Per view, per frame, the PNG bytes of the instance-id map.
+    """
+
+    episode: int
+    row_start: int
+    ee: NDArray[np.float64]
+    actions: NDArray[np.float64]
+    hand: NDArray[np.int64]
+    subtask: NDArray[np.int64]
+    subtasks: tuple[Subtask, ...]
+    segmentation: tuple[tuple[bytes, ...], ...]
+
+    @property
+    def length(self) -> int:
+        """Number of frames T."""
+        return len(self.ee)
+
+
+def lerobot_info(root: Path) -> dict[str, Any]:
+    """``meta/info.json`` of a LeRobot dataset."""
+    path = Path(root) / "meta" / "info.json"
+    if not path.is_file():
+        raise DatasetError(f"{root} is not a LeRobot dataset: {path} is missing")
+    try:
+        info: dict[str, Any] = json.loads(path.read_text())
+    except json.JSONDecodeError as exc:
+        raise DatasetError(f"{path} is not valid JSON: {exc}") from exc
+    return info
+
+
+def has_labels(root: Path) -> bool:
+    """Whether the dataset carries the per-frame labels augment needs."""
+    return all(k in lerobot_info(root)["features"] for k in REQUIRED_LABELS)
+
+
+def data_files(root: Path) -> list[Path]:
+    """The data parquet files in row order."""
+    files = sorted((Path(root) / "data").glob("*/*.parquet"))
+    if not files:
+        raise DatasetError(f"{root}: no data/*/*.parquet files")
+    return files
+
+
+def _read(path: Path, columns: list[str]) -> Any:
+    pa, pq = require("pyarrow"), require("pyarrow.parquet")
+    try:
+        return pq.read_table(path, columns=columns)
+    except (pa.ArrowInvalid, OSError, KeyError) as exc:
+        raise DatasetError(f"{path}: cannot read columns {columns}: {exc}") from exc
+
+
+def _matrix(col: Any) -> NDArray[Any]:
+    """A fixed-size-list (or scalar) arrow column -> (N, D) or (N,) numpy."""
+    col = col.combine_chunks()
+    if hasattr(col, "flatten") and hasattr(col.type, "list_size"):
+        return np.asarray(col.flatten()).reshape(len(col), col.type.list_size)
+    return np.asarray(col)
+
+
+def read_columns(root: Path, numeric: list[str], images: list[str]) -> dict[str, Any]:
+    """Columns of every data file, concatenated in row order (images as lists of bytes)."""
+    out: dict[str, list[Any]] = {k: [] for k in (*numeric, *images)}
+    for path in data_files(root):
+        table = _read(path, [*numeric, *images])
+        for k in numeric:
+            out[k].append(_matrix(table.column(k)))
+        for k in images:
+            out[k].extend(table.column(k).combine_chunks().field("bytes").to_pylist())
+    return {k: (np.concatenate(v) if k in numeric else v) for k, v in out.items()}
+
+
+def check_videos(root: Path, info: dict[str, Any]) -> None:
+    """Every episode's video files exist (augment copies them unchanged)."""
+    pq = require("pyarrow.parquet")
+    keys = [k for k, f in info["features"].items() if f["dtype"] == "video"]
+    if not keys:
+        return
+    for path in sorted((Path(root) / "meta" / "episodes").glob("*/*.parquet")):
+        rows = pq.read_table(path).to_pylist()
+        for row in rows:
+            for key in keys:
+                rel = info["video_path"].format(
+                    video_key=key,
+                    chunk_index=row[f"videos/{key}/chunk_index"],
+                    file_index=row[f"videos/{key}/file_index"],
+                )
+                if not (Path(root) / rel).is_file():
+                    raise DatasetError(
+                        f"{root}: episode {row['episode_index']}: video {rel} of {key} is missing"
+                    )
+
+
+def load_episodes(root: Path, meta: RainMeta, views: list[str]) -> list[EpisodeData]:
+    """Every episode's inputs, in episode order."""
+    numeric = ["episode_index", schema.EE_POSE, schema.ACTION, schema.HAND_STATE, schema.SUBTASK]
+    images = [f"{schema.SEGMENTATION_PREFIX}{v}" for v in views]
+    cols = read_columns(root, numeric, images)
+    ep_col = cols["episode_index"].reshape(-1)
+    starts = np.flatnonzero(np.r_[True, ep_col[1:] != ep_col[:-1]])
+    stops = np.r_[starts[1:], len(ep_col)]
+    out = []
+    for a, b in zip(starts.tolist(), stops.tolist(), strict=True):
+        ep = int(ep_col[a])
+        rows = tuple(meta.episode_subtasks(ep))
+        if not rows:
+            raise DatasetError(f"{root}: episode {ep} has no rows in meta/rain/subtasks.json")
+        for s in rows:
+            meta.action_type_index(s.action_type)  # raises listing the vocabulary
+        ee = cols[schema.EE_POSE][a:b].astype(np.float64)
+        if not np.isfinite(ee).all():
+            bad = int(np.flatnonzero(~np.isfinite(ee).all(axis=1))[0])
+            raise DatasetError(f"{root}: episode {ep} frame {bad}: {schema.EE_POSE} is not finite")
+        out.append(
+            EpisodeData(
+                episode=ep,
+                row_start=a,
+                ee=ee,
+                actions=cols[schema.ACTION][a:b].astype(np.float64),
+                hand=cols[schema.HAND_STATE][a:b].reshape(-1).astype(np.int64),
+                subtask=cols[schema.SUBTASK][a:b].reshape(-1).astype(np.int64),
+                subtasks=rows,
+                segmentation=tuple(tuple(cols[k][a:b]) for k in images),
+            )
+        )
+    if len({e.episode for e in out}) != len(out):
+        raise DatasetError(f"{root}: rows of an episode are not contiguous in data/")
+    return out

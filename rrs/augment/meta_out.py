@@ -1,0 +1,112 @@
+"""What ``rrs augment`` records under ``meta/rain/``.
+
+- ``info.json``: the logical shapes of the ``label.rrs.*`` features, ``label_params.K``
+  and ``extra.rrs_augment`` (the settings record);
+- ``rrs_report.json``: the settings record (method, K, seed, limits and where they came
+  from, workspace, junction and rule parameters) and the candidate counts;
+- ``rrs_candidates.parquet``: every candidate (:mod:`rrs.augment.report`).
+
+Nothing here depends on the worker count or the wall time, so the files are
+byte-identical for any ``--workers``.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any
+
+from dataset_tools.rain_meta import RainMeta
+from dataset_tools.schema import LabelFeature, logical_shapes
+from rrs.augment.config import AugmentConfig
+from rrs.augment.features import METHOD_CODES
+from rrs.augment.report import REPORT_FILE, SUMMARY_FILE, CandidateRows
+from rrs.augment.settings import AugmentSettings
+from rrs.errors import ConfigError
+
+REPORT_VERSION = 1
+
+
+def settings_record(cfg: AugmentConfig, s: AugmentSettings) -> dict[str, Any]:
+    """JSON-ready record of the settings that determine the labels."""
+    r = s.retarget
+    lim = r.limits
+    if lim is None:
+        raise ConfigError("settings_record needs settings with the limits filled in")
+    rules = s.rules
+    return {
+        "method": cfg.method,
+        "method_code": METHOD_CODES[cfg.method],
+        "K": s.slots,
+        "seed": s.seed,
+        "fps": s.fps,
+        "H": s.chunk,
+        "N": s.plan,
+        "alpha": s.alpha,
+        "limits": {
+            "speed": lim.speed,
+            "acceleration": lim.acceleration,
+            "source": "explicit" if cfg.limits else f"p{cfg.percentile:g} of all episodes",
+            "units": "m/s, m/s^2",
+        },
+        "workspace": {
+            "lo": list(s.workspace.lo),
+            "hi": list(s.workspace.hi),
+            "source": "explicit"
+            if cfg.workspace
+            else f"EE box of all episodes + {cfg.workspace_margin:g} m",
+        },
+        "junction": {"d_max": r.d_max, "theta_max": r.theta_max, "n_steps": r.n_steps},
+        "rules": {
+            "empty_actions": sorted(rules.empty_actions),
+            "holding_actions": sorted(rules.holding_actions),
+            "max_overlap": rules.max_overlap,
+            "min_mask_pixels": rules.min_mask_pixels,
+            "min_distance": rules.min_distance,
+        },
+    }
+
+
+def augmented_meta(
+    meta: RainMeta, features: tuple[LabelFeature, ...], record: dict[str, Any]
+) -> RainMeta:
+    """DST's ``meta/rain`` info: SRC's plus shapes, K and the settings record."""
+    return dataclasses.replace(
+        meta,
+        shapes={**meta.shapes, **logical_shapes(features)},
+        label_params={**meta.label_params, "K": record["K"]},
+        extra={
+            **meta.extra,
+            "rrs_augment": {**record, "report": SUMMARY_FILE, "candidates": REPORT_FILE},
+        },
+    )
+
+
+def report_document(rows: CandidateRows, record: dict[str, Any]) -> dict[str, Any]:
+    """The content of ``rrs_report.json``."""
+    accepted = int(sum(rows.cols["accepted"]))
+    return {
+        "version": REPORT_VERSION,
+        "settings": record,
+        "counts": {
+            "candidates": len(rows),
+            "accepted": accepted,
+            "rejected_by_reason": dict(sorted(rows.reasons().items())),
+            "accepted_by_action_type": dict(sorted(rows.accepted_by("action_type").items())),
+        },
+        "candidates_file": REPORT_FILE,
+    }
+
+
+def report_writer(rows: CandidateRows, record: dict[str, Any]) -> Callable[[Path], None]:
+    """A function writing the report files into a ``meta/rain`` directory."""
+
+    def write(rain_dir: Path) -> None:
+        rain_dir.mkdir(parents=True, exist_ok=True)
+        rows.write(rain_dir / REPORT_FILE)
+        doc = report_document(rows, record)
+        (rain_dir / SUMMARY_FILE).write_text(json.dumps(doc, indent=1, sort_keys=True) + "\n")
+
+    return write

@@ -1,0 +1,165 @@
+"""``rrs augment``: a labelled dataset -> the same dataset plus K retarget label sets per frame.
+
+1. annotate SRC first when it has no labels (:func:`annotators.annotate.annotate`, as
+   ``rrs annotate`` does, into a temporary sibling removed at the end);
+2. read the labels, the subtask table and the segmentation PNGs; derive the timing limits
+   and the workspace from *all* episodes (unless given);
+3. run :func:`rrs.augment.episode.augment_episode` per episode over worker processes,
+   in episode order;
+4. write DST (:func:`rrs.augment.output.write_augmented`) with the report under
+   ``meta/rain/``, or, for ``--shard I/N``, a shard directory (:mod:`rrs.augment.shards`).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import time
+from collections.abc import Callable, Iterator
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from tqdm import tqdm
+
+from dataset_tools import schema
+from dataset_tools.lerobot_io import check_output_path
+from dataset_tools.rain_meta import read_rain_meta
+from rrs.augment import features as F
+from rrs.augment.config import AugmentConfig
+from rrs.augment.episode import EpisodeResult, augment_episode
+from rrs.augment.inputs import EpisodeData, check_videos, lerobot_info, load_episodes
+from rrs.augment.meta_out import augmented_meta, report_writer, settings_record
+from rrs.augment.output import write_augmented
+from rrs.augment.parallel import run_ordered
+from rrs.augment.report import CandidateRows
+from rrs.augment.settings import AugmentSettings
+from rrs.augment.shards import Block, read_shards, source_fingerprint, write_shard
+from rrs.augment.source import build_settings, labelled_source
+from rrs.augment.summary import AugmentSummary
+from rrs.errors import DatasetError
+
+
+def _collect(results: Iterator[EpisodeResult], eps: list[EpisodeData]) -> Block:
+    labels: dict[str, list[Any]] = {}
+    rows = CandidateRows()
+    for res in results:
+        for k, v in res.labels.items():
+            labels.setdefault(k, []).append(v)
+        rows.extend(res.rows)
+    return Block([e.episode for e in eps], {k: np.concatenate(v) for k, v in labels.items()}, rows)
+
+
+def augment(cfg: AugmentConfig, *, merge: list[Path] | None = None) -> AugmentSummary:
+    """Run ``rrs augment``; with ``merge``, join those shard directories instead of computing.
+
+    Returns:
+        The summary (also what ``--json`` writes).
+    """
+    t0 = time.perf_counter()
+    if not Path(cfg.src).is_dir():
+        raise DatasetError(f"{cfg.src} does not exist or is not a directory")
+    out = check_output_path(cfg.destination(), overwrite=cfg.overwrite)
+    summary = AugmentSummary(
+        src=str(cfg.src),
+        out=str(out),
+        method=cfg.method,
+        slots=cfg.max_candidates,
+        workers=cfg.workers,
+        shard=f"{cfg.shard.index}/{cfg.shard.count}" if cfg.shard else "",
+    )
+    with labelled_source(
+        cfg if merge is None else dataclasses.replace(cfg, shard=None), out, summary
+    ) as src:
+        t1 = time.perf_counter()
+        info, meta = lerobot_info(src), read_rain_meta(src)
+        views = [
+            k[len(schema.SEGMENTATION_PREFIX) :]
+            for k in info["features"]
+            if k.startswith(schema.SEGMENTATION_PREFIX)
+        ]
+        if not views:
+            raise DatasetError(
+                f"{src}: no label.segmentation.<view> feature; the candidate "
+                "rules need target masks"
+            )
+        check_videos(src, info)
+        episodes = load_episodes(src, meta, views)
+        settings = build_settings(cfg, meta, episodes, float(info["fps"]))
+        record = settings_record(cfg, settings)
+        summary.seconds["load"] = time.perf_counter() - t1
+        t2 = time.perf_counter()
+        chosen = cfg.shard.select(episodes) if cfg.shard and merge is None else episodes
+        if merge is not None:
+            block = read_shards(
+                merge,
+                fingerprint=source_fingerprint(src),
+                settings=record,
+                episodes=[e.episode for e in episodes],
+            )
+        else:
+            block = _run(chosen, settings, cfg)
+        summary.seconds["augment"] = time.perf_counter() - t2
+        summary.episodes = len(chosen)
+        valid = block.labels[F.VALID]
+        summary.count(block.rows, len(valid), int((valid.sum(axis=1) > 0).sum()))
+        t3 = time.perf_counter()
+        if cfg.shard is not None and merge is None:
+            write_shard(
+                out,
+                block,
+                {
+                    "source": source_fingerprint(src),
+                    "settings": record,
+                    "shard": [cfg.shard.index, cfg.shard.count],
+                },
+                overwrite=cfg.overwrite,
+            )
+        else:
+            _write(src, out, block, episodes, meta, settings, record, cfg)
+        summary.seconds["write"] = time.perf_counter() - t3
+    summary.seconds["total"] = time.perf_counter() - t0
+    summary.finish()
+    return summary
+
+
+def _run(chosen: list[EpisodeData], settings: AugmentSettings, cfg: AugmentConfig) -> Block:
+    bar = tqdm(
+        total=sum(e.length for e in chosen),
+        desc=f"augment ({cfg.method})",
+        unit="frame",
+        disable=not cfg.progress,
+    )
+    done: Callable[[EpisodeResult], None] = lambda r: bar.update(len(r.labels[F.VALID]))  # noqa: E731
+    try:
+        return _collect(
+            run_ordered(augment_episode, chosen, settings, workers=cfg.workers, on_done=done),
+            chosen,
+        )
+    finally:
+        bar.close()
+
+
+def _write(
+    src: Path,
+    out: Path,
+    block: Block,
+    episodes: list[EpisodeData],
+    meta: Any,
+    settings: AugmentSettings,
+    record: dict[str, Any],
+    cfg: AugmentConfig,
+) -> None:
+    feats = F.augment_features(
+        episodes[0].actions.shape[1], settings.slots, chunk=settings.chunk, plan=settings.plan
+    )
+    spans = [(e.episode, e.row_start, e.row_start + e.length) for e in episodes]
+    write_augmented(
+        src,
+        out,
+        features=feats,
+        labels=block.labels,
+        episodes=spans,
+        meta=augmented_meta(meta, feats, record),
+        extra=report_writer(block.rows, record),
+        overwrite=cfg.overwrite,
+    )

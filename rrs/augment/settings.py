@@ -1,0 +1,89 @@
+"""What every episode worker needs to know: one picklable, frozen settings object.
+
+Built once in the main process (limits and workspace from *all* episodes of the source,
+so every worker count and every shard uses the same numbers) and sent to the workers.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+from dataset_tools.rain_meta import ActionSpace
+from rrs.candidate_types import CandidateRules
+from rrs.errors import ConfigError, DatasetError
+from rrs.retarget_types import RetargetConfig
+
+
+@dataclass(frozen=True)
+class Workspace:
+    """Axis-aligned box the synthesised approach must stay in (m, base frame).
+
+    The default is the box of every EE position the demonstrations visit, grown by a
+    margin: the region the data shows to be reachable and free.
+    """
+
+    lo: tuple[float, float, float]
+    hi: tuple[float, float, float]
+
+    def __post_init__(self) -> None:
+        if (
+            len(self.lo) != 3
+            or len(self.hi) != 3
+            or not all(a < b for a, b in zip(self.lo, self.hi, strict=True))
+        ):
+            raise ConfigError(f"workspace needs lo < hi in x, y, z, got {self.lo}, {self.hi}")
+
+    @classmethod
+    def from_positions(cls, positions: NDArray[np.float64], margin: float) -> Workspace:
+        """The bounding box of ``positions`` (N, 3) grown by ``margin`` m."""
+        p = np.asarray(positions, dtype=float)
+        if p.ndim != 2 or p.shape[1] != 3 or len(p) == 0:
+            raise DatasetError("workspace needs EE positions (N, 3), got none")
+        lo, hi = p.min(axis=0) - margin, p.max(axis=0) + margin
+        return cls(tuple(map(float, lo)), tuple(map(float, hi)))  # type: ignore[arg-type]
+
+    def outside(self, positions: NDArray[np.float64]) -> float:
+        """Largest distance (m) by which ``positions`` (N, 3) leave the box (0: inside)."""
+        p = np.asarray(positions, dtype=float)
+        lo, hi = np.asarray(self.lo), np.asarray(self.hi)
+        return float(np.max(np.maximum(lo - p, 0.0) + np.maximum(p - hi, 0.0), initial=0.0))
+
+
+@dataclass(frozen=True)
+class AugmentSettings:
+    """Per-run settings shared by all episode workers.
+
+    Attributes:
+        slots: K, label sets per frame.
+        seed: Seed of the per-frame candidate order.
+        retarget: Retarget options with the limits filled in.
+        rules: Candidate rules.
+        space: The dataset's action space.
+        action_types: Action-type vocabulary.
+        objects: Object name -> instance id.
+        fps: Dataset rate, Hz.
+        chunk: H.
+        plan: N.
+        alpha: S_dist rate, 1/m.
+        workspace: The box approaches must stay in.
+    """
+
+    slots: int
+    seed: int
+    retarget: RetargetConfig
+    rules: CandidateRules
+    space: ActionSpace
+    action_types: tuple[str, ...]
+    objects: dict[str, int]
+    fps: float
+    chunk: int
+    plan: int
+    alpha: float
+    workspace: Workspace
+
+    def object_id(self, name: str) -> int:
+        """Instance id of an object name (0 when unknown or empty)."""
+        return int(self.objects.get(name, 0))

@@ -1,0 +1,73 @@
+"""``rrs validate DATASET [--replay N] [--json REPORT]``: exit code 2 when a check fails.
+
+Registered in :data:`rrs.cli.COMMANDS`; the checks are imported inside the command. The
+JSON report is written before the failure is raised, so a failing dataset still gets one.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+from typing import Any
+
+from rrs.cli import add_json_option
+from rrs.errors import DatasetError
+
+
+class ValidationFailed(DatasetError):
+    """At least one check failed (``rrs validate`` exits with code 2)."""
+
+
+def cmd_validate(args: argparse.Namespace) -> Any:
+    """``rrs validate``: schema, labels, label-set trajectories and physics replay."""
+    from validators.validate import ValidateConfig, validate
+
+    cfg = ValidateConfig(
+        dataset=Path(args.dataset),
+        replay=args.replay,
+        seed=args.seed,
+        min_replay_success=args.min_replay_success,
+        tangent_deg=args.tangent_deg,
+        progress=not args.quiet,
+    )
+    report = validate(cfg)
+    print(report.to_text())
+    doc = report.to_dict()
+    if not report.ok:
+        if args.json:
+            Path(args.json).write_text(json.dumps(doc, indent=2, sort_keys=True) + "\n")
+        failed = [r.name for r in report.results if not r.ok]
+        raise ValidationFailed(f"{args.dataset}: {len(failed)} check(s) failed: {failed}")
+    return doc
+
+
+def register_validate(sub: Any) -> None:
+    """Add ``rrs validate`` to the subcommand parsers ``sub``."""
+    p = sub.add_parser(
+        "validate", help="check a RAIN dataset (schema, labels, trajectories, physics replay)"
+    )
+    p.add_argument("dataset", help="dataset to check")
+    p.add_argument(
+        "--replay",
+        type=int,
+        default=0,
+        metavar="N",
+        help="replay N label sets in MuJoCo (demo-scene datasets; default 0)",
+    )
+    p.add_argument("--seed", type=int, default=0, help="seed of the replay sample")
+    p.add_argument(
+        "--min-replay-success",
+        type=float,
+        default=0.8,
+        help="replay success rate below which validation fails (default 0.8)",
+    )
+    p.add_argument(
+        "--tangent-deg",
+        type=float,
+        default=15.0,
+        help="largest junction tangent angle of a Hermite approach (default 15)",
+    )
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    add_json_option(p)
+    p.set_defaults(func=cmd_validate)

@@ -1,0 +1,180 @@
+"""``rrs validate``: every check on one dataset, gathered in a :class:`ValidationReport`.
+
+Schema and label checks run on any RAIN dataset; the label-set checks (report, rules,
+chunks, trajectories) when it carries ``label.rrs.*``; physics replay of a sample of label
+sets when asked (``replay`` > 0) and the dataset comes from the demo scene
+(``label.sim_state`` and ``meta/rain/scene.xml``). The sample is stratified by action type
+(round-robin over the types, seeded) so each type's success rate is measured.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+from tqdm import tqdm
+
+from dataset_tools import schema
+from rrs.augment.inputs import read_columns
+from rrs.errors import ConfigError
+from validators.label_sets import (
+    LabelSetRef,
+    check_chunks,
+    check_report,
+    check_rules,
+    check_trajectories,
+    label_sets,
+)
+from validators.labels import check_labels
+from validators.loading import DatasetView, load_view
+from validators.replay import Judge, ReplayOutcome, replay_actions, scene_sim, success_table
+from validators.report import CheckResult, CheckStatus, ValidationReport, tally
+from validators.schema import check_schema
+from validators.trajectory import TrajectoryTolerances
+
+
+@dataclass(frozen=True)
+class ValidateConfig:
+    """Options of ``rrs validate``.
+
+    Attributes:
+        dataset: Dataset root.
+        replay: Label sets to replay in physics (0: none).
+        seed: Seed of the replay sample.
+        min_replay_success: Replay success rate below which the check fails.
+        tangent_deg: Largest junction tangent angle of a Hermite approach, degrees.
+        lerobot: Also check that lerobot loads the dataset.
+        progress: Show a progress bar during the replay.
+    """
+
+    dataset: Path
+    replay: int = 0
+    seed: int = 0
+    min_replay_success: float = 0.8
+    tangent_deg: float = 15.0
+    lerobot: bool = True
+    progress: bool = True
+
+    def __post_init__(self) -> None:
+        if self.replay < 0 or not 0 <= self.min_replay_success <= 1 or self.tangent_deg <= 0:
+            raise ConfigError(
+                f"invalid validate options: replay={self.replay} >= 0, "
+                f"min_replay_success={self.min_replay_success} in [0, 1], "
+                f"tangent_deg={self.tangent_deg} > 0"
+            )
+
+
+def tolerances(view: DatasetView, cfg: ValidateConfig) -> TrajectoryTolerances:
+    """Trajectory tolerances from the augment settings recorded in the report."""
+    s = (view.report_doc or {})["settings"]
+    return TrajectoryTolerances(
+        speed=s["limits"]["speed"],
+        acceleration=s["limits"]["acceleration"],
+        fps=s["fps"],
+        workspace_lo=np.asarray(s["workspace"]["lo"]),
+        workspace_hi=np.asarray(s["workspace"]["hi"]),
+        theta_max=s["junction"]["theta_max"],
+        tangent=np.radians(cfg.tangent_deg),
+        min_distance=s["rules"]["min_distance"],
+    )
+
+
+def replay_sample(sets: list[LabelSetRef], n: int, seed: int) -> list[LabelSetRef]:
+    """``n`` label sets, round-robin over action types, each type in seeded random order."""
+    rng = np.random.default_rng(seed)
+    by_type: dict[str, list[LabelSetRef]] = {}
+    for s in sets:
+        by_type.setdefault(s.reference.action_type, []).append(s)
+    queues = [[g[i] for i in rng.permutation(len(g))] for _, g in sorted(by_type.items())]
+    out: list[LabelSetRef] = []
+    while len(out) < n and any(queues):
+        for q in queues:
+            if q and len(out) < n:
+                out.append(q.pop(0))
+    return out
+
+
+def run_replay(
+    view: DatasetView, sample: list[LabelSetRef], method: str, progress: bool
+) -> list[ReplayOutcome]:
+    """Replay each label set of ``sample`` from its frame's simulator state."""
+    states = read_columns(view.root, [schema.SIM_STATE], [])[schema.SIM_STATE]
+    actions = view.columns[schema.ACTION]
+    out = []
+    with scene_sim(view.root) as sim:
+        for s in tqdm(sample, desc="physics replay", unit="set", disable=not progress):
+            rows = view.episode_rows(s.episode)
+            reused = actions[rows][s.junction_frame : s.reference.end + 1]
+            judge = Judge(s.reference.action_type, s.reference.target, s.held_object)
+            out.append(
+                replay_actions(
+                    sim,
+                    states[s.row],
+                    np.vstack([s.approach, reused]),
+                    judge,
+                    space=view.meta.action_space,
+                    label=s.label,
+                    method=method,
+                )
+            )
+    return out
+
+
+def _replay_check(
+    view: DatasetView,
+    sets: list[LabelSetRef],
+    method: str,
+    cfg: ValidateConfig,
+    report: ValidationReport,
+) -> CheckResult:
+    if schema.SIM_STATE not in view.info["features"]:
+        return CheckResult(
+            "replay.success", CheckStatus.SKIP, "no label.sim_state: not a simulation dataset"
+        )
+    outcomes = run_replay(view, replay_sample(sets, cfg.replay, cfg.seed), method, cfg.progress)
+    report.replay = success_table(outcomes)
+    wins = sum(o.success for o in outcomes)
+    rate = wins / len(outcomes) if outcomes else 0.0
+    failed = [o.label for o in outcomes if not o.success]
+    res = tally(
+        "replay.success",
+        failed,
+        len(outcomes),
+        what="replays",
+        figures={"rate": rate},
+        warn_only=rate >= cfg.min_replay_success,
+    )
+    detail = f"{wins}/{len(outcomes)} succeed ({100 * rate:.1f} %, minimum "
+    detail += f"{100 * cfg.min_replay_success:.0f} %)" + (
+        f"; failed: {res.details}" if failed else ""
+    )
+    return CheckResult(res.name, res.status, detail, res.checked, res.failed, res.figures)
+
+
+def validate(cfg: ValidateConfig) -> ValidationReport:
+    """Run every applicable check on ``cfg.dataset``."""
+    t0 = time.perf_counter()
+    view = load_view(cfg.dataset)
+    report = ValidationReport(str(Path(cfg.dataset).absolute()))
+    report.extend(check_schema(view, lerobot=cfg.lerobot))
+    report.extend(check_labels(view))
+    if view.has_rrs and view.report is not None and view.report_doc is not None:
+        sets = list(label_sets(view))
+        settings = view.report_doc["settings"]
+        method = str(settings["method"])
+        report.extend(
+            [
+                check_report(view, sets),
+                check_rules(view, sets, settings["rules"]),
+                check_chunks(view, sets),
+            ]
+        )
+        report.extend(check_trajectories(view, sets, tolerances(view, cfg), method))
+        if cfg.replay > 0:
+            report.extend([_replay_check(view, sets, method, cfg, report)])
+    else:
+        report.extend([tally("label_sets", [], 0, what="retarget label sets (label.rrs.*)")])
+    report.seconds = time.perf_counter() - t0
+    return report
