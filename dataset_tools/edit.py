@@ -11,7 +11,6 @@ from __future__ import annotations
 
 import json
 import os
-import shutil
 import time
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
@@ -20,7 +19,7 @@ from typing import Any
 
 import numpy as np
 
-from dataset_tools.lerobot_io import check_output_path, open_dataset
+from dataset_tools.lerobot_io import atomic_output_dir, open_dataset
 from dataset_tools.rain_carry import CarryReport, carry_merge, carry_subset
 from rrs._optional import require
 from rrs.errors import ConfigError, DatasetError
@@ -71,24 +70,9 @@ def _open(src: str | Path) -> Any:
 
 def _atomic(out: str | Path, overwrite: bool, write: Callable[[Path], None]) -> Path:
     """Run ``write(tmp)`` and rename ``tmp`` to ``out``; remove ``tmp`` on any failure."""
-    out = check_output_path(out, overwrite=overwrite)
-    tmp = out.with_name(f".{out.name}.tmp-{os.getpid()}")
-    shutil.rmtree(tmp, ignore_errors=True)
-    done = False
-    try:
+    with atomic_output_dir(out, overwrite=overwrite, create=False) as tmp:
         write(tmp)
-        done = True
-    finally:
-        if not done:
-            shutil.rmtree(tmp, ignore_errors=True)
-    if out.exists():
-        old = out.with_name(f".{out.name}.old-{os.getpid()}")
-        os.replace(out, old)
-        os.replace(tmp, out)
-        shutil.rmtree(old)
-    else:
-        os.replace(tmp, out)
-    return out
+    return Path(out).absolute()
 
 
 def _check_episodes(episodes: Sequence[int], total: int, what: str) -> list[int]:

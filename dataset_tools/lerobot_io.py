@@ -19,7 +19,7 @@ from __future__ import annotations
 import contextlib
 import os
 import shutil
-from collections.abc import Iterator
+from collections.abc import Iterable, Iterator
 from pathlib import Path
 from types import TracebackType
 from typing import Any
@@ -107,15 +107,17 @@ class DatasetWriter:
         )
         return self
 
-    def add_episode(self, frames: list[dict[str, Any]], task: str) -> None:
-        """Add one episode: ``frames`` are feature dicts without ``task``."""
-        if not frames:
-            raise DatasetError("refusing to write an empty episode")
+    def add_episode(self, frames: Iterable[dict[str, Any]], task: str) -> None:
+        """Add one episode: ``frames`` (iterated once) are feature dicts without ``task``."""
+        count = 0
         for frame in frames:
             self._ds.add_frame({**frame, "task": task})
+            count += 1
+        if count == 0:
+            raise DatasetError("refusing to write an empty episode")
         self._ds.save_episode()
         self.episodes += 1
-        self.frames += len(frames)
+        self.frames += count
 
     def __exit__(self, exc_type: type[BaseException] | None, exc: BaseException | None,
                  tb: TracebackType | None) -> None:  # fmt: skip
@@ -134,8 +136,12 @@ class DatasetWriter:
 
 
 @contextlib.contextmanager
-def atomic_output_dir(out: str | Path, *, overwrite: bool = False) -> Iterator[Path]:
+def atomic_output_dir(out: str | Path, *, overwrite: bool = False,
+                      create: bool = True) -> Iterator[Path]:  # fmt: skip
     """Yield a temporary sibling of ``out`` to write into; rename it to ``out`` on success.
+
+    With ``create=False`` the temporary path does not exist yet (for writers such as
+    lerobot's, which refuse an existing root).
 
     On an exception (or Ctrl-C) the temporary directory is removed and ``out`` is left as it
     was. An existing ``out`` is replaced only with ``overwrite`` and only once the new one is
@@ -147,7 +153,8 @@ def atomic_output_dir(out: str | Path, *, overwrite: bool = False) -> Iterator[P
     out = check_output_path(out, overwrite=overwrite)
     tmp = out.with_name(f".{out.name}.tmp-{os.getpid()}")
     shutil.rmtree(tmp, ignore_errors=True)
-    tmp.mkdir()
+    if create:
+        tmp.mkdir()
     try:
         yield tmp
     except BaseException:

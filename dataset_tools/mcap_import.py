@@ -24,7 +24,7 @@ from collections import Counter
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, cast
+from typing import Any
 
 from tqdm import tqdm
 
@@ -157,9 +157,8 @@ def import_mcap(bags: Sequence[str | Path], mapping: McapMapping, *, out: str | 
         for path, plans in per_bag:
             with Bag(path) as bag:
                 for p in plans:
-                    # add_episode only iterates the frames once and takes their len().
                     writer.add_episode(
-                        cast(list[dict[str, Any]], EpisodeFrames(bag, p, mapping, shapes)), p.task
+                        EpisodeFrames(bag, p, mapping, shapes), p.task
                     )
                     bar.update(p.frames)
         write_rain_meta(writer.root, rain_meta(mapping, all_plans))
