@@ -79,7 +79,7 @@ def plan_commands(cfg: AblationConfig) -> list[tuple[str, list[str]]]:
     for m in ("linear", "rrs"):
         if m in cfg.variants:
             cmds.append((str(data / m), ["augment", str(data / "plain"), "--out", str(data / m),
-                                         "--method", m, "--seed", s]))
+                                         "--method", m, "--seed", s, "--quiet"]))
     for v in cfg.variants:
         cmds.append((str(runs / v / "config.json"), [
             "train", str(data / v), "--preset", "rain-tiny", "--random-encoder",
