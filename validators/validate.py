@@ -159,6 +159,11 @@ def validate(cfg: ValidateConfig) -> ValidationReport:
     view = load_view(cfg.dataset)
     report = ValidationReport(str(Path(cfg.dataset).absolute()))
     report.extend(check_schema(view, lerobot=cfg.lerobot))
+    if not report.ok:  # the label checks read the stored shapes the schema checks vouch for
+        skip = CheckResult("labels", CheckStatus.SKIP, "skipped: the schema checks failed")
+        report.extend([skip])
+        report.seconds = time.perf_counter() - t0
+        return report
     report.extend(check_labels(view))
     if view.has_rrs and view.report is not None and view.report_doc is not None:
         sets = list(label_sets(view))
