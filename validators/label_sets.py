@@ -31,6 +31,8 @@ from validators.loading import DatasetView
 from validators.report import CheckResult, tally
 from validators.trajectory import CHECKS, LabelSetTrajectory, TrajectoryTolerances, check_trajectory
 
+_METHODS = {code: name for name, code in F.METHOD_CODES.items()}
+
 
 @dataclass(frozen=True)
 class LabelSetRef:
@@ -44,6 +46,7 @@ class LabelSetRef:
     junction_frame: int
     approach: NDArray[np.float64]
     held_object: str
+    method: str
 
     @property
     def label(self) -> str:
@@ -63,16 +66,12 @@ def label_sets(view: DatasetView) -> Iterator[LabelSetRef]:
         if ref is None:
             continue  # reported by check_report
         approach = np.asarray(rep["approach"][i], dtype=np.float64).reshape(-1, a_dim)
+        row, slot = view.spans[ep][0] + t, int(rep["slot"][i])
+        code = int(view.columns[F.METHOD][row, slot])
         yield LabelSetRef(
-            ep,
-            t,
-            view.spans[ep][0] + t,
-            int(rep["slot"][i]),
-            ref,
-            int(rep["junction_frame"][i]),
-            approach,
-            str(rep["held_object"][i]),
-        )
+            ep, t, row, slot, ref, int(rep["junction_frame"][i]), approach,
+            str(rep["held_object"][i]), _METHODS.get(code, f"code {code}"),
+        )  # fmt: skip
 
 
 def check_report(view: DatasetView, sets: list[LabelSetRef]) -> CheckResult:
@@ -154,7 +153,7 @@ def check_chunks(view: DatasetView, sets: list[LabelSetRef]) -> CheckResult:
     return tally("label_sets.chunks", bad, len(sets), what="label sets")
 
 
-def trajectory_of(view: DatasetView, s: LabelSetRef, method: str) -> LabelSetTrajectory:
+def trajectory_of(view: DatasetView, s: LabelSetRef) -> LabelSetTrajectory:
     """The synthesised motion of one label set."""
     ee = view.columns[schema.EE_POSE][view.episode_rows(s.episode)].astype(np.float64)
     ref = s.reference
@@ -165,19 +164,19 @@ def trajectory_of(view: DatasetView, s: LabelSetRef, method: str) -> LabelSetTra
         ee[ref.start : ref.end + 1, :3],
         s.junction_frame - ref.start,
         ee[ref.interaction_frame, :3],
-        method,
+        s.method,
     )
 
 
 def check_trajectories(
-    view: DatasetView, sets: list[LabelSetRef], tol: TrajectoryTolerances, method: str
+    view: DatasetView, sets: list[LabelSetRef], tol: TrajectoryTolerances
 ) -> list[CheckResult]:
     """The trajectory checks, one result per check over all label sets."""
     fails: dict[str, list[str]] = {k: [] for k in CHECKS}
     worst = {k: np.inf if k == "min_distance" else 0.0 for k in CHECKS}
     for s in sets:
         for k, (fig, msg) in check_trajectory(
-            trajectory_of(view, s, method), tol, view.meta.action_space
+            trajectory_of(view, s), tol, view.meta.action_space
         ).items():
             worst[k] = min(worst[k], fig) if k == "min_distance" else max(worst[k], fig)
             if msg:

@@ -2,7 +2,7 @@
 
 Numeric columns are read from ``data/*/*.parquet`` with pyarrow (no video decoding);
 ``label.rrs.*`` come back in their logical shapes (rows, K, ...). The candidate report
-(``meta/rain/rrs_candidates.parquet``) and its summary are loaded when present.
+(``meta/rain/rrs_candidates.json``) and its summary are loaded when present.
 """
 
 from __future__ import annotations
@@ -98,7 +98,6 @@ def load_view(root: str | Path) -> DatasetView:
     rain = root / RAIN_DIR
     report = None
     if (rain / REPORT_FILE).is_file():
-        table = read_report(rain / REPORT_FILE)
-        report = {k: table.column(k).to_pylist() for k in table.column_names}
+        report = read_report(rain / REPORT_FILE).cols
     doc = json.loads((rain / SUMMARY_FILE).read_text()) if (rain / SUMMARY_FILE).is_file() else None
     return DatasetView(root, info, meta, cols, seg, report, doc, spans)

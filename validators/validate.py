@@ -96,9 +96,7 @@ def replay_sample(sets: list[LabelSetRef], n: int, seed: int) -> list[LabelSetRe
     return out
 
 
-def run_replay(
-    view: DatasetView, sample: list[LabelSetRef], method: str, progress: bool
-) -> list[ReplayOutcome]:
+def run_replay(view: DatasetView, sample: list[LabelSetRef], progress: bool) -> list[ReplayOutcome]:
     """Replay each label set of ``sample`` from its frame's simulator state."""
     states = read_columns(view.root, [schema.SIM_STATE], [])[schema.SIM_STATE]
     actions = view.columns[schema.ACTION]
@@ -116,7 +114,7 @@ def run_replay(
                     judge,
                     space=view.meta.action_space,
                     label=s.label,
-                    method=method,
+                    method=s.method,
                 )
             )
     return out
@@ -125,7 +123,6 @@ def run_replay(
 def _replay_check(
     view: DatasetView,
     sets: list[LabelSetRef],
-    method: str,
     cfg: ValidateConfig,
     report: ValidationReport,
 ) -> CheckResult:
@@ -133,7 +130,7 @@ def _replay_check(
         return CheckResult(
             "replay.success", CheckStatus.SKIP, "no label.sim_state: not a simulation dataset"
         )
-    outcomes = run_replay(view, replay_sample(sets, cfg.replay, cfg.seed), method, cfg.progress)
+    outcomes = run_replay(view, replay_sample(sets, cfg.replay, cfg.seed), cfg.progress)
     report.replay = success_table(outcomes)
     wins = sum(o.success for o in outcomes)
     rate = wins / len(outcomes) if outcomes else 0.0
@@ -168,7 +165,6 @@ def validate(cfg: ValidateConfig) -> ValidationReport:
     if view.has_rrs and view.report is not None and view.report_doc is not None:
         sets = list(label_sets(view))
         settings = view.report_doc["settings"]
-        method = str(settings["method"])
         report.extend(
             [
                 check_report(view, sets),
@@ -176,9 +172,9 @@ def validate(cfg: ValidateConfig) -> ValidationReport:
                 check_chunks(view, sets),
             ]
         )
-        report.extend(check_trajectories(view, sets, tolerances(view, cfg), method))
+        report.extend(check_trajectories(view, sets, tolerances(view, cfg)))
         if cfg.replay > 0:
-            report.extend([_replay_check(view, sets, method, cfg, report)])
+            report.extend([_replay_check(view, sets, cfg, report)])
     else:
         report.extend([tally("label_sets", [], 0, what="retarget label sets (label.rrs.*)")])
     report.seconds = time.perf_counter() - t0

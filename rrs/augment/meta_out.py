@@ -3,8 +3,9 @@
 - ``info.json``: the logical shapes of the ``label.rrs.*`` features, ``label_params.K``
   and ``extra.rrs_augment`` (the settings record);
 - ``rrs_report.json``: the settings record (method, K, seed, limits and where they came
-  from, workspace, junction and rule parameters) and the candidate counts;
-- ``rrs_candidates.parquet``: every candidate (:mod:`rrs.augment.report`).
+  from, workspace, junction and rule parameters) and the candidate counts per episode (an
+  episode table, re-indexed by ``rrs split``/``merge``; :func:`report_totals` sums it);
+- ``rrs_candidates.json``: every candidate (:mod:`rrs.augment.report`).
 
 Nothing here depends on the worker count or the wall time, so the files are
 byte-identical for any ``--workers``.
@@ -85,19 +86,31 @@ def augmented_meta(
 
 
 def report_document(rows: CandidateRows, record: dict[str, Any]) -> dict[str, Any]:
-    """The content of ``rrs_report.json``."""
-    accepted = int(sum(rows.cols["accepted"]))
-    return {
-        "version": REPORT_VERSION,
-        "settings": record,
-        "counts": {
-            "candidates": len(rows),
-            "accepted": accepted,
-            "rejected_by_reason": dict(sorted(rows.reasons().items())),
-            "accepted_by_action_type": dict(sorted(rows.accepted_by("action_type").items())),
-        },
-        "candidates_file": REPORT_FILE,
-    }
+    """The content of ``rrs_report.json``: settings and per-episode counts."""
+    per: dict[int, CandidateRows] = {}
+    for i, e in enumerate(rows.cols["episode"]):
+        part = per.setdefault(int(e), CandidateRows())
+        for k, col in rows.cols.items():
+            part.cols[k].append(col[i])
+    episodes = [{"episode": e, "candidates": len(r), "accepted": int(sum(r.cols["accepted"])),
+                 "rejected_by_reason": dict(sorted(r.reasons().items())),
+                 "accepted_by_action_type": dict(sorted(r.accepted_by("action_type").items()))}
+                for e, r in sorted(per.items())]  # fmt: skip
+    return {"version": REPORT_VERSION, "settings": record, "episodes": episodes,
+            "candidates_file": REPORT_FILE}  # fmt: skip
+
+
+def report_totals(doc: dict[str, Any]) -> dict[str, Any]:
+    """Dataset totals of a ``rrs_report.json`` (sums of its per-episode counts)."""
+    out: dict[str, Any] = {"candidates": 0, "accepted": 0, "rejected_by_reason": {},
+                           "accepted_by_action_type": {}}  # fmt: skip
+    for ep in doc.get("episodes", []):
+        out["candidates"] += ep["candidates"]
+        out["accepted"] += ep["accepted"]
+        for key in ("rejected_by_reason", "accepted_by_action_type"):
+            for k, n in ep[key].items():
+                out[key][k] = out[key].get(k, 0) + n
+    return out
 
 
 def report_writer(rows: CandidateRows, record: dict[str, Any]) -> Callable[[Path], None]:

@@ -1,7 +1,7 @@
 """The candidate report: every candidate considered, accepted or rejected with its reason.
 
 One row per (frame, subtask row) decision of the rules, plus the outcome of the stages
-after them, in ``meta/rain/rrs_candidates.parquet``:
+after them, in ``meta/rain/rrs_candidates.json``:
 
 - a rule's :class:`~rrs.candidate_types.RejectReason` (``not_future``, ``hand_state``, ...);
 - a retarget failure (``no_junction``, ``timing_failed``, ``ik_failed``);
@@ -9,21 +9,26 @@ after them, in ``meta/rain/rrs_candidates.parquet``:
 - ``slots_full`` (the frame's K slots were taken by candidates drawn earlier);
 - accepted rows carry their slot, junction, approach length and the approach actions
   (flattened (T, A), float32), which the validators replay and check.
+
+The file is an *episode table*: a list with one object per episode (``"episode"`` and the
+columns of its rows; frames are episode-local), so ``rrs split``, ``rrs merge`` and
+``rrs delete-episodes`` re-index it with the episodes (:mod:`dataset_tools.rain_carry`).
 """
 
 from __future__ import annotations
 
 import enum
+import json
 from collections import Counter
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from rrs._optional import require
 from rrs.candidate_types import CandidateDecision
+from rrs.errors import DatasetError
 
-REPORT_FILE = "rrs_candidates.parquet"
+REPORT_FILE = "rrs_candidates.json"
 SUMMARY_FILE = "rrs_report.json"
 
 
@@ -101,23 +106,49 @@ class CandidateRows:
             str(v) for v, a in zip(self.cols[column], self.cols["accepted"], strict=True) if a
         )
 
-    def to_table(self) -> Any:
-        """The rows as a pyarrow table."""
-        pa = require("pyarrow")
-        arrays = {k: pa.array(self.cols[k], pa.int64()) for k in _INT}
-        arrays |= {k: pa.array(self.cols[k], pa.string()) for k in _STR}
-        arrays["accepted"] = pa.array(self.cols["accepted"], pa.bool_())
-        arrays["junction_score"] = pa.array(self.cols["junction_score"], pa.float64())
-        arrays["approach"] = pa.array(
-            [np.asarray(a, np.float32) for a in self.cols["approach"]], pa.list_(pa.float32())
-        )
-        return pa.table(arrays)
+    def episode_docs(self) -> list[dict[str, Any]]:
+        """One object per episode with the columns of its rows (NaN scores as null)."""
+        eps = self.cols["episode"]
+        out: list[dict[str, Any]] = []
+        for i, e in enumerate(eps):
+            if not out or out[-1]["episode"] != e:
+                out.append({"episode": int(e), **{k: [] for k in self.cols if k != "episode"}})
+            doc = out[-1]
+            for k, col in self.cols.items():
+                if k == "approach":
+                    doc[k].append(np.asarray(col[i], np.float32).ravel().tolist())
+                elif k == "junction_score":
+                    doc[k].append(None if np.isnan(col[i]) else float(col[i]))
+                elif k != "episode":
+                    doc[k].append(col[i])
+        return out
+
+    @classmethod
+    def from_docs(cls, docs: list[dict[str, Any]]) -> CandidateRows:
+        """Inverse of :meth:`episode_docs`."""
+        rows = cls()
+        for doc in docs:
+            n = len(doc["frame"])
+            rows.cols["episode"].extend([int(doc["episode"])] * n)
+            for k in rows.cols:
+                if k == "approach":
+                    rows.cols[k].extend(np.asarray(a, np.float32) for a in doc[k])
+                elif k == "junction_score":
+                    rows.cols[k].extend(np.nan if v is None else float(v) for v in doc[k])
+                elif k != "episode":
+                    rows.cols[k].extend(doc[k])
+        return rows
 
     def write(self, path: Path) -> None:
-        """Write the rows as parquet (deterministic bytes for the same rows)."""
-        require("pyarrow.parquet").write_table(self.to_table(), path, compression="zstd")
+        """Write the rows as an episode table (sorted keys: the same rows give the same bytes)."""
+        text = json.dumps(self.episode_docs(), sort_keys=True, separators=(",", ":"))
+        Path(path).write_text(text + "\n")
 
 
-def read_report(path: Path) -> Any:
-    """The report table of a dataset (pyarrow)."""
-    return require("pyarrow.parquet").read_table(path)
+def read_report(path: Path) -> CandidateRows:
+    """The report rows of a dataset or shard."""
+    try:
+        docs = json.loads(Path(path).read_text())
+        return CandidateRows.from_docs(docs)
+    except (json.JSONDecodeError, KeyError, TypeError) as exc:
+        raise DatasetError(f"{path}: malformed candidate report ({exc})") from exc

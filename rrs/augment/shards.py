@@ -2,7 +2,7 @@
 
 ``rrs augment SRC --shard I/N`` writes a shard directory (atomically) with
 ``shard.json`` (source fingerprint, settings, episodes), ``labels.npz`` (each
-``label.rrs.*`` feature over the shard's rows) and ``rrs_candidates.parquet``. ``rrs
+``label.rrs.*`` feature over the shard's rows) and ``rrs_candidates.json``. ``rrs
 augment SRC --merge SHARD...`` checks that the shards come from the same source with the
 same settings and cover every episode exactly once, then writes DST through the same
 writer as an unsharded run: the result is byte-identical to ``rrs augment SRC``.
@@ -68,14 +68,6 @@ def write_shard(out: Path, block: Block, manifest: dict[str, Any], *, overwrite:
     return Path(out).absolute()
 
 
-def _rows_from_table(table: Any) -> CandidateRows:
-    rows = CandidateRows()
-    for k in rows.cols:
-        values = table.column(k).to_pylist()
-        rows.cols[k] = [np.asarray(v, np.float32) for v in values] if k == "approach" else values
-    return rows
-
-
 def read_shards(
     dirs: list[Path], *, fingerprint: str, settings: dict[str, Any], episodes: list[int]
 ) -> Block:
@@ -112,5 +104,5 @@ def read_shards(
         with np.load(d / LABELS) as z:
             for k in z.files:
                 labels.setdefault(k, []).append(z[k])
-        rows.extend(_rows_from_table(read_report(d / REPORT_FILE)))
+        rows.extend(read_report(d / REPORT_FILE))
     return Block(covered, {k: np.concatenate(v) for k, v in labels.items()}, rows)

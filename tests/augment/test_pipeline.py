@@ -13,6 +13,7 @@ from dataset_tools.lerobot_io import open_dataset
 from dataset_tools.rain_meta import read_rain_meta
 from rrs.actions import integrate_ee_delta
 from rrs.augment import features as F
+from rrs.augment.meta_out import report_totals
 from validators.loading import DatasetView, load_view
 from validators.report import CheckStatus
 from validators.validate import ValidateConfig, validate
@@ -104,7 +105,8 @@ def test_report_lists_every_candidate_with_a_reason(view: DatasetView, augmented
     per_ep = {e: len(view.meta.episode_subtasks(e)) * (b - a) for e, (a, b) in view.spans.items()}
     assert len(rep["episode"]) == sum(per_ep.values())
     doc = json.loads((augmented / "meta/rain/rrs_report.json").read_text())
-    assert doc["counts"]["accepted"] == int(accepted.sum())
+    assert report_totals(doc)["accepted"] == int(accepted.sum())
+    assert [e["episode"] for e in doc["episodes"]] == sorted(view.spans)
     assert doc["settings"]["limits"]["source"] == "p99 of all episodes"
 
 
@@ -126,4 +128,4 @@ def test_lerobot_loads_it_with_stats_and_logical_shapes(augmented: Path) -> None
 def test_source_is_untouched(labelled: Path, augmented: Path) -> None:
     src = json.loads((labelled / "meta/info.json").read_text())
     assert not any(k.startswith("label.rrs.") for k in src["features"])
-    assert not (labelled / "meta/rain/rrs_candidates.parquet").exists()
+    assert not (labelled / "meta/rain/rrs_candidates.json").exists()

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import io
+import json
 from pathlib import Path
 
 import numpy as np
@@ -13,9 +14,8 @@ from dataset_tools.rain_meta import Subtask
 from rrs.augment.frame_candidates import held_object
 from rrs.augment.label_set import chunk_of
 from rrs.augment.masks import overlap_fractions, pixel_counts
-from rrs.augment.report import CandidateRows
+from rrs.augment.report import CandidateRows, read_report
 from rrs.augment.settings import Workspace
-from rrs.augment.shards import _rows_from_table
 from rrs.candidate_types import CandidateDecision, HandState, RejectReason
 from rrs.errors import ConfigError
 
@@ -63,22 +63,24 @@ def test_workspace_distance_outside() -> None:
         Workspace((0, 0, 0), (1, 0, 1))
 
 
-def test_report_rows_round_trip_through_parquet(tmp_path: Path) -> None:
+def test_report_rows_round_trip_through_the_episode_table(tmp_path: Path) -> None:
     rows = CandidateRows()
     d = CandidateDecision(2, "grasp", "cube", 3, "", True, None, "")
     r = CandidateDecision(1, "release", "plate", 5, "cube", False, RejectReason.NOT_FUTURE, "x")
     rows.add(0, 4, r, reason="not_future", message="x")
-    rows.add(
-        0, 4, d, slot=0, junction_frame=30, junction_score=0.5, approach=np.ones((3, 7), np.float32)
-    )
-    rows.write(tmp_path / "r.parquet")
-    from rrs.augment.report import read_report
-
-    back = _rows_from_table(read_report(tmp_path / "r.parquet"))
-    assert back.cols["reason"] == ["not_future", ""] and back.cols["accepted"] == [False, True]
-    assert back.cols["approach_steps"] == [0, 3]
-    np.testing.assert_array_equal(back.cols["approach"][1], np.ones(21, np.float32))
-    assert back.reasons() == {"not_future": 1}
-    assert np.isnan(back.cols["junction_score"][0]) and back.cols["junction_score"][1] == 0.5
-    keep = [k for k in rows.cols if k != "junction_score"]  # NaN != NaN in Table.equals
-    assert back.to_table().select(keep).equals(rows.to_table().select(keep))
+    rows.add(0, 4, d, slot=0, junction_frame=30, junction_score=0.5,
+             approach=np.full((3, 7), 0.1, np.float32))  # fmt: skip
+    rows.add(2, 0, r, reason="not_future", message="y")
+    path = tmp_path / "r.json"
+    rows.write(path)
+    docs = json.loads(path.read_text())
+    assert [d["episode"] for d in docs] == [0, 2]  # one object per episode: rain_carry re-indexes
+    assert docs[0]["junction_score"] == [None, 0.5]
+    back = read_report(path)
+    assert back.cols["episode"] == [0, 0, 2] and back.cols["accepted"] == [False, True, False]
+    assert back.cols["approach_steps"] == [0, 3, 0]
+    np.testing.assert_array_equal(back.cols["approach"][1], np.full(21, 0.1, np.float32))
+    assert np.isnan(back.cols["junction_score"][0])
+    assert back.reasons() == {"not_future": 2}
+    back.write(tmp_path / "again.json")
+    assert (tmp_path / "again.json").read_bytes() == path.read_bytes()
