@@ -187,6 +187,7 @@ def annotate(cfg: AnnotateConfig) -> AnnotateSummary:
     )
     tracker = load_tracker(cfg.mask_tracker) if seeds else None
     src = SourceDataset(cfg.src)
+    t_open = time.perf_counter()
     meta = read_rain_meta(cfg.src) if has_rain_meta(cfg.src) else RainMeta()
     truth = list(meta.subtasks)
     types = (
@@ -221,7 +222,8 @@ def annotate(cfg: AnnotateConfig) -> AnnotateSummary:
     features = schema.frame_label_features(
         src.action_dim, chunk=cfg.labels.chunk, plan=cfg.labels.plan
     )
-    summary.seconds["labels"] = time.perf_counter() - t0
+    summary.seconds["open"] = t_open - t0
+    summary.seconds["labels"] = time.perf_counter() - t_open
     t1 = time.perf_counter()
     features += _masks(src, seeds, objects, tracker, cfg, all_labels, summary)
     summary.seconds["masks"] = time.perf_counter() - t1

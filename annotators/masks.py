@@ -4,7 +4,15 @@
 it frame to frame in both directions: the previous mask is warped by dense optical flow
 (DIS) and refined by GrabCut in a window around it (probable foreground on the warped mask,
 probable background in a ``margin`` ring, background beyond), keeping the connected parts
-that touch the warped mask. When refinement loses the object the warped mask is kept.
+that touch the warped mask. Area guards keep small objects alive: a refinement that shrinks
+the mask below ``min_keep`` of the warped one (or of ``min_keep**2`` of the seed) or grows
+it beyond ``1 / min_keep`` is rejected for the warped mask, and a dense warp that tears the
+mask apart is replaced by a rigid shift by the median flow.
+
+Measured on the demo scene (``tests/annotators/test_masks.py``): mean IoU 0.88 (carried
+block) and 0.92 (plate) over a whole episode on 128 px renders. On 64 px AV1 video the small
+objects (about 10 px) are often lost, mean target IoU about 0.3: seed and track at higher
+resolution, or plug in a stronger tracker.
 
 A tracker is anything with :meth:`MaskTracker.track`. To use SAM 2 instead, write a class
 with that method around ``sam2.build_sam.build_sam2_video_predictor`` (``init_state`` on the
@@ -52,16 +60,24 @@ class OpenCVTracker:
         window: Extra context (px) around the ring that GrabCut sees as background.
         iterations: GrabCut iterations per propagated frame.
         seed_iterations: GrabCut iterations on the seed box.
+        min_keep: A refined mask whose area is below ``min_keep`` times (or above its inverse
+            times) the motion-propagated one is rejected for the propagated one.
+        seed: Seed of OpenCV's RNG, set before every GrabCut call (its k-means
+            initialisation is random), so the same frames give the same masks.
     """
 
     margin: int = 4
     window: int = 8
     iterations: int = 2
     seed_iterations: int = 5
+    min_keep: float = 0.5
+    seed: int = 0
 
     def __post_init__(self) -> None:
         if min(self.margin, self.window, self.iterations, self.seed_iterations) < 1:
-            raise ConfigError(f"invalid OpenCV tracker settings {self}: all must be >= 1")
+            raise ConfigError(f"invalid OpenCV tracker settings {self}: sizes must be >= 1")
+        if not 0 < self.min_keep <= 1:
+            raise ConfigError(f"min_keep={self.min_keep}: must be in (0, 1]")
 
     def track(
         self, frames: NDArray[np.uint8], *, seed_frame: int, box: tuple[int, int, int, int]
@@ -77,7 +93,7 @@ class OpenCVTracker:
             for t in order:
                 prev = t - 1 if t > seed_frame else t + 1
                 warped = self._warp(cv2, flow, gray[prev], gray[t], out[prev])
-                out[t] = self._refine(cv2, frames[t], warped)
+                out[t] = self._refine(cv2, frames[t], warped, int(out[seed_frame].sum()))
         return out
 
     def _seed(self, cv2: Any, img: NDArray[np.uint8], box: tuple[int, int, int, int]) -> Any:
@@ -90,6 +106,7 @@ class OpenCVTracker:
         )
         gc = np.zeros((h, w), np.uint8)
         bgd, fgd = np.zeros((1, 65)), np.zeros((1, 65))
+        cv2.setRNGSeed(self.seed)  # GrabCut's k-means draws from OpenCV's global RNG
         cv2.grabCut(
             img,
             gc,
@@ -100,23 +117,28 @@ class OpenCVTracker:
             cv2.GC_INIT_WITH_RECT,
         )
         mask = (gc == cv2.GC_FGD) | (gc == cv2.GC_PR_FGD)
-        if not mask.any():  # GrabCut found nothing: the box itself
-            mask[box[1] : box[3], box[0] : box[2]] = True
+        inside = np.zeros_like(mask)
+        inside[box[1] : box[3], box[0] : box[2]] = True
+        mask &= inside
+        if mask.sum() < self.min_keep * inside.sum():  # lost in a tiny box: the box itself
+            return inside
         return mask
 
     def _warp(self, cv2: Any, flow: Any, g_prev: Any, g_now: Any, mask: Any) -> Any:
         back = flow.calc(g_now, g_prev, None)  # where each pixel of g_now was in g_prev
         h, w = mask.shape
         yy, xx = np.mgrid[:h, :w].astype(np.float32)
-        warped = (
-            cv2.remap(
-                mask.astype(np.uint8), xx + back[..., 0], yy + back[..., 1], cv2.INTER_NEAREST
-            )
-            > 0
-        )
-        return warped if warped.any() else mask
+        m8 = mask.astype(np.uint8)
+        warped = cv2.remap(m8, xx + back[..., 0], yy + back[..., 1], cv2.INTER_NEAREST) > 0
+        if warped.sum() >= self.min_keep * mask.sum():
+            return warped
+        # the dense warp tore the mask apart (small objects): move it rigidly instead
+        dx, dy = -np.median(back[warped | mask], axis=0)
+        shift = np.array([[1.0, 0.0, dx], [0.0, 1.0, dy]], dtype=np.float32)
+        moved = cv2.warpAffine(m8, shift, (w, h), flags=cv2.INTER_NEAREST) > 0
+        return moved if moved.any() else mask
 
-    def _refine(self, cv2: Any, img: NDArray[np.uint8], warped: Any) -> Any:
+    def _refine(self, cv2: Any, img: NDArray[np.uint8], warped: Any, seed_area: int) -> Any:
         if not warped.any():
             return warped
         k = np.ones((3, 3), np.uint8)
@@ -131,6 +153,7 @@ class OpenCVTracker:
         near = cv2.dilate(w8, k, iterations=1)[y0:y1, x0:x1] > 0
         gc[near] = cv2.GC_PR_FGD
         bgd, fgd = np.zeros((1, 65)), np.zeros((1, 65))
+        cv2.setRNGSeed(self.seed)
         try:
             cv2.grabCut(
                 np.ascontiguousarray(img[y0:y1, x0:x1]),
@@ -147,8 +170,10 @@ class OpenCVTracker:
         n, lab = cv2.connectedComponents(fg)
         touching = np.unique(lab[near & (fg > 0)])
         keep = np.isin(lab, touching[touching > 0])
-        if not keep.any():
-            return warped
+        area, prior = int(keep.sum()), int(warped.sum())
+        low = max(self.min_keep * prior, self.min_keep**2 * seed_area)
+        if not low <= area <= prior / self.min_keep:
+            return warped  # refinement lost or leaked the object: trust the motion
         out = np.zeros_like(warped)
         out[y0:y1, x0:x1] = keep
         return out

@@ -1,11 +1,13 @@
 """Writing the annotated dataset: SRC + label features -> a new LeRobot dataset at DST.
 
-lerobot's ``modify_features`` does the copy: it rewrites the data parquet files with the
+lerobot's ``add_features`` does the copy: it rewrites the data parquet files with the
 added columns (existing columns, segmentation PNGs included, keep their bytes), copies the
 videos file by file (never re-encoded) and the episode metadata. It computes no statistics
 for what it adds, so :mod:`dataset_tools.stats` writes them (per episode into
 ``meta/episodes``, aggregated into ``meta/stats.json``). ``meta/rain/`` of SRC (scene,
-assets, cameras) is copied and its ``info.json``/``subtasks.json`` replaced.
+assets, cameras) is copied and its ``info.json``/``subtasks.json`` replaced. Labels SRC
+already has (a re-annotation, or tracked masks replacing segmentation) are first removed
+with ``remove_feature`` into a staging copy (``add_features`` refuses existing names).
 
 Everything is written into a temporary sibling of DST that is renamed when complete; SRC
 is only read.
@@ -23,7 +25,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from dataset_tools import stats as dstats
-from dataset_tools.lerobot_io import check_output_path, to_rgb_ids
+from dataset_tools.lerobot_io import check_output_path, open_dataset, to_rgb_ids
 from dataset_tools.rain_meta import RAIN_DIR, RainMeta, write_rain_meta
 from dataset_tools.schema import LabelFeature, flatten
 from rrs._optional import require
@@ -92,13 +94,14 @@ def write_annotated(
     try:
         add = {f.name: (_column(labels[f.name], f), f.lerobot_info()) for f in features}
         replace = [f.name for f in features if f.name in lerobot.meta.features]
-        tools.modify_features(
-            lerobot,
-            add_features=add,
-            remove_features=replace or None,
-            output_dir=tmp,
-            repo_id=lerobot.repo_id,
-        )
+        base = lerobot
+        if replace:  # modify_features refuses to add a feature it is asked to remove
+            stage = tmp.with_name(tmp.name + "-stage")
+            tools.remove_feature(lerobot, replace, output_dir=stage, repo_id=lerobot.repo_id)
+            base = open_dataset(stage)
+        tools.add_features(base, add, output_dir=tmp, repo_id=lerobot.repo_id)
+        if replace:
+            shutil.rmtree(stage)
         per_episode = {
             e: {f.name: _episode_stats(labels[f.name][a:b], f) for f in features}
             for e, a, b in episodes
@@ -113,6 +116,7 @@ def write_annotated(
     finally:
         if not done:
             shutil.rmtree(tmp, ignore_errors=True)
+            shutil.rmtree(tmp.with_name(tmp.name + "-stage"), ignore_errors=True)
     if out.exists():
         old = out.with_name(f".{out.name}.old-{os.getpid()}")
         os.replace(out, old)

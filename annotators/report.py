@@ -123,7 +123,7 @@ class AnnotateSummary:
             )
         lines.append(
             f"  time              : {s.get('total', 0):.1f} s ({self.frames_per_second:.0f} "
-            f"frames/s; labels {s.get('labels', 0):.1f} s, masks {s.get('masks', 0):.1f} s, "
-            f"write {s.get('write', 0):.1f} s)"
+            f"frames/s; open {s.get('open', 0):.1f} s, labels {s.get('labels', 0):.1f} s, "
+            f"masks {s.get('masks', 0):.1f} s, write {s.get('write', 0):.1f} s)"
         )
         return "\n".join(lines)

@@ -51,3 +51,43 @@ class BoxTracker:
         out = np.zeros(frames.shape[:3], dtype=bool)
         out[:, box[1] : box[3], box[0] : box[2]] = True
         return out
+
+
+def tiny_dataset(
+    root: Path,
+    *,
+    state: bool = True,
+    action: bool = True,
+    nan_frame: int | None = None,
+    gripper_events: bool = True,
+    frames: int = 24,
+) -> Path:
+    """A one-episode LeRobot dataset (64 px camera, 7 joints + width, EE-delta actions)."""
+    from dataset_tools.lerobot_io import DatasetWriter
+
+    feats: dict[str, dict[str, Any]] = {
+        "observation.images.front": {"dtype": "video", "shape": (64, 64, 3),
+                                     "names": ["height", "width", "channels"]},
+    }  # fmt: skip
+    if state:
+        names = [f"panda_joint{i}" for i in range(1, 8)] + ["gripper_width"]
+        feats["observation.state"] = {"dtype": "float32", "shape": (8,), "names": names}
+    if action:
+        feats["action"] = {"dtype": "float32", "shape": (7,), "names": None}
+    rows = []
+    for t in range(frames):
+        closed = gripper_events and t >= frames // 2
+        q = [0.0, -0.3 + 0.01 * t, 0.0, -2.2, 0.0, 1.9, 0.785]
+        row: dict[str, Any] = {"observation.images.front": np.full((64, 64, 3), 8 * t, np.uint8)}
+        if state:
+            row["observation.state"] = np.array(q + [0.03 if closed else 0.08], np.float32)
+            if nan_frame == t:
+                row["observation.state"][1] = np.nan
+        if action:
+            a = np.zeros(7, np.float32)
+            a[6] = 1.0 if closed else -1.0
+            row["action"] = a
+        rows.append(row)
+    with DatasetWriter(root, fps=20, features=feats, robot_type="franka_panda") as w:
+        w.add_episode(rows, "pick the thing")
+    return root
