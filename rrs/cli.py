@@ -71,6 +71,7 @@ COMMANDS: tuple[str, ...] = (
     "annotators.cli:register_annotate",
     "annotators.cli:register_inspect",
     "rrs.augment.cli:register_augment",
+    "rrs.augment.cli:register_inspect_rrs",
     "validators.cli:register_validate",
     "examples.eval_cli:register_eval",
     "examples.eval_cli:register_ablate",

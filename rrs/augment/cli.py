@@ -90,3 +90,30 @@ def register_augment(sub: Any) -> None:
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     add_json_option(p)
     p.set_defaults(func=cmd_augment)
+
+
+def cmd_inspect_rrs(args: argparse.Namespace) -> Any:
+    """``rrs inspect-rrs``: images of a few retarget label sets."""
+    from rrs.augment.inspect_sets import inspect_label_sets
+
+    summary = inspect_label_sets(
+        Path(args.dataset), Path(args.out), count=args.count, seed=args.seed, scale=args.scale
+    )
+    print(summary.to_text())
+    return summary
+
+
+def register_inspect_rrs(sub: Any) -> None:
+    """Add ``rrs inspect-rrs`` to the subcommand parsers ``sub``."""
+    p = sub.add_parser(
+        "inspect-rrs",
+        help="draw a few retarget label sets of an augmented "
+        "dataset (approach, junction, reference, retarget mask)",
+    )
+    p.add_argument("dataset", help="augmented dataset")
+    p.add_argument("--out", required=True, help="output directory for the PNG files")
+    p.add_argument("--count", type=int, default=3, help="label sets to draw (default 3)")
+    p.add_argument("--seed", type=int, default=0, help="seed of the sample")
+    p.add_argument("--scale", type=int, default=4, help="image upscaling factor (default 4)")
+    add_json_option(p)
+    p.set_defaults(func=cmd_inspect_rrs)
