@@ -115,7 +115,10 @@ class RainDataset(torch.utils.data.Dataset):
                     f"{self.root}: meta/rain shapes[{key!r}]={shape} but the "
                     f"feature holds {expected[key]}"
                 )
-            if key in features and int(np.prod(shape)) != int(np.prod(features[key]["shape"])):
+            # Images keep their own layout: lerobot 0.4.4 stores single-channel maps
+            # (segmentation, logical H x W x 1) with the value in all three channels.
+            flat = key in features and features[key]["dtype"] not in ("image", "video")
+            if flat and int(np.prod(shape)) != int(np.prod(features[key]["shape"])):
                 raise DatasetError(
                     f"{self.root}: meta/rain shapes[{key!r}]={shape} does not "
                     f"match the feature's {features[key]['shape']} values"
