@@ -62,7 +62,9 @@ class AblationSummary:
     def to_text(self) -> str:
         """A one-screen summary: the table and the time per step."""
         lines = [f"rrs ablate: {self.out} ({self.seconds / 60:.1f} min)"]
-        lines += [f"  {c['seconds']:7.1f} s  {c['command']}" for c in self.commands]
+        for c in self.commands:
+            secs = "      ?" if c["seconds"] is None else f"{c['seconds']:7.1f}"
+            lines.append(f"  {secs} s  {c['command']}" + ("  (skipped)" if c["skipped"] else ""))
         return "\n".join(lines) + "\n\n" + self.table
 
 
@@ -116,51 +118,87 @@ def _cpu() -> str:
     return f"{names[0] if names else platform.processor()}, {os.cpu_count()} logical cores"
 
 
+def _step(argv: list[str], target: str) -> str:
+    """Short name of a step: the command and what it produces."""
+    path = Path(target)
+    return f"{argv[0]} {path.parent.name if path.name == 'config.json' else path.stem}"
+
+
+def _previous(out: Path) -> dict[str, dict[str, Any]]:
+    """Commands recorded by an earlier run in ``out`` (their wall times survive a resume)."""
+    path = out / "ablation.json"
+    if not path.is_file():
+        return {}
+    return {c["command"]: c for c in json.loads(path.read_text()).get("commands", [])}
+
+
 def run_ablation(cfg: AblationConfig) -> AblationSummary:
     """Run (or, with ``resume``, finish) every step and write the report."""
     from examples.ablation_train import needs_workaround, train_in_process
-    from examples.evaluation.evaluate import EvalSummary
-    from examples.evaluation.table import write_table
 
     out = Path(cfg.out)
     for sub in ("data", "runs"):
         (out / sub).mkdir(parents=True, exist_ok=True)
-    t0, summary = time.perf_counter(), AblationSummary(out=str(out))
+    t0, summary, prev = time.perf_counter(), AblationSummary(out=str(out)), _previous(out)
     for target, argv in plan_commands(cfg):
-        skip = cfg.resume and Path(target).exists()
-        shim = not skip and argv[0] == "train" and needs_workaround(argv[1])
+        cmd = "rrs " + shlex.join(argv)
+        if cfg.resume and Path(target).exists():
+            old = prev.get(cmd, {})
+            summary.commands.append({"command": cmd, "step": _step(argv, target),
+                                     "seconds": old.get("seconds"), "skipped": True,
+                                     "in_process_workaround": old.get("in_process_workaround",
+                                                                      False)})  # fmt: skip
+            continue
+        shim = argv[0] == "train" and needs_workaround(argv[1])
         t1 = time.perf_counter()
         if shim:  # see examples.ablation_train
             train_in_process(argv)
-        elif not skip:
+        else:
             _run(argv, out / "commands.log")
-        secs = 0.0 if skip else time.perf_counter() - t1
-        summary.commands.append({"command": "rrs " + shlex.join(argv), "seconds": secs,
-                                 "skipped": skip, "in_process_workaround": shim})  # fmt: skip
+        summary.commands.append({"command": cmd, "step": _step(argv, target),
+                                 "seconds": time.perf_counter() - t1, "skipped": False,
+                                 "in_process_workaround": shim})  # fmt: skip
+    summary.seconds = time.perf_counter() - t0
+    summary.table = _report(cfg, summary)
+    return summary
+
+
+def _report(cfg: AblationConfig, summary: AblationSummary) -> str:
+    """Write ``ablation.md`` and ``ablation.json``; returns the Markdown."""
+    from examples.evaluation.evaluate import EvalSummary
+    from examples.evaluation.table import write_table
+
+    out = Path(cfg.out)
     ev = json.loads((out / "eval.json").read_text())
     result = EvalSummary(ev["checkpoints"], ev["splits"], ev["results"], ev["seconds"])
-    summary.seconds = time.perf_counter() - t0
+    rows = sorted(result.rows(), key=lambda r: cfg.variants.index(r.variant))
+    known = [c["seconds"] for c in summary.commands if c["seconds"] is not None]
     budget = (
         f"Budget: {cfg.episodes} demo episodes at {cfg.resolution} px (seed {cfg.seed}); "
         f"rain-tiny (random encoder), {cfg.stage1_steps} + {cfg.stage2_steps} steps per "
-        f"variant; CPU: {_cpu()}; wall time {summary.seconds / 60:.1f} min."
+        f"variant, same seed; CPU: {_cpu()}, one torch thread; wall time of the steps "
+        f"{sum(known) / 60:.1f} min."
     )
     cmds = "```\n" + "\n".join(c["command"] for c in summary.commands) + "\n```"
     times = "\n".join(
-        f"- {c['seconds']:.0f} s: `{c['command'].split(' --')[0]}`" for c in summary.commands
+        "| {} | {} |".format(c["step"], "?" if c["seconds"] is None else f"{c['seconds']:.0f}")
+        for c in summary.commands
     )
-    shimmed = [c["command"].split()[2] for c in summary.commands if c["in_process_workaround"]]
-    note = (f"\n\nThe train steps of {', '.join(shimmed)} ran in-process with the same options "
-            "(examples/ablation_train.py: rain_model.data refuses the demo's 3-channel "
-            "segmentation storage)." if shimmed else "")  # fmt: skip
+    shimmed = [c["step"] for c in summary.commands if c["in_process_workaround"]]
+    note = (
+        f"\n\n{', '.join(shimmed)}: run in-process with the same options "
+        "(examples/ablation_train.py: rain_model.data refuses the demo's 3-channel "
+        "segmentation storage)."
+        if shimmed
+        else ""
+    )
     write_table(
         out / "ablation.md",
-        result.rows(),
+        rows,
         result.splits,
         preamble=f"# RRS ablation\n\n{budget}",
-        epilogue=f"Commands:\n\n{cmds}\n\nWall time per step:\n\n{times}{note}",
+        epilogue=f"Commands:\n\n{cmds}\n\n| step | wall time (s) |\n|---|---|\n{times}{note}",
     )
-    summary.table = (out / "ablation.md").read_text()
     (out / "ablation.json").write_text(
         json.dumps(
             {
@@ -174,4 +212,4 @@ def run_ablation(cfg: AblationConfig) -> AblationSummary:
             default=str,
         )
     )
-    return summary  # fmt: skip
+    return (out / "ablation.md").read_text()  # fmt: skip

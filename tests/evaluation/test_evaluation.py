@@ -160,3 +160,23 @@ def test_ablation_trains_every_variant_with_one_seed_and_budget(tmp_path):
         assert (opts["--seed"], opts["--stage1-steps"], opts["--stage2-steps"]) == ("3", "7", "5")
     assert [c[c.index("--method") + 1] for c in cmds if c[0] == "augment"] == ["linear", "rrs"]
     assert all(str(tmp_path / "runs" / v) in cmds[-1] for v in ("plain", "linear", "rrs"))
+
+
+def test_ablation_report_keeps_variant_order_and_parses_back(tmp_path):
+    from examples.ablation import AblationConfig, AblationSummary, _report
+
+    entry = {"successes": 1, "episodes": 6, "outcomes": {}, "interaction_error_m": 0.1,
+             "chunk_mae": 0.2}  # fmt: skip
+    order = ("rrs", "linear", "plain")
+    results = {v: {"id": dict(entry, successes=k)} for k, v in enumerate(order)}
+    ev = {"checkpoints": {v: v for v in results}, "splits": ["id"], "results": results,
+          "seconds": 1.0}  # fmt: skip
+    (tmp_path / "eval.json").write_text(json.dumps(ev))
+    cfg = AblationConfig(out=str(tmp_path))
+    cmds = [{"command": "rrs eval x", "step": "eval", "seconds": 2.0, "skipped": False,
+             "in_process_workaround": False}]  # fmt: skip
+    text = _report(cfg, AblationSummary(out=str(tmp_path), commands=cmds))
+    splits, rows = read_table(tmp_path / "ablation.md")
+    assert splits == ["id"] and [r.variant for r in rows] == ["plain", "linear", "rrs"]
+    assert [r.successes["id"] for r in rows] == [2, 1, 0]
+    assert "rrs eval x" in text and json.loads((tmp_path / "ablation.json").read_text())
