@@ -16,7 +16,6 @@ Example::
 from __future__ import annotations
 
 import dataclasses
-import enum
 import time
 from collections import Counter
 from dataclasses import dataclass, field
@@ -27,19 +26,18 @@ import numpy as np
 from tqdm import tqdm
 
 from annotators.ee_pose import EEPoser, EESource
-from annotators.gripper import GripperConfig, gripper_events, width_columns
+from annotators.gripper import GripperConfig
 from annotators.labels import LabelParams, episode_labels
-from annotators.mask_stage import check_seeds, track_view
+from annotators.mask_stage import MaskMode, build_masks, check_seeds
 from annotators.masks import load_tracker
-from annotators.motion import MotionConfig, still_frames
+from annotators.motion import MotionConfig
 from annotators.output import write_annotated
 from annotators.registry import TaskRegistry, load_registry
 from annotators.report import AnnotateSummary, compare_subtasks
 from annotators.seeds import BoxSeed, load_seeds
-from annotators.sim_joint import SimJointReader
+from annotators.signals import episode_signals, sim_joint_source
 from annotators.source import EpisodeSpan, SourceDataset
 from annotators.subtasks import (
-    EpisodeSignals,
     Segmentation,
     rules_from_events,
     segment_episode,
@@ -51,13 +49,6 @@ from dataset_tools.rain_meta import RainMeta, Subtask, has_rain_meta, read_rain_
 from rrs.errors import ConfigError, choice_error
 
 SUBTASK_SOURCES = ("events", "meta")
-
-
-class MaskMode(enum.Enum):
-    """What to do with box seeds for a camera that already has segmentation."""
-
-    AUTO = "auto"  # keep the simulator segmentation, track only cameras without it
-    TRACK = "track"  # replace it with tracked masks (benchmarks, checking the tracker)
 
 
 @dataclass(frozen=True)
@@ -114,35 +105,6 @@ class _Objects:
                 self.ids[name] = max(self.ids.values(), default=0) + 1
 
 
-def _signals(
-    src: SourceDataset, span: EpisodeSpan, meta: RainMeta, cfg: AnnotateConfig, joints: Any
-) -> EpisodeSignals:
-    state, actions = src.episode(span, schema.STATE), src.episode(span, schema.ACTION)
-    wcols = width_columns(src.state_names)
-    width = np.abs(state[:, wcols]).sum(axis=1) if wcols else None
-    events = gripper_events(actions, width, space=meta.action_space, config=cfg.gripper)
-    kind = meta.action_space.kind
-    still = still_frames(
-        actions,
-        kind=kind,
-        arm_dims=6 if kind == "ee_delta" else src.action_dim - 1,
-        config=cfg.motion,
-    )
-    joint = None
-    if joints is not None:
-        sim = src.episode(span, schema.SIM_STATE)
-        joint = lambda name: joints().joint(sim, name)  # noqa: E731
-    return EpisodeSignals(
-        span.index,
-        span.length,
-        tuple(events),
-        still,
-        hold_search=int(round(cfg.motion.hold_search_s * src.fps)),
-        min_hold=cfg.motion.min_hold_frames,
-        joint=joint,
-    )
-
-
 def _segment(
     src: SourceDataset,
     span: EpisodeSpan,
@@ -154,7 +116,9 @@ def _segment(
 ) -> Segmentation:
     if cfg.subtask_source == "meta":
         return segmentation_from_table(meta.episode_subtasks(span.index), span.length)
-    sig = _signals(src, span, meta, cfg, joints)
+    sig = episode_signals(
+        src, span, meta.action_space, gripper=cfg.gripper, motion=cfg.motion, joints=joints
+    )
     rules = (
         registry.resolve(span.task, episode=span.index)
         if registry
@@ -162,19 +126,6 @@ def _segment(
     )
     objects.add([n for r in rules for n in (r.target, r.held_object or "")])
     return segment_episode(sig, rules, objects=objects.ids)
-
-
-def _lazy_joints(src: SourceDataset, meta: RainMeta) -> Any:
-    if schema.SIM_STATE not in src.features or "sim_state_spec" not in meta.extra:
-        return None
-    cache: list[SimJointReader] = []
-
-    def get() -> SimJointReader:
-        if not cache:
-            cache.append(SimJointReader(src.root, str(meta.extra["sim_state_spec"])))
-        return cache[0]
-
-    return get
 
 
 def annotate(cfg: AnnotateConfig) -> AnnotateSummary:
@@ -199,7 +150,7 @@ def annotate(cfg: AnnotateConfig) -> AnnotateSummary:
     if registry is not None:
         registry.check_names(objects.ids if objects.fixed else (), types)
     poser = EEPoser(cfg.ee, meta.robot, src.state_names)
-    joints = _lazy_joints(src, meta)
+    joints = sim_joint_source(src, meta)
     parts: dict[str, list[Any]] = {}
     rows: list[Subtask] = []
     summary = AnnotateSummary(src=str(cfg.src), out=str(Path(cfg.out).absolute()))
@@ -225,7 +176,20 @@ def annotate(cfg: AnnotateConfig) -> AnnotateSummary:
     summary.seconds["open"] = t_open - t0
     summary.seconds["labels"] = time.perf_counter() - t_open
     t1 = time.perf_counter()
-    features += _masks(src, seeds, objects, tracker, cfg, all_labels, summary)
+    objects.add([s.object for s in seeds])
+    check_seeds(seeds, src, objects.ids)
+    masks = build_masks(
+        src,
+        seeds,
+        objects.ids,
+        tracker,
+        mode=cfg.mask_mode,
+        tracker_name=cfg.mask_tracker,
+        progress=cfg.progress,
+    )
+    all_labels.update(masks.labels)
+    features += masks.features
+    summary.masks = masks.status
     summary.seconds["masks"] = time.perf_counter() - t1
     t2 = time.perf_counter()
     out_meta = dataclasses.replace(
@@ -257,42 +221,3 @@ def annotate(cfg: AnnotateConfig) -> AnnotateSummary:
     summary.boundary = compare_subtasks(rows, truth) if cfg.subtask_source == "events" else None
     summary.seconds["total"] = time.perf_counter() - t0
     return summary
-
-
-def _masks(
-    src: SourceDataset,
-    seeds: tuple[BoxSeed, ...],
-    objects: _Objects,
-    tracker: Any,
-    cfg: AnnotateConfig,
-    labels: dict[str, Any],
-    summary: AnnotateSummary,
-) -> tuple[schema.LabelFeature, ...]:
-    objects.add([s.object for s in seeds])
-    check_seeds(seeds, src, objects.ids)
-    added = []
-    for view in src.views:
-        mine = [s for s in seeds if s.view == view]
-        has_seg = src.has_segmentation(view)
-        if has_seg and (not mine or cfg.mask_mode is MaskMode.AUTO):
-            summary.masks[view] = "simulator segmentation passed through" + (
-                f" ({len(mine)} seeds ignored)" if mine else ""
-            )
-            continue
-        if not mine:
-            summary.masks[view] = "none (no segmentation, no seed boxes)"
-            continue
-        bar = tqdm(
-            total=len({s.episode for s in mine}),
-            desc=f"masks {view}",
-            unit="ep",
-            disable=not cfg.progress,
-        )
-        feat = schema.segmentation_feature(view, *src.image_size(view))
-        labels[feat.name] = track_view(
-            src, view, mine, objects.ids, tracker, progress=lambda b=bar: b.update(1)
-        )
-        bar.close()
-        added.append(feat)
-        summary.masks[view] = f"tracked from {len(mine)} seed boxes ({cfg.mask_tracker})"
-    return tuple(added)

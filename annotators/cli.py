@@ -14,9 +14,10 @@ from rrs.cli import add_json_option
 
 def cmd_annotate(args: argparse.Namespace) -> Any:
     """``rrs annotate``: label a LeRobot dataset for RAIN."""
-    from annotators.annotate import AnnotateConfig, MaskMode, annotate
+    from annotators.annotate import AnnotateConfig, annotate
     from annotators.ee_pose import EESource
     from annotators.labels import LabelParams
+    from annotators.mask_stage import MaskMode
     from annotators.progress import ProgressParams
 
     ee = EESource(

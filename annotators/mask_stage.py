@@ -8,7 +8,9 @@ map per frame. Episodes without a seed for the view get all-background maps.
 
 from __future__ import annotations
 
+import enum
 from collections.abc import Iterable
+from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
@@ -18,7 +20,24 @@ from annotators.frames import episode_frames
 from annotators.masks import MaskTracker, compose_ids
 from annotators.seeds import BoxSeed
 from annotators.source import SourceDataset
+from dataset_tools import schema
 from rrs.errors import ConfigError
+
+
+class MaskMode(enum.Enum):
+    """What to do with box seeds for a camera that already has segmentation."""
+
+    AUTO = "auto"  # keep the simulator segmentation, track only cameras without it
+    TRACK = "track"  # replace it with tracked masks (benchmarks, checking the tracker)
+
+
+@dataclass
+class MaskResult:
+    """New segmentation features, their id maps (N, H, W) per feature, and a status per view."""
+
+    features: tuple[schema.LabelFeature, ...] = ()
+    labels: dict[str, NDArray[np.uint8]] = field(default_factory=dict)
+    status: dict[str, str] = field(default_factory=dict)
 
 
 def check_seeds(seeds: Iterable[BoxSeed], source: SourceDataset, objects: dict[str, int]) -> None:
@@ -78,4 +97,31 @@ def track_view(
         out[span.start : span.stop] = compose_ids(masks)
         if progress is not None:
             progress()
+    return out
+
+
+def build_masks(source: SourceDataset, seeds: Iterable[BoxSeed], objects: dict[str, int],
+                tracker: MaskTracker | None, *, mode: MaskMode, tracker_name: str,
+                progress: bool = False) -> MaskResult:  # fmt: skip
+    """Id maps for every camera that has seeds (see :class:`MaskMode`); status for all."""
+    from tqdm import tqdm
+
+    seeds = list(seeds)
+    out = MaskResult()
+    for view in source.views:
+        mine = [s for s in seeds if s.view == view]
+        if source.has_segmentation(view) and (not mine or mode is MaskMode.AUTO):
+            ignored = f" ({len(mine)} seeds ignored)" if mine else ""
+            out.status[view] = "simulator segmentation passed through" + ignored
+            continue
+        if not mine or tracker is None:
+            out.status[view] = "none (no segmentation, no seed boxes)"
+            continue
+        episodes = len({s.episode for s in mine})
+        with tqdm(total=episodes, desc=f"masks {view}", unit="ep", disable=not progress) as bar:
+            feat = schema.segmentation_feature(view, *source.image_size(view))
+            out.labels[feat.name] = track_view(source, view, mine, objects, tracker,
+                                               progress=lambda: bar.update(1))  # fmt: skip
+        out.features += (feat,)
+        out.status[view] = f"tracked from {len(mine)} seed boxes ({tracker_name})"
     return out

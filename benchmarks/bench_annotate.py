@@ -23,7 +23,8 @@ from pathlib import Path
 import numpy as np
 import yaml
 
-from annotators.annotate import AnnotateConfig, MaskMode, annotate
+from annotators.annotate import AnnotateConfig, annotate
+from annotators.mask_stage import MaskMode
 from dataset_tools.lerobot_io import from_rgb_ids, open_dataset
 from dataset_tools.rain_meta import read_rain_meta
 
@@ -97,11 +98,12 @@ def main() -> None:
             wall = time.perf_counter() - t0
             sec = s.seconds
             fps = s.frames / wall
-            mask_fps = s.frames / max(sec["masks"], 1e-9)
+            masks = f"{sec['masks']:.2f} s"
+            if sec["masks"] > 0.05:
+                masks += f" ({s.frames / sec['masks']:.0f} frames/s over {len(views)} views)"
             print(f"{name:20s}: {s.frames} frames in {wall:.2f} s = {fps:.0f} frames/s")
-            print(f"  stages: open {sec['open']:.2f} s, labels {sec['labels']:.2f} s, masks "
-                  f"{sec['masks']:.2f} s ({mask_fps:.0f} frames/s, {len(views)} views), "
-                  f"write {sec['write']:.2f} s")  # fmt: skip
+            print(f"  stages: open {sec['open']:.2f} s, labels {sec['labels']:.2f} s, "
+                  f"masks {masks}, write {sec['write']:.2f} s")  # fmt: skip
             if cfg.mask_mode is MaskMode.TRACK:
                 for view in views:
                     print(f"  {view}: mean target IoU vs simulator {_iou(src, cfg.out, view):.3f}")
