@@ -71,3 +71,14 @@ def test_shard_ranges_split_contiguously() -> None:
     for bad in ("5/5", "1-4", "a/b", "-1/3"):
         with pytest.raises(ConfigError):
             ShardSpec.parse(bad)
+
+
+def test_unlabelled_source_is_annotated_first(
+    demo_dataset: Path, augmented: Path, tmp_path: Path
+) -> None:
+    """SRC without labels goes through rrs annotate's code: the same bytes as doing it by hand."""
+    out = tmp_path / "dst"
+    summary = augment(AugmentConfig(src=demo_dataset, out=out, registry="tabletop", progress=False))
+    assert summary.annotated
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["dst"]  # the labelled copy is gone
+    assert tree(out) == tree(augmented)
