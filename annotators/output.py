@@ -16,7 +16,6 @@ is only read.
 from __future__ import annotations
 
 import io
-import os
 import shutil
 from pathlib import Path
 from typing import Any
@@ -25,7 +24,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from dataset_tools import stats as dstats
-from dataset_tools.lerobot_io import check_output_path, open_dataset, to_rgb_ids
+from dataset_tools.lerobot_io import atomic_output_dir, open_dataset, to_rgb_ids
 from dataset_tools.rain_meta import RAIN_DIR, RainMeta, write_rain_meta
 from dataset_tools.schema import LabelFeature, flatten
 from rrs._optional import require
@@ -85,23 +84,19 @@ def write_annotated(
     """
     tools = require("lerobot.datasets.dataset_tools")
     require("datasets").disable_progress_bars()
-    out = check_output_path(out, overwrite=overwrite)
-    tmp = out.with_name(f".{out.name}.tmp-{os.getpid()}")
-    if tmp.exists():
-        shutil.rmtree(tmp)
     src = Path(lerobot.root)
-    done = False
-    try:
-        add = {f.name: (_column(labels[f.name], f), f.lerobot_info()) for f in features}
-        replace = [f.name for f in features if f.name in lerobot.meta.features]
-        base = lerobot
-        if replace:  # modify_features refuses to add a feature it is asked to remove
-            stage = tmp.with_name(tmp.name + "-stage")
-            tools.remove_feature(lerobot, replace, output_dir=stage, repo_id=lerobot.repo_id)
-            base = open_dataset(stage)
-        tools.add_features(base, add, output_dir=tmp, repo_id=lerobot.repo_id)
-        if replace:
-            shutil.rmtree(stage)
+    with atomic_output_dir(out, overwrite=overwrite, create=False) as tmp:
+        stage = tmp.with_name(tmp.name + "-stage")
+        try:
+            add = {f.name: (_column(labels[f.name], f), f.lerobot_info()) for f in features}
+            replace = [f.name for f in features if f.name in lerobot.meta.features]
+            base = lerobot
+            if replace:  # modify_features refuses to add a feature it is asked to remove
+                tools.remove_feature(lerobot, replace, output_dir=stage, repo_id=lerobot.repo_id)
+                base = open_dataset(stage)
+            tools.add_features(base, add, output_dir=tmp, repo_id=lerobot.repo_id)
+        finally:
+            shutil.rmtree(stage, ignore_errors=True)
         per_episode = {
             e: {f.name: _episode_stats(labels[f.name][a:b], f) for f in features}
             for e, a, b in episodes
@@ -112,16 +107,4 @@ def write_annotated(
             shutil.copytree(src / RAIN_DIR, tmp / RAIN_DIR, dirs_exist_ok=True)
         write_rain_meta(tmp, meta)
         shutil.rmtree(tmp / "images", ignore_errors=True)
-        done = True
-    finally:
-        if not done:
-            shutil.rmtree(tmp, ignore_errors=True)
-            shutil.rmtree(tmp.with_name(tmp.name + "-stage"), ignore_errors=True)
-    if out.exists():
-        old = out.with_name(f".{out.name}.old-{os.getpid()}")
-        os.replace(out, old)
-        os.replace(tmp, out)
-        shutil.rmtree(old)
-    else:
-        os.replace(tmp, out)
-    return out
+    return Path(out).absolute()
