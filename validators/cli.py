@@ -65,8 +65,8 @@ def register_validate(sub: Any) -> None:
     p.add_argument(
         "--tangent-deg",
         type=float,
-        default=15.0,
-        help="largest junction tangent angle of a Hermite approach (default 15)",
+        default=None,
+        help="largest junction tangent angle of a Hermite approach (default: what augment used)",
     )
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     add_json_option(p)

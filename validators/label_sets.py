@@ -69,9 +69,16 @@ def label_sets(view: DatasetView) -> Iterator[LabelSetRef]:
         row, slot = view.spans[ep][0] + t, int(rep["slot"][i])
         code = int(view.columns[F.METHOD][row, slot])
         yield LabelSetRef(
-            ep, t, row, slot, ref, int(rep["junction_frame"][i]), approach,
-            str(rep["held_object"][i]), _METHODS.get(code, f"code {code}"),
-        )  # fmt: skip
+            ep,
+            t,
+            row,
+            slot,
+            ref,
+            int(rep["junction_frame"][i]),
+            approach,
+            str(rep["held_object"][i]),
+            _METHODS.get(code, f"code {code}"),
+        )
 
 
 def check_report(view: DatasetView, sets: list[LabelSetRef]) -> CheckResult:

@@ -9,12 +9,18 @@ junction r_{k*} on. Per label set:
   r_{k*+1}``) within the stated limits (relative tolerance);
 - ``continuity``: ``|p_T - r_{k*}|`` below a position tolerance; the angle between the
   approach's last step ``p_T - p_{T-1}`` and the reference tangent
-  ``r_{k*+1} - r_{k*-1}`` below the tangent tolerance (Hermite) or ``theta_max`` (the
-  line approach meets the reference at an angle by construction, bounded by the junction's
-  alignment constraint); the speed jump below two samples of the acceleration limit;
+  ``r_{k*+1} - r_{k*-1}`` (for a last step of at least ``min_step``) below the tangent
+  tolerance (Hermite) or ``theta_max`` (the line approach meets the reference at an angle
+  by construction, bounded by the junction's alignment constraint); the speed jump below
+  two samples of the acceleration limit;
 - ``saturation``: every arm component of the approach actions within [-1, 1];
 - ``workspace``: every approach sample inside the workspace box;
 - ``min_distance``: the reference's interaction point at least 3 cm from p_0.
+
+``rrs augment`` runs these checks as its acceptance gate on exactly what it stores
+(float32 approach actions, the stored EE poses) with the tolerances it records in
+``meta/rain``, so every accepted label set passes them; ``rrs validate`` re-runs them on
+the stored data.
 """
 
 from __future__ import annotations
@@ -67,6 +73,9 @@ class TrajectoryTolerances:
         position: Largest gap between the approach end and r_{k*}, m.
         relative: Relative slack on the speed and acceleration limits.
         min_distance: Smallest distance from p_0 to the interaction point, m.
+        min_step: Shortest last approach step whose direction is judged, m (a step of a
+            millimetre, at the controller's tracking error, has no meaningful direction;
+            its angle is still reported).
     """
 
     speed: float
@@ -79,6 +88,7 @@ class TrajectoryTolerances:
     position: float = 1e-3
     relative: float = 0.05
     min_distance: float = 0.03
+    min_step: float = 2e-3
 
 
 CHECKS = ("limits", "continuity", "saturation", "workspace", "min_distance")
@@ -132,7 +142,7 @@ def check_trajectory(
     msgs = []
     if gap > tol.position:
         msgs.append(f"junction gap {1000 * gap:.2f} mm")
-    if angle > max_angle:
+    if angle > max_angle and float(np.linalg.norm(end)) >= tol.min_step:
         msgs.append(f"tangent angle {np.degrees(angle):.1f} deg > {np.degrees(max_angle):.1f}")
     if jump > 2 * tol.acceleration / fps * (1 + tol.relative):
         msgs.append(f"speed jump {jump:.3f} m/s")

@@ -44,7 +44,8 @@ class ValidateConfig:
         replay: Label sets to replay in physics (0: none).
         seed: Seed of the replay sample.
         min_replay_success: Replay success rate below which the check fails.
-        tangent_deg: Largest junction tangent angle of a Hermite approach, degrees.
+        tangent_deg: Largest junction tangent angle of a Hermite approach, degrees (None:
+            the tolerance augment recorded).
         lerobot: Also check that lerobot loads the dataset.
         progress: Show a progress bar during the replay.
     """
@@ -53,12 +54,16 @@ class ValidateConfig:
     replay: int = 0
     seed: int = 0
     min_replay_success: float = 0.8
-    tangent_deg: float = 15.0
+    tangent_deg: float | None = None
     lerobot: bool = True
     progress: bool = True
 
     def __post_init__(self) -> None:
-        if self.replay < 0 or not 0 <= self.min_replay_success <= 1 or self.tangent_deg <= 0:
+        if (
+            self.replay < 0
+            or not 0 <= self.min_replay_success <= 1
+            or (self.tangent_deg or 1.0) <= 0
+        ):
             raise ConfigError(
                 f"invalid validate options: replay={self.replay} >= 0, "
                 f"min_replay_success={self.min_replay_success} in [0, 1], "
@@ -69,6 +74,9 @@ class ValidateConfig:
 def tolerances(view: DatasetView, cfg: ValidateConfig) -> TrajectoryTolerances:
     """Trajectory tolerances from the augment settings recorded in the report."""
     s = (view.report_doc or {})["settings"]
+    checks = s.get("checks", {})
+    tangent = cfg.tangent_deg if cfg.tangent_deg is not None else checks.get("tangent_deg", 15.0)
+    defaults = TrajectoryTolerances(1.0, 1.0, 1.0, np.zeros(3), np.ones(3))
     return TrajectoryTolerances(
         speed=s["limits"]["speed"],
         acceleration=s["limits"]["acceleration"],
@@ -76,8 +84,11 @@ def tolerances(view: DatasetView, cfg: ValidateConfig) -> TrajectoryTolerances:
         workspace_lo=np.asarray(s["workspace"]["lo"]),
         workspace_hi=np.asarray(s["workspace"]["hi"]),
         theta_max=s["junction"]["theta_max"],
-        tangent=np.radians(cfg.tangent_deg),
+        tangent=float(np.radians(tangent)),
+        position=checks.get("position", defaults.position),
+        relative=checks.get("relative", defaults.relative),
         min_distance=s["rules"]["min_distance"],
+        min_step=checks.get("min_step", defaults.min_step),
     )
 
 

@@ -64,6 +64,8 @@ class AugmentConfig:
         percentile: Percentile of the data-derived limits.
         workspace: Box the approach must stay in; None: the demos' EE box + margin.
         workspace_margin: Margin of the default workspace, m.
+        tangent_deg: Largest angle between the last approach step and the reference
+            tangent at the junction for an RRS approach, degrees (acceptance gate).
         rules: Candidate rules (hand-state table, thresholds).
         registry: Task registry for annotating an unlabelled source (as ``rrs annotate``).
         overwrite: Replace an existing destination.
@@ -81,6 +83,7 @@ class AugmentConfig:
     percentile: float = 99.0
     workspace: Workspace | None = None
     workspace_margin: float = 0.05
+    tangent_deg: float = 15.0
     rules: CandidateRules = field(default_factory=CandidateRules)
     registry: str | None = None
     overwrite: bool = False
@@ -95,6 +98,8 @@ class AugmentConfig:
             raise ConfigError(f"workers={self.workers}: must be at least 1")
         if not 0 < self.percentile <= 100:
             raise ConfigError(f"percentile={self.percentile}: must be in (0, 100]")
+        if not 0 < self.tangent_deg < 90:
+            raise ConfigError(f"tangent_deg={self.tangent_deg}: must be in (0, 90) degrees")
         if self.workspace_margin < 0:
             raise ConfigError(f"workspace_margin={self.workspace_margin}: must be >= 0 m")
         if self.out is not None and Path(self.out).absolute() == Path(self.src).absolute():

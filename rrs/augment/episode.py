@@ -3,8 +3,9 @@
 At each frame t the rules decide on every subtask row; the accepted rows are tried in a
 seeded random order (``default_rng([seed, episode, t])``, so the result does not depend on
 the worker count or the shard) until K label sets are synthesised: junction, approach,
-TOPP-RA timing, action conversion (:func:`rrs.retarget.retarget_ee`), then the approach
-must not saturate an action and must stay inside the workspace. Whatever is left when the
+TOPP-RA timing, action conversion (:func:`rrs.retarget.retarget_ee`), then the stored label
+set must pass the trajectory checks of :mod:`validators.trajectory` (limits at the dataset
+rate across the junction, continuity, no saturation, workspace, 3 cm). Whatever is left when the
 slots are full is reported as ``slots_full``.
 """
 
@@ -21,11 +22,12 @@ from rrs.augment.frame_candidates import frame_decisions, interaction_points
 from rrs.augment.inputs import EpisodeData
 from rrs.augment.label_set import LabelSet, approach_state, build_label_set, reference_of
 from rrs.augment.masks import pixel_counts
-from rrs.augment.report import CandidateRows, StageReason
+from rrs.augment.report import CHECK_REASONS, CandidateRows, StageReason
 from rrs.augment.settings import AugmentSettings
 from rrs.candidate_types import CandidateDecision
 from rrs.errors import ConfigError
 from rrs.retarget import retarget_ee
+from validators.trajectory import LabelSetTrajectory, check_trajectory
 
 
 @dataclass
@@ -75,13 +77,20 @@ def _try(
     )
     if not res.ok:
         return None, res.status.value, res.reason
-    if res.saturation is not None and res.saturation.saturated:
-        msg = f"|a| = {res.saturation.max_abs:.3f} at {res.saturation.steps.size} steps"
-        return None, StageReason.SATURATED.value, msg
-    outside = settings.workspace.outside(res.positions[: res.approach_steps + 1])
-    if outside > 0:
-        return None, StageReason.OUTSIDE_WORKSPACE.value, f"{1000 * outside:.1f} mm outside"
-    return build_label_set(ep, t, s, res, settings), "", ""
+    ls = build_label_set(ep, t, s, res, settings)
+    traj = LabelSetTrajectory(
+        label=f"frame {t}",
+        start_pose=ep.ee[t],
+        approach_actions=ls.approach_actions.astype(np.float64),
+        reference_positions=ep.ee[s.start : s.end + 1, :3],
+        junction_index=res.junction.index,
+        interaction_point=ep.ee[s.interaction_frame, :3],
+        method=res.method.value,
+    )
+    for check, (_, msg) in check_trajectory(traj, settings.checks, settings.space).items():
+        if msg:
+            return None, CHECK_REASONS[check], msg
+    return ls, "", ""
 
 
 def augment_episode(ep: EpisodeData, settings: AugmentSettings) -> EpisodeResult:

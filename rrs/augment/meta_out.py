@@ -19,6 +19,8 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 from dataset_tools.rain_meta import RainMeta
 from dataset_tools.schema import LabelFeature, logical_shapes
 from rrs.augment.config import AugmentConfig
@@ -60,6 +62,12 @@ def settings_record(cfg: AugmentConfig, s: AugmentSettings) -> dict[str, Any]:
             else f"EE box of all episodes + {cfg.workspace_margin:g} m",
         },
         "junction": {"d_max": r.d_max, "theta_max": r.theta_max, "n_steps": r.n_steps},
+        "checks": {
+            "tangent_deg": float(np.degrees(s.checks.tangent)),
+            "position": s.checks.position,
+            "relative": s.checks.relative,
+            "min_step": s.checks.min_step,
+        },
         "rules": {
             "empty_actions": sorted(rules.empty_actions),
             "holding_actions": sorted(rules.holding_actions),
@@ -92,18 +100,32 @@ def report_document(rows: CandidateRows, record: dict[str, Any]) -> dict[str, An
         part = per.setdefault(int(e), CandidateRows())
         for k, col in rows.cols.items():
             part.cols[k].append(col[i])
-    episodes = [{"episode": e, "candidates": len(r), "accepted": int(sum(r.cols["accepted"])),
-                 "rejected_by_reason": dict(sorted(r.reasons().items())),
-                 "accepted_by_action_type": dict(sorted(r.accepted_by("action_type").items()))}
-                for e, r in sorted(per.items())]  # fmt: skip
-    return {"version": REPORT_VERSION, "settings": record, "episodes": episodes,
-            "candidates_file": REPORT_FILE}  # fmt: skip
+    episodes = [
+        {
+            "episode": e,
+            "candidates": len(r),
+            "accepted": int(sum(r.cols["accepted"])),
+            "rejected_by_reason": dict(sorted(r.reasons().items())),
+            "accepted_by_action_type": dict(sorted(r.accepted_by("action_type").items())),
+        }
+        for e, r in sorted(per.items())
+    ]
+    return {
+        "version": REPORT_VERSION,
+        "settings": record,
+        "episodes": episodes,
+        "candidates_file": REPORT_FILE,
+    }
 
 
 def report_totals(doc: dict[str, Any]) -> dict[str, Any]:
     """Dataset totals of a ``rrs_report.json`` (sums of its per-episode counts)."""
-    out: dict[str, Any] = {"candidates": 0, "accepted": 0, "rejected_by_reason": {},
-                           "accepted_by_action_type": {}}  # fmt: skip
+    out: dict[str, Any] = {
+        "candidates": 0,
+        "accepted": 0,
+        "rejected_by_reason": {},
+        "accepted_by_action_type": {},
+    }
     for ep in doc.get("episodes", []):
         out["candidates"] += ep["candidates"]
         out["accepted"] += ep["accepted"]

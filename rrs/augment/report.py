@@ -5,7 +5,9 @@ after them, in ``meta/rain/rrs_candidates.json``:
 
 - a rule's :class:`~rrs.candidate_types.RejectReason` (``not_future``, ``hand_state``, ...);
 - a retarget failure (``no_junction``, ``timing_failed``, ``ik_failed``);
-- ``saturated`` (an approach action leaves the unit box), ``outside_workspace``;
+- a failed trajectory check (:mod:`validators.trajectory`): ``limits_exceeded``,
+  ``junction_discontinuity``, ``saturated`` (an approach action leaves the unit box),
+  ``outside_workspace``;
 - ``slots_full`` (the frame's K slots were taken by candidates drawn earlier);
 - accepted rows carry their slot, junction, approach length and the approach actions
   (flattened (T, A), float32), which the validators replay and check.
@@ -35,9 +37,21 @@ SUMMARY_FILE = "rrs_report.json"
 class StageReason(enum.Enum):
     """Rejections after the rules and the retarget."""
 
+    LIMITS_EXCEEDED = "limits_exceeded"
+    JUNCTION_DISCONTINUITY = "junction_discontinuity"
     SATURATED = "saturated"
     OUTSIDE_WORKSPACE = "outside_workspace"
     SLOTS_FULL = "slots_full"
+
+
+#: Trajectory check name -> the rejection it causes.
+CHECK_REASONS: dict[str, str] = {
+    "limits": StageReason.LIMITS_EXCEEDED.value,
+    "continuity": StageReason.JUNCTION_DISCONTINUITY.value,
+    "saturation": StageReason.SATURATED.value,
+    "workspace": StageReason.OUTSIDE_WORKSPACE.value,
+    "min_distance": "too_close",
+}
 
 
 _INT = ("episode", "frame", "subtask", "target_id", "slot", "junction_frame", "approach_steps")

@@ -15,6 +15,7 @@ from dataset_tools.rain_meta import ActionSpace
 from rrs.candidate_types import CandidateRules
 from rrs.errors import ConfigError, DatasetError
 from rrs.retarget_types import RetargetConfig
+from validators.trajectory import TrajectoryTolerances
 
 
 @dataclass(frozen=True)
@@ -69,6 +70,7 @@ class AugmentSettings:
         plan: N.
         alpha: S_dist rate, 1/m.
         workspace: The box approaches must stay in.
+        checks: Tolerances of the trajectory checks every label set must pass.
     """
 
     slots: int
@@ -83,6 +85,7 @@ class AugmentSettings:
     plan: int
     alpha: float
     workspace: Workspace
+    checks: TrajectoryTolerances
 
     def object_id(self, name: str) -> int:
         """Instance id of an object name (0 when unknown or empty)."""

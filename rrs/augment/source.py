@@ -29,6 +29,7 @@ from rrs.augment.summary import AugmentSummary
 from rrs.errors import ConfigError
 from rrs.limits import cartesian_limits_from_demos
 from rrs.retarget_types import RETARGET_PRESETS
+from validators.trajectory import TrajectoryTolerances
 
 
 def build_settings(
@@ -39,10 +40,21 @@ def build_settings(
     limits = cfg.limits or cartesian_limits_from_demos(ee, fps, percentile=cfg.percentile)
     workspace = cfg.workspace or Workspace.from_positions(np.concatenate(ee), cfg.workspace_margin)
     params = meta.label_params
+    retarget = dataclasses.replace(RETARGET_PRESETS[cfg.method], limits=limits)
+    checks = TrajectoryTolerances(
+        speed=limits.speed,
+        acceleration=limits.acceleration,
+        fps=fps,
+        workspace_lo=np.asarray(workspace.lo),
+        workspace_hi=np.asarray(workspace.hi),
+        theta_max=retarget.theta_max,
+        tangent=float(np.radians(cfg.tangent_deg)),
+        min_distance=cfg.rules.min_distance,
+    )
     return AugmentSettings(
         slots=cfg.max_candidates,
         seed=cfg.seed,
-        retarget=dataclasses.replace(RETARGET_PRESETS[cfg.method], limits=limits),
+        retarget=retarget,
         rules=cfg.rules,
         space=meta.action_space,
         action_types=tuple(meta.action_types),
@@ -52,6 +64,7 @@ def build_settings(
         plan=int(params.get("N", schema.PLAN_POINTS)),
         alpha=float(params.get("alpha", 10.0)),
         workspace=workspace,
+        checks=checks,
     )
 
 

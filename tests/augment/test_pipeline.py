@@ -129,3 +129,22 @@ def test_source_is_untouched(labelled: Path, augmented: Path) -> None:
     src = json.loads((labelled / "meta/info.json").read_text())
     assert not any(k.startswith("label.rrs.") for k in src["features"])
     assert not (labelled / "meta/rain/rrs_candidates.json").exists()
+
+
+def test_linear_ablation_rejects_kinks_and_passes_the_validators(
+    labelled: Path, augmented: Path, tmp_path: Path
+) -> None:
+    """A line meets the reference at up to theta_max: the junction's acceleration spike is a
+    rejection (limits_exceeded); what is accepted passes the same validators as RRS."""
+    from rrs.augment import AugmentConfig, augment
+
+    out = tmp_path / "linear"
+    summary = augment(AugmentConfig(src=labelled, out=out, method="linear", progress=False))
+    assert summary.rejections.get("limits_exceeded", 0) > 0
+    report = validate(ValidateConfig(dataset=out, lerobot=False, progress=False))
+    assert report.ok, report.to_text()
+    methods = load_view(out).columns[F.METHOD]
+    valid = load_view(out).columns[F.VALID] > 0.5
+    assert set(methods[valid].tolist()) == {F.METHOD_CODES["linear"]}
+    rrs_sets = int((load_view(augmented).columns[F.VALID] > 0.5).sum())
+    assert 0 < summary.accepted != rrs_sets

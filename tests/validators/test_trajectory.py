@@ -66,6 +66,10 @@ def test_a_line_meets_the_reference_at_an_angle() -> None:
     assert angle == pytest.approx(np.pi / 4, abs=1e-3)
     assert "tangent angle 45.0 deg > 15.0" in msg
     assert _verdicts(_traj(actions, method="linear"), tol)["continuity"] == ""
+    x1 = REF[5] + np.array([-0.001, 0.001, 0.0])  # the same angle over a last step of 1.4 mm
+    tiny = np.vstack([_line(X0, x1, 10), _line(x1, REF[5], 1)])
+    angle, msg = check_trajectory(_traj(tiny), tol, SPACE)["continuity"]
+    assert angle == pytest.approx(np.pi / 4, abs=1e-3) and msg == ""  # below min_step: no verdict
     ratio, msg = check_trajectory(_traj(actions), TOL, SPACE)["limits"]
     # second difference at the junction: |(0.01, 0, 0) - (0.01, -0.01, 0)| * 20^2 = 4 m/s^2
     assert ratio == pytest.approx(4.0 / 3.0, rel=1e-3) and "1.33 x the limit" in msg
