@@ -134,8 +134,6 @@ def _previous(out: Path) -> dict[str, dict[str, Any]]:
 
 def run_ablation(cfg: AblationConfig) -> AblationSummary:
     """Run (or, with ``resume``, finish) every step and write the report."""
-    from examples.ablation_train import needs_workaround, train_in_process
-
     out = Path(cfg.out)
     for sub in ("data", "runs"):
         (out / sub).mkdir(parents=True, exist_ok=True)
@@ -145,19 +143,13 @@ def run_ablation(cfg: AblationConfig) -> AblationSummary:
         if cfg.resume and Path(target).exists():
             old = prev.get(cmd, {})
             summary.commands.append({"command": cmd, "step": _step(argv, target),
-                                     "seconds": old.get("seconds"), "skipped": True,
-                                     "in_process_workaround": old.get("in_process_workaround",
-                                                                      False)})  # fmt: skip
+                                     "seconds": old.get("seconds"), "skipped": True})  # fmt: skip
             continue
-        shim = argv[0] == "train" and needs_workaround(argv[1])
         t1 = time.perf_counter()
-        if shim:  # see examples.ablation_train
-            train_in_process(argv)
-        else:
-            _run(argv, out / "commands.log")
+        _run(argv, out / "commands.log")
         summary.commands.append({"command": cmd, "step": _step(argv, target),
-                                 "seconds": time.perf_counter() - t1, "skipped": False,
-                                 "in_process_workaround": shim})  # fmt: skip
+                                 "seconds": time.perf_counter() - t1,
+                                 "skipped": False})  # fmt: skip
     summary.seconds = time.perf_counter() - t0
     summary.table = _report(cfg, summary)
     return summary
@@ -184,20 +176,12 @@ def _report(cfg: AblationConfig, summary: AblationSummary) -> str:
         "| {} | {} |".format(c["step"], "?" if c["seconds"] is None else f"{c['seconds']:.0f}")
         for c in summary.commands
     )
-    shimmed = [c["step"] for c in summary.commands if c["in_process_workaround"]]
-    note = (
-        f"\n\n{', '.join(shimmed)}: run in-process with the same options "
-        "(examples/ablation_train.py: rain_model.data refuses the demo's 3-channel "
-        "segmentation storage)."
-        if shimmed
-        else ""
-    )
     write_table(
         out / "ablation.md",
         rows,
         result.splits,
         preamble=f"# RRS ablation\n\n{budget}",
-        epilogue=f"Commands:\n\n{cmds}\n\n| step | wall time (s) |\n|---|---|\n{times}{note}",
+        epilogue=f"Commands:\n\n{cmds}\n\n| step | wall time (s) |\n|---|---|\n{times}",
     )
     (out / "ablation.json").write_text(
         json.dumps(

@@ -173,8 +173,7 @@ def test_ablation_report_keeps_variant_order_and_parses_back(tmp_path):
           "seconds": 1.0}  # fmt: skip
     (tmp_path / "eval.json").write_text(json.dumps(ev))
     cfg = AblationConfig(out=str(tmp_path))
-    cmds = [{"command": "rrs eval x", "step": "eval", "seconds": 2.0, "skipped": False,
-             "in_process_workaround": False}]  # fmt: skip
+    cmds = [{"command": "rrs eval x", "step": "eval", "seconds": 2.0, "skipped": False}]
     text = _report(cfg, AblationSummary(out=str(tmp_path), commands=cmds))
     splits, rows = read_table(tmp_path / "ablation.md")
     assert splits == ["id"] and [r.variant for r in rows] == ["plain", "linear", "rrs"]
