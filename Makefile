@@ -15,10 +15,22 @@ $(STAMP): pyproject.toml
 	$(PY) -m pip install --quiet -e ".[dev]"
 	touch $(STAMP)
 
-## demo: the main job on the embedded default (MuJoCo tabletop demos -> LeRobot dataset)
+RRS := $(VENV)/bin/rrs
+
+## demo: the main job on the embedded default: scripted MuJoCo demos -> annotate -> RRS augment
+##       -> validate (with physics replay of a sample) -> pictures of a few retarget label sets
 demo: $(STAMP)
-	$(VENV)/bin/rrs demo-data --out $(OUT)/demo --episodes 6 --seed 0 --resolution 128 \
-		--overwrite --json $(OUT)/demo-summary.json
+	mkdir -p $(OUT)
+	$(RRS) demo-data --out $(OUT)/demo --episodes 6 --seed 0 --resolution 128 --overwrite \
+		--json $(OUT)/demo-data.json
+	$(RRS) annotate $(OUT)/demo --out $(OUT)/demo_labelled --registry tabletop --overwrite \
+		--quiet --json $(OUT)/annotate.json
+	$(RRS) augment $(OUT)/demo_labelled --out $(OUT)/demo_rrs --method rrs --overwrite \
+		--quiet --json $(OUT)/augment.json
+	$(RRS) validate $(OUT)/demo_rrs --replay 30 --json $(OUT)/validate.json
+	$(RRS) inspect-rrs $(OUT)/demo_rrs --out $(OUT)/inspect_rrs --count 4
+	$(RRS) inspect $(OUT)/demo_rrs --episode 2 --out $(OUT)/inspect --frames 40 120 200
+	@echo "demo done: datasets and pictures under $(OUT)/ (summaries: $(OUT)/*.json)"
 
 ## test: the whole offline test suite
 test: $(STAMP)
