@@ -141,6 +141,8 @@ def rrs_label_features(
         _f(r + "target_id", "int64", (k,), "instance id of the retarget target"),
         _f(r + "reference_subtask", "int64", (k,), "episode-local index of the reference"),
         _f(r + "action_chunk", "float32", (k, chunk, action_dim), "synthesised action chunk"),
+        _f(r + "action_chunk_pad", "float32", (k, chunk),
+           "1 where the retarget chunk runs past its synthesised trajectory"),  # fmt: skip
         _f(r + "plan", "float32", (k, plan, 3), "synthesised plan waypoints (m)"),
         _f(r + "distance", "float32", (k,), "S_dist to the reference interaction pose"),
         _f(r + "alignment", "float32", (k,), "S_align to the reference interaction pose"),

@@ -183,7 +183,11 @@ class RainDataset(torch.utils.data.Dataset):
             "action_type": item["label.rrs.action_type"].reshape(-1)[k].long(),
             "target_id": item["label.rrs.target_id"].reshape(-1)[k].long(),
             "chunk": item["label.rrs.action_chunk"].float().view(-1, h, a)[k],
-            "chunk_pad": torch.zeros(h),
+            "chunk_pad": (
+                item["label.rrs.action_chunk_pad"].float().view(-1, h)[k]
+                if "label.rrs.action_chunk_pad" in item
+                else torch.zeros(h)  # datasets from before the pad flags: unpadded
+            ),
             "plan": item["label.rrs.plan"].float().view(-1, n, 3)[k],
             "completion": torch.tensor(0.0),
             "distance": item["label.rrs.distance"].float().reshape(-1)[k],

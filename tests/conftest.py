@@ -19,3 +19,23 @@ def demo_dataset(tmp_path_factory: pytest.TempPathFactory) -> Path:
     out = tmp_path_factory.mktemp("demo") / "demo"
     generate(DemoDataConfig(out=out, episodes=3, seed=0, resolution=64, progress=False))
     return out
+
+
+@pytest.fixture(scope="session")
+def labelled(demo_dataset: Path, tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """The demo dataset annotated with the tabletop registry."""
+    from annotators.annotate import AnnotateConfig, annotate
+
+    out = tmp_path_factory.mktemp("labelled") / "demo_labelled"
+    annotate(AnnotateConfig(src=demo_dataset, out=out, registry="tabletop", progress=False))
+    return out
+
+
+@pytest.fixture(scope="session")
+def augmented(labelled: Path, tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """``labelled`` augmented with RRS label sets (K = 4, seed 0, one worker)."""
+    from rrs.augment import AugmentConfig, augment
+
+    out = tmp_path_factory.mktemp("augmented") / "demo_rrs"
+    augment(AugmentConfig(src=labelled, out=out, progress=False))
+    return out

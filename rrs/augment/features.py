@@ -1,7 +1,7 @@
 """The ``label.rrs.*`` features ``rrs augment`` writes: K slots per frame.
 
-The contract's features (:func:`dataset_tools.schema.rrs_label_features`) plus
-``label.rrs.action_chunk_pad`` (K, H): 1 where a retarget chunk runs past the end of its
+The contract's features (:func:`dataset_tools.schema.rrs_label_features`); among them
+``label.rrs.action_chunk_pad`` (K, H) is 1 where a retarget chunk runs past the end of its
 synthesised trajectory (the reference subtask's end) and repeats the last action, like
 ``label.action_chunk_pad`` at an episode's end. Empty slots hold ``valid = 0``, target id 0,
 -1 in the other integer fields and zeros in the float fields.
@@ -51,13 +51,7 @@ def augment_features(
         chunk: H, actions per chunk.
         plan: N, plan waypoints.
     """
-    pad = LabelFeature(
-        CHUNK_PAD,
-        "float32",
-        (slots, chunk),
-        "1 where the retarget chunk runs past its synthesised trajectory",
-    )
-    return (*schema.rrs_label_features(action_dim, slots, chunk=chunk, plan=plan), pad)
+    return schema.rrs_label_features(action_dim, slots, chunk=chunk, plan=plan)
 
 
 def empty_slots(frames: int, features: tuple[LabelFeature, ...]) -> dict[str, NDArray[Any]]:
