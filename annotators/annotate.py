@@ -4,7 +4,7 @@ Per episode: EE poses (:mod:`annotators.ee_pose`), gripper events and arm holds,
 and hand state (:mod:`annotators.subtasks`, named by the task registry when one is given),
 progress, plan and action-chunk labels (:mod:`annotators.labels`). Then target masks for
 cameras without simulator segmentation (:mod:`annotators.mask_stage`), and DST is written
-(:mod:`annotators.output`). Where SRC carries a subtask table, the segmented boundaries are
+(:mod:`dataset_tools.label_output`). Where SRC carries a subtask table, the segmented boundaries are
 compared with it (:func:`annotators.report.compare_subtasks`).
 
 Example::
@@ -31,7 +31,6 @@ from annotators.labels import LabelParams, episode_labels
 from annotators.mask_stage import MaskMode, build_masks, check_seeds
 from annotators.masks import load_tracker
 from annotators.motion import MotionConfig
-from annotators.output import write_annotated
 from annotators.registry import TaskRegistry, load_registry
 from annotators.report import AnnotateSummary, compare_subtasks
 from annotators.seeds import BoxSeed, load_seeds
@@ -44,6 +43,7 @@ from annotators.subtasks import (
     segmentation_from_table,
 )
 from dataset_tools import schema
+from dataset_tools.label_output import write_with_labels
 from dataset_tools.lerobot_io import check_output_path
 from dataset_tools.rain_meta import RainMeta, Subtask, has_rain_meta, read_rain_meta
 from rrs.errors import ConfigError, choice_error
@@ -201,7 +201,7 @@ def annotate(cfg: AnnotateConfig) -> AnnotateSummary:
         subtasks=rows,
     )
     spans = [(s.index, s.start, s.stop) for s in src.episodes]
-    write_annotated(
+    write_with_labels(
         src.lerobot,
         Path(cfg.out),
         features=features,

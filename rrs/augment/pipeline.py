@@ -6,7 +6,7 @@
    and the workspace from *all* episodes (unless given);
 3. run :func:`rrs.augment.episode.augment_episode` per episode over worker processes,
    in episode order;
-4. write DST (:func:`rrs.augment.output.write_augmented`) with the report under
+4. write DST (:func:`dataset_tools.label_output.write_with_labels`) with the report under
    ``meta/rain/``, or, for ``--shard I/N``, a shard directory (:mod:`rrs.augment.shards`).
 """
 
@@ -22,6 +22,7 @@ import numpy as np
 from tqdm import tqdm
 
 from dataset_tools import schema
+from dataset_tools.label_output import write_with_labels
 from dataset_tools.lerobot_io import check_output_path
 from dataset_tools.rain_meta import read_rain_meta
 from rrs.augment import features as F
@@ -29,7 +30,6 @@ from rrs.augment.config import AugmentConfig
 from rrs.augment.episode import EpisodeResult, augment_episode
 from rrs.augment.inputs import EpisodeData, check_videos, lerobot_info, load_episodes
 from rrs.augment.meta_out import augmented_meta, report_writer, settings_record
-from rrs.augment.output import write_augmented
 from rrs.augment.parallel import run_ordered
 from rrs.augment.report import CandidateRows
 from rrs.augment.settings import AugmentSettings
@@ -153,7 +153,7 @@ def _write(
         episodes[0].actions.shape[1], settings.slots, chunk=settings.chunk, plan=settings.plan
     )
     spans = [(e.episode, e.row_start, e.row_start + e.length) for e in episodes]
-    write_augmented(
+    write_with_labels(
         src,
         out,
         features=feats,

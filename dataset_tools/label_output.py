@@ -1,11 +1,15 @@
-"""Writing the annotated dataset: SRC + label features -> a new LeRobot dataset at DST.
+"""Writing labels onto a dataset: SRC + label features -> a new LeRobot dataset at DST.
+
+The one writer behind ``rrs annotate`` (per-frame labels) and ``rrs augment``
+(``label.rrs.*``).
 
 lerobot's ``add_features`` does the copy: it rewrites the data parquet files with the
 added columns (existing columns, segmentation PNGs included, keep their bytes), copies the
 videos file by file (never re-encoded) and the episode metadata. It computes no statistics
 for what it adds, so :mod:`dataset_tools.stats` writes them (per episode into
 ``meta/episodes``, aggregated into ``meta/stats.json``). ``meta/rain/`` of SRC (scene,
-assets, cameras) is copied and its ``info.json``/``subtasks.json`` replaced. Labels SRC
+assets, cameras) is copied, its ``info.json``/``subtasks.json`` replaced, and an optional
+callback adds further files (the candidate report of ``augment``). Labels SRC
 already has (a re-annotation, or tracked masks replacing segmentation) are first removed
 with ``remove_feature`` into a staging copy (``add_features`` refuses existing names).
 
@@ -17,6 +21,7 @@ from __future__ import annotations
 
 import io
 import shutil
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
@@ -57,26 +62,28 @@ def _episode_stats(values: NDArray[Any], feature: LabelFeature) -> dstats.Stats:
     return dstats.numeric_stats(flatten(values, feature))
 
 
-def write_annotated(
-    lerobot: Any,
+def write_with_labels(
+    source: Any,
     out: Path,
     *,
     features: tuple[LabelFeature, ...],
     labels: dict[str, NDArray[Any]],
     episodes: list[tuple[int, int, int]],
     meta: RainMeta,
+    extra: Callable[[Path], None] | None = None,
     overwrite: bool = False,
 ) -> Path:
-    """Write SRC (``lerobot``, an opened dataset) plus ``labels`` to ``out``.
+    """Write SRC plus ``labels`` to ``out``.
 
     Args:
-        lerobot: The source ``LeRobotDataset``.
+        source: The source dataset: a root directory or an opened ``LeRobotDataset``.
         out: Destination directory.
         features: The label features to add (or replace when SRC already has them).
         labels: Feature name -> values for every row of SRC, logical shape (N, ...);
             id maps (N, H, W) uint8 for image features.
         episodes: ``(episode_index, first_row, stop_row)`` of every episode.
         meta: The ``meta/rain`` content of DST.
+        extra: Writes further files into DST's ``meta/rain`` directory.
         overwrite: Replace an existing ``out``.
 
     Returns:
@@ -84,6 +91,7 @@ def write_annotated(
     """
     tools = require("lerobot.datasets.dataset_tools")
     require("datasets").disable_progress_bars()
+    lerobot = open_dataset(source) if isinstance(source, (str, Path)) else source
     src = Path(lerobot.root)
     with atomic_output_dir(out, overwrite=overwrite, create=False) as tmp:
         stage = tmp.with_name(tmp.name + "-stage")
@@ -106,5 +114,7 @@ def write_annotated(
         if (src / RAIN_DIR).is_dir():
             shutil.copytree(src / RAIN_DIR, tmp / RAIN_DIR, dirs_exist_ok=True)
         write_rain_meta(tmp, meta)
+        if extra is not None:
+            extra(tmp / RAIN_DIR)
         shutil.rmtree(tmp / "images", ignore_errors=True)
     return Path(out).absolute()
