@@ -85,7 +85,11 @@ COMMANDS: tuple[str, ...] = (
 
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of ``rrs`` (exposed for tests and documentation)."""
-    parser = argparse.ArgumentParser(prog="rrs", description=__doc__.splitlines()[0])
+    parser = argparse.ArgumentParser(
+        prog="rrs",
+        description="RAIN data engine: generate, import, annotate, retarget (RRS), validate "
+        "and train on LeRobot datasets.",
+    )
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
     for entry in COMMANDS:
         module, func = entry.split(":")
