@@ -244,11 +244,9 @@ def build_spec() -> mujoco.MjSpec:
     return spec
 
 
-def build_model() -> tuple[mujoco.MjModel, str]:
-    """Compile the scene; returns the model and its self-contained MJCF text."""
-    spec = build_spec()
-    model = spec.compile()
-    return model, spec.to_xml()
+def build_model() -> mujoco.MjModel:
+    """Compile the scene (:func:`export_scene` writes it with its meshes)."""
+    return build_spec().compile()
 
 
 def export_scene(dest: Path) -> str:

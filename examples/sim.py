@@ -39,15 +39,12 @@ class TabletopSim:
 
     fps = 20
 
-    def __init__(self, model: mujoco.MjModel | None = None, xml: str | None = None) -> None:
-        if model is None:
-            model, xml = scene.build_model()
+    def __init__(self, model: mujoco.MjModel | None = None) -> None:
+        model = scene.build_model() if model is None else model
         self.model: mujoco.MjModel = model
-        self.xml = xml
         self.data = mujoco.MjData(model)
         self.substeps = round(1.0 / (self.fps * model.opt.timestep))
         self._arm_qadr = np.array([model.joint(j).qposadr[0] for j in scene.ARM_JOINTS])
-        self._arm_vadr = np.array([model.joint(j).dofadr[0] for j in scene.ARM_JOINTS])
         self._finger_qadr = np.array([model.joint(j).qposadr[0] for j in scene.FINGER_JOINTS])
         self._drawer_qadr = model.joint(scene.DRAWER_JOINT).qposadr[0]
         self._ee_body = model.body(scene.EE_BODY).id

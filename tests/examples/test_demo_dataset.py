@@ -33,7 +33,7 @@ def test_loads_with_lerobot_and_matches_the_contract(demo_dataset: Path) -> None
     for cam in CAMERAS:
         assert feats[f"observation.images.{cam}"]["dtype"] == "video"
         assert feats[f"label.segmentation.{cam}"]["dtype"] == "image"
-    assert feats["observation.state"]["shape"] == [8] or feats["observation.state"]["shape"] == (8,)
+    assert tuple(feats["observation.state"]["shape"]) == (8,)
     assert tuple(feats["action"]["shape"]) == (7,)
     assert feats["label.sim_state"]["dtype"] == "float64"
     item = ds[5]
@@ -76,9 +76,11 @@ def test_segmentation_ids_match_objects(demo_dataset: Path) -> None:
         ids = from_rgb_ids(ds[start]["label.segmentation.agentview"].numpy())
         for name, (x, y, _) in layout["objects"].items():
             z = scene.object_spec(name).half_height
-            (u, v), front = project(np.array([[x, y, z]]), calib)[0][0], True
+            uv, front = project(np.array([[x, y, z]]), calib)
+            u, v = uv[0]
+            assert front[0] and 1 <= u < calib["width"] - 1 and 1 <= v < calib["height"] - 1
             patch = ids[int(v) - 1 : int(v) + 2, int(u) - 1 : int(u) + 2]
-            assert front and np.median(patch) == scene.INSTANCE_IDS[name], name
+            assert np.median(patch) == scene.INSTANCE_IDS[name], name
             hits += 1
     assert hits == 9
 

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import mujoco
 import numpy as np
 import pytest
 
@@ -41,8 +42,6 @@ def test_mujoco_tcp_matches_pinocchio_fk(sim: TabletopSim) -> None:
     for _ in range(5):
         q = rng.uniform(lim.lower, lim.upper)
         sim.data.qpos[sim._arm_qadr] = q
-        import mujoco
-
         mujoco.mj_kinematics(sim.model, sim.data)
         pos, quat = sim.ee_pose()
         p_ref, q_ref = robot.fk(q)
