@@ -17,7 +17,7 @@ from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
 
-from rrs.errors import RainError
+from rrs.errors import EmptyOutputError, RainError
 
 
 def _write_json(path: str | None, summary: Any) -> None:
@@ -104,6 +104,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     func: Callable[[argparse.Namespace], Any] = args.func
     try:
         summary = func(args)
+    except EmptyOutputError as exc:
+        print(f"rrs {args.command}: nothing written: {exc}", file=sys.stderr)
+        return 3
     except RainError as exc:
         print(f"rrs {args.command}: error: {exc}", file=sys.stderr)
         return 2

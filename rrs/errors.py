@@ -40,3 +40,10 @@ def choice_error(name: str, value: object, choices: Iterable[object]) -> ConfigE
     """
     valid = ", ".join(repr(c) for c in choices)
     return ConfigError(f"{name}={value!r} is not valid; choose one of: {valid}")
+
+
+class EmptyOutputError(RainError):
+    """A run worked but produced nothing (e.g. 0 label sets); the CLIs exit with code 3.
+
+    The message says why in one line, and what to pass to change it.
+    """
