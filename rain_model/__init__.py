@@ -34,8 +34,8 @@ _LAZY = {
     "RunStatus": "rain_model.runner",
     "RainModel": "rain_model.modeling_rain",
     "RainDataset": "rain_model.data",
-    "TrainRequest": "rain_model.cli",
-    "train": "rain_model.cli",
+    "TrainRequest": "rrs.cli.train",
+    "train": "rrs.cli.train",
 }
 
 __all__ = [

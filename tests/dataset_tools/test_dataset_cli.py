@@ -10,7 +10,7 @@ import yaml
 from mcap_cases import mapping_dict
 
 from dataset_tools.bag_synth import SynthRecord
-from dataset_tools.cli import parse_episodes, parse_splits
+from rrs.cli.datasets import parse_episodes, parse_splits
 from dataset_tools.mcap_import import ImportSummary
 from rrs.cli import main
 from rrs.errors import ConfigError

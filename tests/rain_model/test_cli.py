@@ -7,7 +7,7 @@ import json
 
 import pytest
 
-from rain_model.cli import TrainRequest, add_train_arguments, main, request_from_args
+from rrs.cli.train import TrainRequest, add_train_arguments, main, request_from_args
 from rain_model.policy import RainPolicy
 
 

@@ -67,19 +67,19 @@ def add_json_option(parser: argparse.ArgumentParser) -> None:
 #: (import heavy dependencies inside the command function).
 COMMANDS: tuple[str, ...] = (
     "rrs.cli:register_demo_data",
-    "rain_model.cli:register_train",
-    "annotators.cli:register_annotate",
-    "annotators.cli:register_inspect",
-    "rrs.augment.cli:register_augment",
-    "rrs.augment.cli:register_inspect_rrs",
-    "validators.cli:register_validate",
-    "examples.eval_cli:register_eval",
-    "examples.eval_cli:register_ablate",
-    "dataset_tools.cli:register_import_mcap",
-    "dataset_tools.cli:register_info",
-    "dataset_tools.cli:register_merge",
-    "dataset_tools.cli:register_split",
-    "dataset_tools.cli:register_delete_episodes",
+    "rrs.cli.train:register_train",
+    "rrs.cli.annotate:register_annotate",
+    "rrs.cli.annotate:register_inspect",
+    "rrs.cli.augment:register_augment",
+    "rrs.cli.augment:register_inspect_rrs",
+    "rrs.cli.validate:register_validate",
+    "rrs.cli.evaluate:register_eval",
+    "rrs.cli.evaluate:register_ablate",
+    "rrs.cli.datasets:register_import_mcap",
+    "rrs.cli.datasets:register_info",
+    "rrs.cli.datasets:register_merge",
+    "rrs.cli.datasets:register_split",
+    "rrs.cli.datasets:register_delete_episodes",
 )
 
 

@@ -1,0 +1,7 @@
+"""``python -m rrs.cli``: the ``rrs`` console script."""
+
+import sys
+
+from rrs.cli import main
+
+sys.exit(main())
