@@ -85,7 +85,7 @@ def plan_commands(cfg: AblationConfig) -> list[tuple[str, list[str]]]:
     for v in cfg.variants:
         cmds.append((str(runs / v / "config.json"), [
             "train", str(data / v), "--preset", "rain-tiny", "--random-encoder",
-            "--output-dir", str(runs / v), "--overwrite", "--seed", s,
+            "--out", str(runs / v), "--overwrite", "--seed", s,
             "--stage1-steps", str(cfg.stage1_steps), "--stage2-steps", str(cfg.stage2_steps),
             "--num-workers", "0", "--device", "cpu", "--json", str(runs / f"{v}.json")]))
     ev = ["eval", *(str(runs / v) for v in cfg.variants), "--variants", *cfg.variants,

@@ -6,7 +6,8 @@ Configurations import without torch::
     cfg = get_preset("rain-tiny")
 
 Torch-backed names load on first use: :func:`fit`, :class:`RainPolicy`, :class:`SubtaskRunner`,
-:class:`RainModel`, :class:`RainDataset`, :func:`train` (the ``rrs train`` entry point).
+:class:`RainModel`, :class:`RainDataset`, :func:`train` (a :class:`TrainRequest` -> :func:`fit`,
+what ``rrs train`` runs).
 """
 
 from __future__ import annotations
@@ -34,8 +35,8 @@ _LAZY = {
     "RunStatus": "rain_model.runner",
     "RainModel": "rain_model.modeling_rain",
     "RainDataset": "rain_model.data",
-    "TrainRequest": "rrs.cli.train",
-    "train": "rrs.cli.train",
+    "TrainRequest": "rain_model.request",
+    "train": "rain_model.request",
 }
 
 __all__ = [

@@ -1,5 +1,9 @@
-"""The ``rrs`` command line: thin wrappers that build a config and call a library function.
+"""The ``rrs`` command line (application layer): thin wrappers that build a config and call
+a library function.
 
+One module per command group (``rrs.cli.demo_data``, ``.train``, ``.annotate``, ``.augment``,
+``.validate``, ``.evaluate``, ``.datasets``) registers its subcommands; the shared options
+(``--json``, ``--out``, ``--overwrite``, ``--quiet``) come from :mod:`rrs.cli.options`.
 Every subcommand prints a one-screen summary and, with ``--json PATH``, writes it as JSON.
 Errors the toolkit raises on purpose (:class:`rrs.errors.RainError`) end the command with
 exit code 2 and their message; anything else is a bug and keeps its traceback.
@@ -8,65 +12,20 @@ exit code 2 and their message; anything else is a bug and keeps its traceback.
 from __future__ import annotations
 
 import argparse
-import dataclasses
 import importlib
-import json
 import os
 import sys
 from collections.abc import Callable, Sequence
-from pathlib import Path
 from typing import Any
 
+from rrs.cli.options import write_json
 from rrs.errors import EmptyOutputError, RainError
-
-
-def _write_json(path: str | None, summary: Any) -> None:
-    if path is None:
-        return
-    is_instance = dataclasses.is_dataclass(summary) and not isinstance(summary, type)
-    data = dataclasses.asdict(summary) if is_instance else summary
-    Path(path).write_text(json.dumps(data, indent=2, sort_keys=True, default=str) + "\n")
-
-
-def cmd_demo_data(args: argparse.Namespace) -> Any:
-    """``rrs demo-data``: scripted MuJoCo demonstrations -> LeRobot v3 dataset."""
-    from examples.demo_data import DemoDataConfig, generate
-
-    cfg = DemoDataConfig(
-        out=Path(args.out), episodes=args.episodes, seed=args.seed, resolution=args.resolution,
-        families=tuple(args.families) if args.families else DemoDataConfig.families,
-        overwrite=args.overwrite, progress=not args.quiet,
-    )  # fmt: skip
-    summary = generate(cfg)
-    print(summary.to_text())
-    return summary
-
-
-def register_demo_data(sub: Any) -> None:
-    """Add ``rrs demo-data`` to the subcommand parsers ``sub``."""
-    demo = sub.add_parser("demo-data", help="generate the embedded MuJoCo demonstration dataset")
-    demo.add_argument("--out", required=True, help="output dataset directory (must not exist)")
-    demo.add_argument("--episodes", type=int, default=10, help="successful episodes to write")
-    demo.add_argument("--seed", type=int, default=0)
-    demo.add_argument("--resolution", type=int, default=128, help="square image size, pixels")
-    demo.add_argument("--families", nargs="+", default=None,
-                      help="task families (default: all: place_one place_two drawer_store)")
-    demo.add_argument("--overwrite", action="store_true", help="replace an existing --out")
-    demo.add_argument("--quiet", action="store_true", help="no progress bar")
-    add_json_option(demo)
-    demo.set_defaults(func=cmd_demo_data)
-
-
-def add_json_option(parser: argparse.ArgumentParser) -> None:
-    """The ``--json PATH`` option every subcommand has."""
-    parser.add_argument("--json", metavar="PATH", help="also write the summary as JSON")
-
 
 #: Subcommand registrars, in ``rrs --help`` order. Each is ``"module:function"`` taking the
 #: subparsers object; modules are imported only to register, so keep their imports light
 #: (import heavy dependencies inside the command function).
 COMMANDS: tuple[str, ...] = (
-    "rrs.cli:register_demo_data",
+    "rrs.cli.demo_data:register_demo_data",
     "rrs.cli.train:register_train",
     "rrs.cli.annotate:register_annotate",
     "rrs.cli.annotate:register_inspect",
@@ -110,7 +69,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     except RainError as exc:
         print(f"rrs {args.command}: error: {exc}", file=sys.stderr)
         return 2
-    _write_json(getattr(args, "json", None), summary)
+    write_json(getattr(args, "json", None), summary)
     return 0
 
 

@@ -9,7 +9,7 @@ import argparse
 from pathlib import Path
 from typing import Any
 
-from rrs.cli import add_json_option
+from rrs.cli.options import add_json_option, add_out_option, add_overwrite_option, add_quiet_option
 
 
 def cmd_annotate(args: argparse.Namespace) -> Any:
@@ -57,7 +57,7 @@ def register_annotate(sub: Any) -> None:
         help="add RAIN labels (subtasks, masks, progress, plans, chunks) to a LeRobot dataset",
     )
     p.add_argument("src", help="source LeRobot v3 dataset (never modified)")
-    p.add_argument("--out", required=True, help="output dataset directory")
+    add_out_option(p)
     p.add_argument("--registry", help="task registry file (YAML/JSON) or preset name (tabletop)")
     p.add_argument("--boxes", help="file of seed boxes for cameras without segmentation")
     p.add_argument(
@@ -97,8 +97,8 @@ def register_annotate(sub: Any) -> None:
         action="store_true",
         help="track seeded cameras even where simulator segmentation exists",
     )
-    p.add_argument("--overwrite", action="store_true", help="replace an existing --out")
-    p.add_argument("--quiet", action="store_true", help="no progress bars")
+    add_overwrite_option(p)
+    add_quiet_option(p)
     add_json_option(p)
     p.set_defaults(func=cmd_annotate)
 
@@ -131,7 +131,7 @@ def register_inspect(sub: Any) -> None:
         nargs="+",
         help="episode-local frames to draw (default: start, interaction and end of every subtask)",
     )
-    p.add_argument("--out", required=True, help="output directory")
+    add_out_option(p, help="output directory")
     p.add_argument("--scale", type=int, default=4, help="image upscaling factor (default 4)")
     p.add_argument("--no-video", action="store_true", help="skip the episode MP4")
     add_json_option(p)

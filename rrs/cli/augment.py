@@ -9,7 +9,7 @@ import argparse
 from pathlib import Path
 from typing import Any
 
-from rrs.cli import add_json_option
+from rrs.cli.options import add_json_option, add_out_option, add_overwrite_option, add_quiet_option
 
 
 def cmd_augment(args: argparse.Namespace) -> Any:
@@ -46,8 +46,9 @@ def register_augment(sub: Any) -> None:
     """Add ``rrs augment`` to the subcommand parsers ``sub``."""
     p = sub.add_parser("augment", help="synthesise RRS retarget label sets for every frame")
     p.add_argument("src", help="source dataset (labelled by rrs annotate, or annotated first)")
-    p.add_argument(
-        "--out",
+    add_out_option(
+        p,
+        required=False,
         help="output dataset (default: <src>_<method> beside SRC; "
         "with --shard: <src>_<method>.shard-I-of-N)",
     )
@@ -86,8 +87,8 @@ def register_augment(sub: Any) -> None:
         help="percentile of the data-derived limits over all episodes (default 99)",
     )
     p.add_argument("--registry", help="task registry for annotating an unlabelled SRC")
-    p.add_argument("--overwrite", action="store_true", help="replace an existing output")
-    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    add_overwrite_option(p)
+    add_quiet_option(p)
     add_json_option(p)
     p.set_defaults(func=cmd_augment)
 
@@ -111,7 +112,7 @@ def register_inspect_rrs(sub: Any) -> None:
         "dataset (approach, junction, reference, retarget mask)",
     )
     p.add_argument("dataset", help="augmented dataset")
-    p.add_argument("--out", required=True, help="output directory for the PNG files")
+    add_out_option(p, help="output directory for the PNG files")
     p.add_argument("--count", type=int, default=3, help="label sets to draw (default 3)")
     p.add_argument("--seed", type=int, default=0, help="seed of the sample")
     p.add_argument("--scale", type=int, default=4, help="image upscaling factor (default 4)")

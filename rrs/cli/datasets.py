@@ -10,7 +10,7 @@ import argparse
 from pathlib import Path
 from typing import Any
 
-from rrs.cli import add_json_option
+from rrs.cli.options import add_json_option, add_out_option, add_overwrite_option, add_quiet_option
 from rrs.errors import ConfigError
 
 
@@ -31,10 +31,10 @@ def register_import_mcap(sub: Any) -> None:
     p = sub.add_parser("import-mcap", help="import ROS 2 MCAP recordings as a LeRobot dataset")
     p.add_argument("bags", nargs="+", help="MCAP files (one episode each unless markers split)")
     p.add_argument("--config", required=True, help="mapping file (YAML or TOML)")
-    p.add_argument("--out", required=True, help="output dataset directory (must not exist)")
+    add_out_option(p, help="output dataset directory (must not exist)")
     p.add_argument("--repo-id", default=None, help="dataset id stored in the metadata")
-    p.add_argument("--overwrite", action="store_true", help="replace an existing --out")
-    p.add_argument("--quiet", action="store_true", help="no progress bars")
+    add_overwrite_option(p)
+    add_quiet_option(p)
     add_json_option(p)
     p.set_defaults(func=cmd_import_mcap)
 
@@ -69,8 +69,8 @@ def register_merge(sub: Any) -> None:
     """Add ``rrs merge``."""
     p = sub.add_parser("merge", help="merge datasets, keeping meta/rain consistent")
     p.add_argument("datasets", nargs="+", help="dataset directories, in episode order")
-    p.add_argument("--out", required=True, help="output dataset directory")
-    p.add_argument("--overwrite", action="store_true", help="replace an existing --out")
+    add_out_option(p)
+    add_overwrite_option(p)
     add_json_option(p)
     p.set_defaults(func=cmd_merge)
 
@@ -118,8 +118,8 @@ def register_split(sub: Any) -> None:
         metavar="NAME=SPEC",
         help="train=0.8 val=0.2 (fractions, with a dot) or a=0-9 b=10,12 (episodes)",
     )
-    p.add_argument("--out", required=True, help="directory that receives one dataset per split")
-    p.add_argument("--overwrite", action="store_true", help="replace an existing --out")
+    add_out_option(p, help="directory that receives one dataset per split")
+    add_overwrite_option(p)
     add_json_option(p)
     p.set_defaults(func=cmd_split)
 
@@ -139,7 +139,7 @@ def register_delete_episodes(sub: Any) -> None:
     p = sub.add_parser("delete-episodes", help="copy a dataset without some episodes")
     p.add_argument("dataset", help="dataset directory")
     p.add_argument("--episodes", required=True, help="episodes to delete, e.g. 0-3,7")
-    p.add_argument("--out", required=True, help="output dataset directory")
-    p.add_argument("--overwrite", action="store_true", help="replace an existing --out")
+    add_out_option(p)
+    add_overwrite_option(p)
     add_json_option(p)
     p.set_defaults(func=cmd_delete_episodes)

@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 from typing import Any
 
-from rrs.cli import add_json_option
+from rrs.cli.options import add_json_option, add_out_option, add_quiet_option
 
 
 def cmd_eval(args: argparse.Namespace) -> Any:
@@ -34,7 +34,7 @@ def register_eval(sub: Any) -> None:
         "checkpoints",
         nargs="+",
         metavar="CHECKPOINT",
-        help="trained RAIN directories (rrs train --output-dir)",
+        help="trained RAIN directories (rrs train --out)",
     )
     p.add_argument(
         "--split",
@@ -55,7 +55,7 @@ def register_eval(sub: Any) -> None:
     p.add_argument("--threads", type=int, default=1, help="torch CPU threads (0: torch's default)")
     p.add_argument("--table", help="write the Markdown table here")
     p.add_argument("--plot", help="write the PNG bar chart here")
-    p.add_argument("--quiet", action="store_true", help="no progress bars")
+    add_quiet_option(p)
     add_json_option(p)
     p.set_defaults(func=cmd_eval)
 
@@ -79,7 +79,7 @@ def register_ablate(sub: Any) -> None:
     from examples.ablation import VARIANTS
 
     p = sub.add_parser("ablate", help="no retarget vs linear vs RRS: train rain-tiny, evaluate")
-    p.add_argument("--out", required=True, help="work directory (datasets, runs, table)")
+    add_out_option(p, help="work directory (datasets, runs, table)")
     p.add_argument("--episodes", type=int, default=15, help="demo episodes")
     p.add_argument("--resolution", type=int, default=64, help="demo image size, pixels")
     p.add_argument("--seed", type=int, default=0, help="demo, augment and training seed")

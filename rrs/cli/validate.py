@@ -7,11 +7,10 @@ JSON report is written before the failure is raised, so a failing dataset still 
 from __future__ import annotations
 
 import argparse
-import json
 from pathlib import Path
 from typing import Any
 
-from rrs.cli import add_json_option
+from rrs.cli.options import add_json_option, add_quiet_option, write_json
 from rrs.errors import DatasetError
 
 
@@ -35,8 +34,7 @@ def cmd_validate(args: argparse.Namespace) -> Any:
     print(report.to_text())
     doc = report.to_dict()
     if not report.ok:
-        if args.json:
-            Path(args.json).write_text(json.dumps(doc, indent=2, sort_keys=True) + "\n")
+        write_json(args.json, doc)
         failed = [r.name for r in report.results if not r.ok]
         raise ValidationFailed(f"{args.dataset}: {len(failed)} check(s) failed: {failed}")
     return doc
@@ -68,6 +66,6 @@ def register_validate(sub: Any) -> None:
         default=None,
         help="largest junction tangent angle of a Hermite approach (default: what augment used)",
     )
-    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    add_quiet_option(p)
     add_json_option(p)
     p.set_defaults(func=cmd_validate)

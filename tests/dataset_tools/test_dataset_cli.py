@@ -10,9 +10,9 @@ import yaml
 from mcap_cases import mapping_dict
 
 from dataset_tools.bag_synth import SynthRecord
-from rrs.cli.datasets import parse_episodes, parse_splits
 from dataset_tools.mcap_import import ImportSummary
 from rrs.cli import main
+from rrs.cli.datasets import parse_episodes, parse_splits
 from rrs.errors import ConfigError
 
 

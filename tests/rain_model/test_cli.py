@@ -7,8 +7,9 @@ import json
 
 import pytest
 
-from rrs.cli.train import TrainRequest, add_train_arguments, main, request_from_args
 from rain_model.policy import RainPolicy
+from rain_model.request import TrainRequest
+from rrs.cli.train import add_train_arguments, main, request_from_args
 
 
 def test_options_become_config_overrides():
@@ -43,6 +44,8 @@ def test_options_become_config_overrides():
     assert not TrainRequest("d", "o", random_encoder=True).to_config().model.encoder.pretrained
     with pytest.raises(SystemExit):
         parser.parse_args(["ds", "--preset", "rain-xl", "--output-dir", "o"])
+    # --out is the spelling every command shares; --output-dir stays as its alias
+    assert request_from_args(parser.parse_args(["ds", "--out", "o2"])).output_dir == "o2"
 
 
 def test_main_trains_and_writes_a_summary(small_dataset, tmp_path, capsys):

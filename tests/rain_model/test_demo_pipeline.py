@@ -38,7 +38,7 @@ def test_retarget_samples_carry_the_label_set_of_the_augmented_dataset(augmented
 def test_rain_tiny_trains_on_the_augmented_demo_and_predicts(augmented: Path,
                                                              tmp_path: Path) -> None:  # fmt: skip
     import rain_model
-    from rrs.cli.train import TrainRequest
+    from rain_model.request import TrainRequest
 
     torch.set_num_threads(1)
     req = TrainRequest(dataset=str(augmented), output_dir=str(tmp_path / "run"),

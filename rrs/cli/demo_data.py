@@ -1,0 +1,42 @@
+"""``rrs demo-data``: scripted MuJoCo demonstrations -> LeRobot v3 dataset."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+from typing import Any
+
+from rrs.cli.options import add_json_option, add_out_option, add_overwrite_option, add_quiet_option
+
+
+def cmd_demo_data(args: argparse.Namespace) -> Any:
+    """``rrs demo-data``: scripted MuJoCo demonstrations -> LeRobot v3 dataset."""
+    from examples.demo_data import DemoDataConfig, generate
+
+    cfg = DemoDataConfig(
+        out=Path(args.out), episodes=args.episodes, seed=args.seed, resolution=args.resolution,
+        families=tuple(args.families) if args.families else DemoDataConfig.families,
+        overwrite=args.overwrite, progress=not args.quiet,
+    )  # fmt: skip
+    summary = generate(cfg)
+    print(summary.to_text())
+    return summary
+
+
+def register_demo_data(sub: Any) -> None:
+    """Add ``rrs demo-data`` to the subcommand parsers ``sub``."""
+    demo = sub.add_parser("demo-data", help="generate the embedded MuJoCo demonstration dataset")
+    add_out_option(demo, help="output dataset directory (must not exist)")
+    demo.add_argument("--episodes", type=int, default=10, help="successful episodes to write")
+    demo.add_argument("--seed", type=int, default=0)
+    demo.add_argument("--resolution", type=int, default=128, help="square image size, pixels")
+    demo.add_argument(
+        "--families",
+        nargs="+",
+        default=None,
+        help="task families (default: all: place_one place_two drawer_store)",
+    )
+    add_overwrite_option(demo)
+    add_quiet_option(demo)
+    add_json_option(demo)
+    demo.set_defaults(func=cmd_demo_data)
