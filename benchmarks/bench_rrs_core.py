@@ -1,7 +1,8 @@
 """Throughput of the RRS core: retargeted-and-timed trajectories per second per core.
 
 Run: ``python benchmarks/bench_rrs_core.py [--trials N]``. Single-threaded (BLAS threads
-pinned to 1), so the figures are per core. A 2 s Panda reach (40 frames at 20 Hz, FK of
+pinned to 1) and timed in process CPU time, so the figures are per core even on a shared
+machine. A 2 s Panda reach (40 frames at 20 Hz, FK of
 a smooth joint motion) is retargeted from seeded random start positions; each stage is
 timed separately:
 
@@ -52,6 +53,9 @@ from rrs.timing import (  # noqa: E402
 )
 
 FPS = 20.0
+#: CPU time of this (single-threaded) process: figures per core that other jobs sharing the
+#: machine do not inflate, unlike wall time.
+_clock = time.process_time
 SPACE = ActionSpace()
 LIMITS = CartesianLimits(speed=0.5, acceleration=2.0)
 
@@ -77,28 +81,28 @@ def bench_ee(ref: Reference, x0s: np.ndarray, cfg: RetargetConfig) -> dict[str, 
     res_count: dict[int, int] = defaultdict(int)
     ok = 0
     for x0 in x0s:
-        c0 = time.perf_counter()
+        c0 = _clock()
         j = select_junction(ref.positions, x0, d_max=cfg.d_max, theta_max=cfg.theta_max,
                             interaction_index=ref.interaction_index)  # fmt: skip
-        c1 = time.perf_counter()
+        c1 = _clock()
         t["junction"] += c1 - c0
         if not j.ok:
             continue
         hermite_approach(x0, j.point, j.tangent, cfg.n_steps)  # Eq. 10's geometric path
         curve = HermiteCurve(x0, j.point, j.tangent)
-        c2 = time.perf_counter()
+        c2 = _clock()
         timed = time_cartesian_curve(curve, limits=LIMITS, fps=FPS, end_speed=reference_speed(
             ref.positions, j.index, FPS), config=cfg.timing)  # fmt: skip
-        c3 = time.perf_counter()
+        c3 = _clock()
         t["spline"] += c2 - c1
         t["toppra"] += c3 - c2
         if not timed.ok:
             continue
         res_count[timed.resolves] += 1
         quats = slerp(ref.quats[0], ref.quats[j.index], timed.path_s)
-        c4 = time.perf_counter()
+        c4 = _clock()
         ee_delta_actions(timed.positions, quats, -1.0, space=SPACE)
-        c5 = time.perf_counter()
+        c5 = _clock()
         t["spline"] += c4 - c3
         t["actions"] += c5 - c4
         ok += 1
@@ -115,26 +119,26 @@ def bench_joint(robot: RobotModel, ref: Reference, x0s: np.ndarray,
     res_count: dict[int, int] = defaultdict(int)
     ok = 0
     for x0 in x0s:
-        c0 = time.perf_counter()
+        c0 = _clock()
         j = select_junction(ref.positions, x0, d_max=cfg.d_max, theta_max=cfg.theta_max,
                             interaction_index=ref.interaction_index)  # fmt: skip
-        c1 = time.perf_counter()
+        c1 = _clock()
         t["junction"] += c1 - c0
         if not j.ok:
             continue
         pts = hermite_approach(x0, j.point, j.tangent, cfg.n_steps)
         qw = slerp(ref.quats[0], ref.quats[j.index], np.arange(len(pts)) / (len(pts) - 1.0))
-        c2 = time.perf_counter()
+        c2 = _clock()
         ja = joint_approach(robot, pts, qw, ref.joints[0], ref.joints[j.index], config=cfg.ik)
-        c3 = time.perf_counter()
+        c3 = _clock()
         timed = time_joint_path(ja.joints, limits=lim, fps=FPS, end_speed=reference_speed(
             ref.joints, j.index, FPS), config=cfg.timing)  # fmt: skip
-        c4 = time.perf_counter()
+        c4 = _clock()
         if timed.ok:
             joint_absolute_actions(timed.positions, -1.0)
             res_count[timed.resolves] += 1
             ok += 1
-        c5 = time.perf_counter()
+        c5 = _clock()
         t["spline"] += c2 - c1
         t["ik"] += c3 - c2
         t["toppra"] += c4 - c3
@@ -156,16 +160,16 @@ def toppra_split(ref: Reference, x0s: np.ndarray, cfg: RetargetConfig) -> dict[s
         if not j.ok:
             continue
         v1 = reference_speed(ref.positions, j.index, FPS)
-        c0 = time.perf_counter()
+        c0 = _clock()
         path = curve_path(HermiteCurve(x0, j.point, j.tangent))
         grid = np.linspace(0.0, 1.0, cfg.timing.grid_points)
         d_end = float(np.linalg.norm(path(grid[-1:], 1)))
         cons = [make_speed_norm_constraint(LIMITS.speed),
                 make_accel_norm_constraint(LIMITS.acceleration)]  # fmt: skip
         inst = algo.TOPPRA(cons, path, gridpoints=grid, solver_wrapper="seidel")
-        c1 = time.perf_counter()
+        c1 = _clock()
         _, sd, _ = inst.compute_parameterization(0.0, v1 / d_end)
-        c2 = time.perf_counter()
+        c2 = _clock()
         if sd is None:
             continue
         law = TimeLaw.build(
@@ -173,7 +177,7 @@ def toppra_split(ref: Reference, x0s: np.ndarray, cfg: RetargetConfig) -> dict[s
         )
         m = int(round(law.duration * FPS))
         law.evaluate(path, np.arange(8 * m + 1) / (8 * FPS))  # dense check holds the samples
-        c3 = time.perf_counter()
+        c3 = _clock()
         t["toppra setup"] += c1 - c0
         t["toppra solve"] += c2 - c1
         t["ours (law, check, sample)"] += c3 - c2
@@ -210,10 +214,10 @@ def main() -> None:
             print(f"    {k:28s} {1e6 * v / n:8.1f} us  {100 * v / tot:5.1f} %")
     import toppra.solverwrapper as sw
 
-    c0 = time.perf_counter()
+    c0 = _clock()
     for _ in range(200):
         sw.available_solvers(output_msg=False)
-    probe = (time.perf_counter() - c0) / 200
+    probe = (_clock() - c0) / 200
     print(
         f"\n  of toppra's setup, {1e6 * probe:.0f} us per TOPPRA() is its solver probe "
         "(importlib find_spec of qpoases and cvxpy on every construction)"
@@ -223,10 +227,10 @@ def main() -> None:
     bench_joint(robot, ref, x0s[:5], cfg)
     report("joint paths (IK + joint-space TOPP-RA)", bench_joint(robot, ref, x0s[:nj], cfg), nj)
     # end-to-end through the public function, and how often data-derived limits suffice
-    c0 = time.perf_counter()
+    c0 = _clock()
     res = [retarget_ee(ref, ApproachState(x, ref.quats[0], -1.0), space=SPACE, config=cfg)
            for x in x0s]  # fmt: skip
-    dt = time.perf_counter() - c0
+    dt = _clock() - c0
     print(
         f"\nretarget_ee end to end: {len(x0s) / dt:.0f} /s per core, "
         f"{sum(r.ok for r in res)}/{len(x0s)} OK with explicit limits {LIMITS}"

@@ -48,6 +48,23 @@ def _classes() -> dict[str, Any]:
     """toppra subclasses, defined once on first use (toppra is imported lazily)."""
     lc = require("toppra.constraint")
     interp = require("toppra.interpolator")
+    base = require("toppra.algorithm.algorithm")
+    topp = require("toppra.algorithm")
+    seidel = require("toppra.solverwrapper.cy_seidel_solverwrapper")
+
+    class SeidelTOPPRA(topp.TOPPRA):  # type: ignore[name-defined]
+        """toppra's TOPPRA on its seidel solver wrapper, built without the solver probe.
+
+        ``ReachabilityAlgorithm.__init__`` asks importlib for qpOASES and cvxpy on every
+        construction to pick a default solver; the solver here is always seidel, so the
+        wrapper is built directly. Everything else is toppra's own algorithm.
+        """
+
+        def __init__(self, constraints: list[Any], path: Any, gridpoints: Any) -> None:
+            base.ParameterizationAlgorithm.__init__(self, constraints, path, gridpoints=gridpoints)
+            self.solver_wrapper = seidel.seidelWrapper(
+                self.constraints, self.path, self.gridpoints, solve_lp1d=True
+            )
 
     class SpeedNormConstraint(lc.LinearConstraint):  # type: ignore[name-defined]
         def __init__(self, vmax: float) -> None:
@@ -88,7 +105,13 @@ def _classes() -> dict[str, Any]:
         def path_interval(self) -> NDArray[np.float64]:
             return np.array([0.0, self.curve.interval])
 
-    return {"speed": SpeedNormConstraint, "accel": AccelNormConstraint, "curve": CurvePath}
+    return {"speed": SpeedNormConstraint, "accel": AccelNormConstraint, "curve": CurvePath,
+            "toppra": SeidelTOPPRA}  # fmt: skip
+
+
+def seidel_toppra(constraints: list[Any], path: Any, gridpoints: NDArray[np.float64]) -> Any:
+    """toppra's ``TOPPRA(constraints, path, gridpoints, solver_wrapper="seidel")``, probe-free."""
+    return _classes()["toppra"](constraints, path, gridpoints)
 
 
 def make_speed_norm_constraint(vmax: float) -> Any:

@@ -125,10 +125,19 @@ class HermiteCurve:
     interval: float = 1.0
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "_coef", _control(self.x0, self.junction_point, self.tangent))
+        a, b, c, d = _control(self.x0, self.junction_point, self.tangent)  # u^3, u^2, u, 1
+        # Horner rows per derivative order (TOPP-RA evaluates the curve thousands of times).
+        object.__setattr__(self, "_rows", ((a, b, c, d), (3 * a, 2 * b, c), (6 * a, 2 * b)))
 
     def __call__(self, u: NDArray[np.float64], order: int) -> NDArray[np.float64]:
-        return np.asarray(_powers(u, order) @ self._coef)  # type: ignore[attr-defined]
+        if order not in (0, 1, 2):
+            raise ConfigError(f"order must be 0, 1 or 2, got {order}")
+        rows = self._rows[order]  # type: ignore[attr-defined]
+        uu = np.asarray(u, dtype=float)[:, None]
+        out = np.broadcast_to(rows[0], (len(uu), 3))
+        for row in rows[1:]:
+            out = out * uu + row
+        return np.array(out, dtype=float)
 
 
 @dataclass(frozen=True)

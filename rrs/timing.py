@@ -30,6 +30,7 @@ from rrs._topp import (
     curve_path,
     make_accel_norm_constraint,
     make_speed_norm_constraint,
+    seidel_toppra,
 )
 from rrs.errors import ConfigError
 
@@ -181,7 +182,7 @@ def _time_geometric(path: Any, s_end: float, ws: NDArray[np.float64], first: NDA
                     alim: NDArray[np.float64], cartesian: bool, fps: float, v0: float, v1: float,
                     config: TimingConfig) -> TimedPath:  # fmt: skip
     """TOPP-RA on a toppra geometric path over [0, s_end], then check and sample."""
-    cons, algo = require("toppra.constraint"), require("toppra.algorithm")
+    cons = require("toppra.constraint")
     dof = len(first)
     grid = np.arange(config.grid_points, dtype=float) * (s_end / (config.grid_points - 1))
     grid[-1] = s_end
@@ -196,7 +197,7 @@ def _time_geometric(path: Any, s_end: float, ws: NDArray[np.float64], first: NDA
                            make_accel_norm_constraint(float(a[0]))]  # fmt: skip
         else:
             constraints = [cons.JointVelocityConstraint(v), cons.JointAccelerationConstraint(a)]
-        inst = algo.TOPPRA(constraints, path, gridpoints=grid, solver_wrapper="seidel")
+        inst = seidel_toppra(constraints, path, grid)
         _, sd, _ = inst.compute_parameterization(v0 / d_ends[0], v1 / d_ends[1])
         if sd is None or not np.all(np.isfinite(sd)):
             why = _diagnose(inst, v0, v1, d_ends) + f" (limit scale {scale_v:.3g}, {scale_a:.3g})"
