@@ -1,4 +1,5 @@
-"""Robot kinematics from a URDF through pinocchio (the Franka Panda by default).
+"""Robot kinematics from a URDF through pinocchio: any arm a :class:`rrs.robots.RobotSpec`
+describes (:meth:`RobotModel.from_spec`), the Franka Panda by default.
 
 The Panda URDF is the one shipped by the ``example-robot-data`` package; it is the
 toolkit's single kinematics source (``pin.buildModelFromMJCF`` drops frames), and the
@@ -14,7 +15,6 @@ scipy's ``Rotation.as_quat()`` (pinocchio's own order differs, see :meth:`RobotM
 
 from __future__ import annotations
 
-import importlib.metadata
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -24,7 +24,8 @@ from numpy.typing import NDArray
 from scipy.spatial.transform import Rotation
 
 from rrs._optional import require
-from rrs.errors import ConfigError, DependencyError
+from rrs.errors import ConfigError
+from rrs.robots import PRESETS, RobotSpec, example_robot_data_dir
 
 PANDA_EE_FRAME = "panda_hand_tcp"
 PANDA_FINGER_JOINTS = ("panda_finger_joint1", "panda_finger_joint2")
@@ -32,8 +33,6 @@ PANDA_FINGER_JOINTS = ("panda_finger_joint1", "panda_finger_joint2")
 PANDA_ACCELERATION_LIMITS = (15.0, 7.5, 10.0, 12.5, 15.0, 20.0, 20.0)
 #: A comfortable in-limit home configuration (rad).
 PANDA_HOME = (0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785)
-
-_PANDA_URDF_TAIL = "robots/panda_description/urdf/panda.urdf"
 
 
 def panda_urdf_path() -> Path:
@@ -43,26 +42,17 @@ def panda_urdf_path() -> Path:
         Absolute path of ``panda_description/urdf/panda.urdf``. Its ``package://
         example-robot-data/...`` mesh URIs resolve against :func:`panda_package_dir`.
     """
-    try:
-        dist = importlib.metadata.distribution("example-robot-data")
-    except importlib.metadata.PackageNotFoundError as exc:
-        raise DependencyError(
-            "the Panda URDF comes from example-robot-data; run `pip install example-robot-data`"
-        ) from exc
-    for file in dist.files or ():
-        if str(file).endswith(_PANDA_URDF_TAIL):
-            return Path(str(dist.locate_file(file))).resolve()
-    raise DependencyError(f"example-robot-data is installed but has no {_PANDA_URDF_TAIL}")
+    return PRESETS["panda"].urdf_path()
 
 
 def panda_package_dir() -> Path:
-    """Directory that ``package://`` URIs of the Panda URDF are relative to.
+    """Directory that ``package://`` URIs of the example-robot-data URDFs are relative to.
 
     Returns:
         The ``share`` directory holding ``example-robot-data/``: the URI
         ``package://example-robot-data/x`` is ``panda_package_dir() / "example-robot-data/x"``.
     """
-    return panda_urdf_path().parents[4]
+    return example_robot_data_dir().parent
 
 
 @dataclass(frozen=True)
@@ -135,14 +125,41 @@ class RobotModel:
         return cls(model, ee_frame, np.asarray(acceleration, dtype=float))
 
     @classmethod
+    def from_spec(cls, spec: RobotSpec) -> RobotModel:
+        """The arm a :class:`rrs.robots.RobotSpec` describes: its arm joints free, every
+        other URDF joint (gripper, fingers) locked at its lower limit.
+
+        ``q`` is in URDF radians, ordered as ``spec.arm_joints`` (the URDF's chain order).
+
+        Raises:
+            ConfigError: An arm joint the URDF lacks, or arm joints out of chain order
+                (both sides listed).
+        """
+        pin = require("pinocchio")
+        path = spec.urdf_path()
+        full = pin.buildModelFromUrdf(str(path))
+        names = [full.names[i] for i in range(1, full.njoints)]
+        unknown = [j for j in spec.arm_joints if j not in names]
+        if unknown:
+            raise ConfigError(
+                f"robot {spec.name!r}: joints {unknown} are not in {path}; its joints: {names}"
+            )
+        locked = tuple(n for n in names if n not in spec.arm_joints)
+        robot = cls.from_urdf(
+            path, ee_frame=spec.ee_frame, locked_joints=locked,
+            acceleration=tuple(spec.acceleration_limits()),
+        )  # fmt: skip
+        if robot.joint_names != tuple(spec.arm_joints):
+            raise ConfigError(
+                f"robot {spec.name!r}: arm_joints {list(spec.arm_joints)} are not in the URDF's "
+                f"chain order {list(robot.joint_names)}"
+            )
+        return robot
+
+    @classmethod
     def panda(cls) -> RobotModel:
         """The Franka Panda arm (7 joints) with the ``panda_hand_tcp`` EE frame."""
-        return cls.from_urdf(
-            panda_urdf_path(),
-            ee_frame=PANDA_EE_FRAME,
-            locked_joints=PANDA_FINGER_JOINTS,
-            acceleration=PANDA_ACCELERATION_LIMITS,
-        )
+        return cls.from_spec(PRESETS["panda"])
 
     @property
     def nq(self) -> int:
