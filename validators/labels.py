@@ -20,8 +20,8 @@ import numpy as np
 from numpy.typing import NDArray
 
 from dataset_tools import schema
+from dataset_tools.mask_stats import pixel_counts
 from rrs.augment import features as F
-from rrs.augment.masks import pixel_counts
 from validators.loading import DatasetView
 from validators.report import CheckResult, tally
 

@@ -16,9 +16,9 @@ import numpy as np
 from numpy.typing import NDArray
 
 from dataset_tools import schema
+from dataset_tools.candidate_report import REPORT_FILE, SUMMARY_FILE, read_report
 from dataset_tools.rain_meta import RAIN_DIR, RainMeta, Subtask, read_rain_meta
 from rrs.augment.inputs import lerobot_info, read_columns
-from rrs.augment.report import REPORT_FILE, SUMMARY_FILE, read_report
 
 
 @dataclass

@@ -4,7 +4,7 @@ For every frame of a labelled LeRobot dataset: the candidate rules on the episod
 subtask table (:mod:`rrs.augment.frame_candidates`), then junction, approach, TOPP-RA
 timing and action conversion (:func:`rrs.retarget_ee`) for up to K candidates, stored as
 the ``label.rrs.*`` features (:mod:`rrs.augment.features`) with a report of every
-candidate under ``meta/rain/`` (:mod:`rrs.augment.report`). Episodes run in worker
+candidate under ``meta/rain/`` (:mod:`dataset_tools.candidate_report`). Episodes run in worker
 processes (:mod:`rrs.augment.parallel`), shards split the episodes across machines
 (:mod:`rrs.augment.shards`).
 

@@ -17,12 +17,12 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from dataset_tools.candidate_report import CHECK_REASONS, CandidateRows, StageReason
+from dataset_tools.mask_stats import pixel_counts
 from rrs.augment import features as F
 from rrs.augment.frame_candidates import frame_decisions, interaction_points
 from rrs.augment.inputs import EpisodeData
 from rrs.augment.label_set import LabelSet, approach_state, build_label_set, reference_of
-from rrs.augment.masks import pixel_counts
-from rrs.augment.report import CHECK_REASONS, CandidateRows, StageReason
 from rrs.augment.settings import AugmentSettings
 from rrs.candidate_types import CandidateDecision
 from rrs.errors import ConfigError

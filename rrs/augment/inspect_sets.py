@@ -27,9 +27,9 @@ from annotators.drawing import (
 from annotators.frames import episode_frames
 from dataset_tools import schema
 from dataset_tools.lerobot_io import open_dataset
+from dataset_tools.mask_stats import decode_ids
 from rrs.actions import integrate_ee_delta
 from rrs.augment import features as F
-from rrs.augment.masks import decode_ids
 from rrs.errors import ConfigError, DatasetError
 
 

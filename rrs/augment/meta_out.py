@@ -5,7 +5,7 @@
 - ``rrs_report.json``: the settings record (method, K, seed, limits and where they came
   from, workspace, junction and rule parameters) and the candidate counts per episode (an
   episode table, re-indexed by ``rrs split``/``merge``; :func:`report_totals` sums it);
-- ``rrs_candidates.json``: every candidate (:mod:`rrs.augment.report`).
+- ``rrs_candidates.json``: every candidate (:mod:`dataset_tools.candidate_report`).
 
 Nothing here depends on the worker count or the wall time, so the files are
 byte-identical for any ``--workers``.
@@ -21,11 +21,11 @@ from typing import Any
 
 import numpy as np
 
+from dataset_tools.candidate_report import REPORT_FILE, SUMMARY_FILE, CandidateRows
 from dataset_tools.rain_meta import RainMeta
 from dataset_tools.schema import LabelFeature, logical_shapes
 from rrs.augment.config import AugmentConfig
 from rrs.augment.features import METHOD_CODES
-from rrs.augment.report import REPORT_FILE, SUMMARY_FILE, CandidateRows
 from rrs.augment.settings import AugmentSettings
 from rrs.errors import ConfigError
 

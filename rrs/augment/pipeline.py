@@ -22,6 +22,7 @@ import numpy as np
 from tqdm import tqdm
 
 from dataset_tools import schema
+from dataset_tools.candidate_report import CandidateRows
 from dataset_tools.label_output import write_with_labels
 from dataset_tools.lerobot_io import check_output_path
 from dataset_tools.rain_meta import read_rain_meta
@@ -31,7 +32,6 @@ from rrs.augment.episode import EpisodeResult, augment_episode
 from rrs.augment.inputs import EpisodeData, check_videos, lerobot_info, load_episodes
 from rrs.augment.meta_out import augmented_meta, report_writer, settings_record
 from rrs.augment.parallel import run_ordered
-from rrs.augment.report import CandidateRows
 from rrs.augment.settings import AugmentSettings
 from rrs.augment.shards import Block, read_shards, source_fingerprint, write_shard
 from rrs.augment.source import build_settings, labelled_source

@@ -20,10 +20,10 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from dataset_tools.candidate_report import REPORT_FILE, CandidateRows, read_report
 from dataset_tools.lerobot_io import atomic_output_dir
 from dataset_tools.rain_meta import RAIN_DIR
 from rrs.augment.inputs import data_files
-from rrs.augment.report import REPORT_FILE, CandidateRows, read_report
 from rrs.errors import DatasetError
 
 MANIFEST = "shard.json"

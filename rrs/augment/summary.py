@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
-from rrs.augment.report import CandidateRows
+from dataset_tools.candidate_report import CandidateRows
 from rrs.candidate_types import RejectReason
 
 _RULES = {r.value for r in RejectReason}

@@ -10,11 +10,11 @@ import numpy as np
 import pytest
 from PIL import Image
 
+from dataset_tools.candidate_report import CandidateRows, read_report
+from dataset_tools.mask_stats import overlap_fractions, pixel_counts
 from dataset_tools.rain_meta import Subtask
 from rrs.augment.frame_candidates import held_object
 from rrs.augment.label_set import chunk_of
-from rrs.augment.masks import overlap_fractions, pixel_counts
-from rrs.augment.report import CandidateRows, read_report
 from rrs.augment.settings import Workspace
 from rrs.candidate_types import CandidateDecision, HandState, RejectReason
 from rrs.errors import ConfigError
