@@ -42,6 +42,22 @@ IMAGE_PREFIX = "observation.images."
 STATE = "observation.state"
 ACTION = "action"
 
+#: The ``label.rrs.*`` features (:func:`rrs_label_features`), K slots per frame.
+RRS_VALID = RRS_PREFIX + "valid"
+RRS_ACTION_TYPE = RRS_PREFIX + "action_type"
+RRS_TARGET_ID = RRS_PREFIX + "target_id"
+RRS_REFERENCE = RRS_PREFIX + "reference_subtask"
+RRS_CHUNK = RRS_PREFIX + "action_chunk"
+RRS_CHUNK_PAD = RRS_PREFIX + "action_chunk_pad"
+RRS_PLAN = RRS_PREFIX + "plan"
+RRS_DISTANCE = RRS_PREFIX + "distance"
+RRS_ALIGNMENT = RRS_PREFIX + "alignment"
+RRS_JUNCTION_FRAME = RRS_PREFIX + "junction_frame"
+RRS_JUNCTION_SCORE = RRS_PREFIX + "junction_score"
+RRS_METHOD = RRS_PREFIX + "approach_method"
+#: ``label.rrs.approach_method`` codes.
+APPROACH_METHOD_CODES: dict[str, int] = {"rrs": 0, "linear": 1}
+
 #: Paper defaults: plan waypoints N and action-chunk length H.
 PLAN_POINTS = 8
 CHUNK_SIZE = 16

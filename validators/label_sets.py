@@ -25,13 +25,11 @@ from numpy.typing import NDArray
 
 from dataset_tools import schema
 from dataset_tools.rain_meta import Subtask
-from rrs.augment import features as F
-from rrs.augment.label_set import chunk_of
 from validators.loading import DatasetView
 from validators.report import CheckResult, tally
 from validators.trajectory import CHECKS, LabelSetTrajectory, TrajectoryTolerances, check_trajectory
 
-_METHODS = {code: name for name, code in F.METHOD_CODES.items()}
+_METHODS = {code: name for name, code in schema.APPROACH_METHOD_CODES.items()}
 
 
 @dataclass(frozen=True)
@@ -67,7 +65,7 @@ def label_sets(view: DatasetView) -> Iterator[LabelSetRef]:
             continue  # reported by check_report
         approach = np.asarray(rep["approach"][i], dtype=np.float64).reshape(-1, a_dim)
         row, slot = view.spans[ep][0] + t, int(rep["slot"][i])
-        code = int(view.columns[F.METHOD][row, slot])
+        code = int(view.columns[schema.RRS_METHOD][row, slot])
         yield LabelSetRef(
             ep,
             t,
@@ -84,7 +82,7 @@ def label_sets(view: DatasetView) -> Iterator[LabelSetRef]:
 def check_report(view: DatasetView, sets: list[LabelSetRef]) -> CheckResult:
     """Valid slots <-> accepted report rows, with matching fields."""
     c, bad = view.columns, []
-    valid = c[F.VALID] > 0.5
+    valid = c[schema.RRS_VALID] > 0.5
     seen = np.zeros_like(valid)
     for s in sets:
         if not valid[s.row, s.slot]:
@@ -96,7 +94,10 @@ def check_report(view: DatasetView, sets: list[LabelSetRef]) -> CheckResult:
             view.meta.action_types.index(s.reference.action_type),
             s.reference.target_id,
         )
-        got = tuple(int(c[k][s.row, s.slot]) for k in (F.REFERENCE, F.ACTION_TYPE, F.TARGET_ID))
+        got = tuple(
+            int(c[k][s.row, s.slot])
+            for k in (schema.RRS_REFERENCE, schema.RRS_ACTION_TYPE, schema.RRS_TARGET_ID)
+        )
         if got != want:
             bad.append(f"{s.label}: (subtask, action type, target) {got} != report {want}")
     extra = np.argwhere(valid & ~seen)
@@ -153,11 +154,19 @@ def check_chunks(view: DatasetView, sets: list[LabelSetRef]) -> CheckResult:
     for s in sets:
         rows = view.episode_rows(s.episode)
         recorded = c[schema.ACTION][rows][s.junction_frame : s.reference.end + 1]
-        chunk, pad = chunk_of(np.vstack([s.approach, recorded]), c[F.CHUNK].shape[2])
-        err = float(np.max(np.abs(chunk - c[F.CHUNK][s.row, s.slot]), initial=0.0))
-        if err > 1e-6 or np.any(pad != c[F.CHUNK_PAD][s.row, s.slot]):
+        chunk, pad = expected_chunk(np.vstack([s.approach, recorded]), c[schema.RRS_CHUNK].shape[2])
+        err = float(np.max(np.abs(chunk - c[schema.RRS_CHUNK][s.row, s.slot]), initial=0.0))
+        if err > 1e-6 or np.any(pad != c[schema.RRS_CHUNK_PAD][s.row, s.slot]):
             bad.append(f"{s.label}: chunk differs by {err:.2e}")
     return tally("label_sets.chunks", bad, len(sets), what="label sets")
+
+
+def expected_chunk(actions: NDArray[np.float64], size: int) -> tuple[NDArray[np.float64], ...]:
+    """What a stored chunk must hold: the first ``size`` actions (size, A), the last one
+    repeated past the end, and the pad flags (size,) that are 1 on the repeats."""
+    n = len(actions)
+    chunk = np.vstack([actions[:size], np.repeat(actions[-1:], max(0, size - n), axis=0)])
+    return chunk, (np.arange(size) >= n).astype(np.float64)
 
 
 def trajectory_of(view: DatasetView, s: LabelSetRef) -> LabelSetTrajectory:

@@ -21,7 +21,6 @@ from numpy.typing import NDArray
 
 from dataset_tools import schema
 from dataset_tools.mask_stats import pixel_counts
-from rrs.augment import features as F
 from validators.loading import DatasetView
 from validators.report import CheckResult, tally
 
@@ -70,22 +69,22 @@ def check_ranges(view: DatasetView) -> CheckResult:
 
 
 def _rrs_ranges(c: dict[str, NDArray[Any]], n_types: int, ids: NDArray[Any]) -> list[str]:
-    valid = c[F.VALID]
+    valid = c[schema.RRS_VALID]
     if np.any(~np.isin(valid, [0.0, 1.0])):
         return ["label.rrs.valid not in {0, 1}"]
     on = valid > 0.5
     bad = [
         f"{k} outside [0, 1] in valid slots"
-        for k in (F.DISTANCE, F.ALIGNMENT)
+        for k in (schema.RRS_DISTANCE, schema.RRS_ALIGNMENT)
         if _outside(c[k][on], 0, 1)
     ]
-    if _outside(c[F.ACTION_TYPE][on], 0, n_types - 1):
+    if _outside(c[schema.RRS_ACTION_TYPE][on], 0, n_types - 1):
         bad.append("label.rrs.action_type outside the vocabulary in valid slots")
-    if np.any(~np.isin(c[F.TARGET_ID][on], ids[ids > 0])):
+    if np.any(~np.isin(c[schema.RRS_TARGET_ID][on], ids[ids > 0])):
         bad.append("label.rrs.target_id of a valid slot is not an object id")
-    if np.any(~np.isin(c[F.METHOD][on], list(F.METHOD_CODES.values()))):
+    if np.any(~np.isin(c[schema.RRS_METHOD][on], list(schema.APPROACH_METHOD_CODES.values()))):
         bad.append("label.rrs.approach_method unknown in valid slots")
-    if np.any(c[F.CHUNK][~on] != 0) or np.any(c[F.PLAN][~on] != 0):
+    if np.any(c[schema.RRS_CHUNK][~on] != 0) or np.any(c[schema.RRS_PLAN][~on] != 0):
         bad.append("empty slots hold non-zero chunks or plans")
     return bad
 
@@ -116,9 +115,9 @@ def check_plan_endpoints(view: DatasetView, *, tol: float = 1e-4) -> CheckResult
         if np.any(err > tol):
             bad.append(f"episode {ep} frame {int(np.argmax(err))}: {1000 * err.max():.2f} mm")
         if view.has_rrs:
-            valid, ref = c[F.VALID][rows] > 0.5, c[F.REFERENCE][rows]
+            valid, ref = c[schema.RRS_VALID][rows] > 0.5, c[schema.RRS_REFERENCE][rows]
             for t, k in zip(*np.nonzero(valid), strict=True):
-                e = float(np.linalg.norm(c[F.PLAN][rows][t, k, -1] - goal[int(ref[t, k])]))
+                e = float(np.linalg.norm(c[schema.RRS_PLAN][rows][t, k, -1] - goal[int(ref[t, k])]))
                 n += 1
                 if e > tol:
                     bad.append(f"episode {ep} frame {t} slot {k}: {1000 * e:.2f} mm")
@@ -145,9 +144,9 @@ def check_masks(view: DatasetView) -> list[CheckResult]:
         )
     ]
     if view.has_rrs:
-        valid = view.columns[F.VALID] > 0.5
+        valid = view.columns[schema.RRS_VALID] > 0.5
         t, k = np.nonzero(valid)
-        tid = view.columns[F.TARGET_ID][t, k]
+        tid = view.columns[schema.RRS_TARGET_ID][t, k]
         empty = np.flatnonzero(counts[t, tid] == 0)
         bad = [f"row {int(t[i])} slot {int(k[i])} target {int(tid[i])}" for i in empty]
         out.append(tally("labels.masks", bad, len(t), what="label sets"))

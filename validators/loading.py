@@ -1,6 +1,7 @@
 """A dataset as the validators read it: metadata, label columns, segmentation, the report.
 
-Numeric columns are read from ``data/*/*.parquet`` with pyarrow (no video decoding);
+Numeric columns are read from ``data/*/*.parquet`` through the contract layer
+(:mod:`dataset_tools.columns`, no video decoding);
 ``label.rrs.*`` come back in their logical shapes (rows, K, ...). The candidate report
 (``meta/rain/rrs_candidates.json``) and its summary are loaded when present.
 """
@@ -17,8 +18,8 @@ from numpy.typing import NDArray
 
 from dataset_tools import schema
 from dataset_tools.candidate_report import REPORT_FILE, SUMMARY_FILE, read_report
+from dataset_tools.columns import lerobot_info, read_columns
 from dataset_tools.rain_meta import RAIN_DIR, RainMeta, Subtask, read_rain_meta
-from rrs.augment.inputs import lerobot_info, read_columns
 
 
 @dataclass

@@ -1,29 +1,77 @@
-"""Physics replay of label sets in the demo scene (MuJoCo), judged by the simulator.
+"""Physics replay of label sets in a simulator, judged by the simulator.
 
 For a label set at frame t: restore ``label.sim_state`` of t, execute its actions (the
 approach, then the reused reference actions from the junction to the reference's end)
-with the scene's EE-delta controller (:class:`examples.controller.EEDeltaController`),
-and ask the simulator whether the retarget subtask happened (:meth:`TabletopSim.subtask_done`):
-grasp, the target lifted and held (the replay then lifts the hand 6 cm with the gripper
-closed, since a grasp subtask ends before the lift); release, the held object resting on
-or in the target region; close, the drawer closed.
+and ask the simulator whether the retarget subtask happened: grasp, the target lifted and
+held (the replay then lifts the hand 6 cm with the gripper closed, since a grasp subtask
+ends before the lift); release, the held object resting on or in the target region;
+close, the drawer closed.
+
+The simulator is anything with the :class:`ReplaySimulator` protocol; the validators
+import no simulator. The demo scene's (MuJoCo, the scene's own controller) is
+:func:`examples.replay_scene.open_scene`, which ``rrs validate --replay`` passes in.
 """
 
 from __future__ import annotations
 
-from collections.abc import Iterable
+from collections.abc import Callable, Iterable, Sequence
+from contextlib import AbstractContextManager
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import Protocol
 
 import numpy as np
 from numpy.typing import NDArray
 
-from dataset_tools.rain_meta import RAIN_DIR, ActionSpace
+from dataset_tools.rain_meta import ActionSpace
 from rrs.errors import DatasetError
 
 LIFT_STEPS = 12
 LIFT_STEP = 0.005  # m per frame: 6 cm in 0.6 s at 20 Hz
+
+
+class ReplayStep(Protocol):
+    """What a simulator reports about one executed action."""
+
+    @property
+    def ik_converged(self) -> bool:
+        """Whether the controller reached the commanded pose's joint solution."""
+        ...
+
+    @property
+    def tracking_error(self) -> float:
+        """Distance between commanded and measured TCP after the step, m."""
+        ...
+
+
+class ReplaySimulator(Protocol):
+    """A physics scene that replays a dataset's actions and judges a subtask.
+
+    ``set_state`` restores a ``label.sim_state`` vector and restarts the controller from
+    the measured robot state; ``execute`` continues from where the previous call left the
+    controller, one dataset frame per action.
+    """
+
+    def get_state(self) -> NDArray[np.float64]:
+        """The full simulator state (S,), the layout of ``label.sim_state``."""
+        ...
+
+    def set_state(self, state: NDArray[np.float64]) -> None:
+        """Restore ``state`` (S,) and restart the controller there."""
+        ...
+
+    def execute(self, actions: NDArray[np.float64]) -> Sequence[ReplayStep]:
+        """Execute actions (T, A) in the dataset's convention; one report per action."""
+        ...
+
+    def subtask_done(self, action_type: str, target: str, obj: str = "") -> bool:
+        """Whether the subtask ``action_type`` on ``target`` (holding ``obj``) happened."""
+        ...
+
+
+#: Opens the simulator of a dataset: (dataset root, its action space) -> a context manager
+#: giving a :class:`ReplaySimulator` (e.g. :func:`examples.replay_scene.open_scene`).
+SceneOpener = Callable[[Path, ActionSpace], AbstractContextManager[ReplaySimulator]]
 
 
 @dataclass(frozen=True)
@@ -72,53 +120,36 @@ def lift_actions(space: ActionSpace, steps: int = LIFT_STEPS) -> NDArray[np.floa
     return a
 
 
-def scene_sim(root: Path) -> Any:
-    """A :class:`examples.sim.TabletopSim` on the scene stored with the dataset."""
-    import mujoco
-
-    from examples.sim import TabletopSim
-
-    xml = Path(root) / RAIN_DIR / "scene.xml"
-    if not xml.is_file():
-        raise DatasetError(f"{root}: no {RAIN_DIR}/scene.xml; physics replay needs the scene")
-    return TabletopSim(model=mujoco.MjModel.from_xml_path(str(xml)))
-
-
 def replay_actions(
-    sim: Any,
+    sim: ReplaySimulator,
     state: NDArray[np.float64],
     actions: NDArray[np.float64],
     judge: Judge,
     *,
     space: ActionSpace,
-    robot: Any = None,
     label: str = "",
     method: str = "",
 ) -> ReplayOutcome:
-    """Restore ``state``, execute ``actions`` (T, 7) and judge the subtask.
+    """Restore ``state``, execute ``actions`` (T, A) and judge the subtask.
 
     Args:
-        sim: A :class:`examples.sim.TabletopSim`.
-        state: ``label.sim_state`` of the start frame.
-        actions: EE-delta actions in the dataset convention.
+        sim: The simulator (see :class:`ReplaySimulator`).
+        state: ``label.sim_state`` of the start frame (S,).
+        actions: Actions in the dataset convention (T, A).
         judge: The subtask to judge.
-        space: The dataset's action space.
-        robot: Arm kinematics (default: the Panda).
+        space: The dataset's action space (the lift after a grasp is written in it).
         label: Name for the outcome.
         method: Approach method for the outcome.
     """
-    from examples.controller import EEDeltaController
-
     st = np.asarray(state, dtype=np.float64)
     if st.shape != sim.get_state().shape:
         raise DatasetError(
             f"{label}: sim_state has {st.size} values, the scene expects {sim.get_state().size}"
         )
     sim.set_state(st)
-    ctl = EEDeltaController(sim, robot, space)
-    reports = ctl.run(np.asarray(actions, dtype=np.float64))
+    reports = sim.execute(np.asarray(actions, dtype=np.float64))
     if judge.action_type == "grasp":
-        ctl.run(lift_actions(space))
+        sim.execute(lift_actions(space))
     done = sim.subtask_done(judge.action_type, judge.target, judge.held_object)
     return ReplayOutcome(
         label,

@@ -1,7 +1,7 @@
 """Schema checks: features, shapes, dtypes, statistics and ``meta/rain`` against the contract.
 
 - ``schema.features``: every label feature of the contract (:mod:`dataset_tools.schema`;
-  with retarget label sets also :func:`rrs.augment.features.augment_features`) exists with
+  with retarget label sets also :func:`dataset_tools.schema.rrs_label_features`) exists with
   its dtype and flattened size;
 - ``schema.meta_rain``: logical shapes recorded for every flattened label and matching the
   stored size, label parameters (H, N, alpha; K with label sets), the candidate report;
@@ -19,7 +19,6 @@ import numpy as np
 
 from dataset_tools import schema
 from dataset_tools.lerobot_io import open_dataset
-from rrs.augment.features import augment_features
 from rrs.errors import RainError
 from validators.loading import DatasetView
 from validators.report import CheckResult, CheckStatus, tally
@@ -31,7 +30,7 @@ def _expected(view: DatasetView) -> list[schema.LabelFeature]:
     h, n = int(p.get("H", schema.CHUNK_SIZE)), int(p.get("N", schema.PLAN_POINTS))
     feats = list(schema.frame_label_features(a, chunk=h, plan=n))
     if view.has_rrs:
-        feats += augment_features(a, int(p.get("K", 0)) or 1, chunk=h, plan=n)
+        feats += schema.rrs_label_features(a, int(p.get("K", 0)) or 1, chunk=h, plan=n)
     return feats
 
 

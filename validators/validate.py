@@ -17,7 +17,7 @@ import numpy as np
 from tqdm import tqdm
 
 from dataset_tools import schema
-from rrs.augment.inputs import read_columns
+from dataset_tools.columns import read_columns
 from rrs.errors import ConfigError
 from validators.label_sets import (
     LabelSetRef,
@@ -29,7 +29,7 @@ from validators.label_sets import (
 )
 from validators.labels import check_labels
 from validators.loading import DatasetView, load_view
-from validators.replay import Judge, ReplayOutcome, replay_actions, scene_sim, success_table
+from validators.replay import Judge, ReplayOutcome, SceneOpener, replay_actions, success_table
 from validators.report import CheckResult, CheckStatus, ValidationReport, tally
 from validators.schema import check_schema
 from validators.trajectory import TrajectoryTolerances
@@ -48,6 +48,9 @@ class ValidateConfig:
             the tolerance augment recorded).
         lerobot: Also check that lerobot loads the dataset.
         progress: Show a progress bar during the replay.
+        scene: Opens the dataset's simulator for the replay (``rrs validate`` passes the
+            demo scene's, :func:`examples.replay_scene.open_scene`); needed when
+            ``replay`` > 0 and the dataset has ``label.sim_state``.
     """
 
     dataset: Path
@@ -57,6 +60,7 @@ class ValidateConfig:
     tangent_deg: float | None = None
     lerobot: bool = True
     progress: bool = True
+    scene: SceneOpener | None = None
 
     def __post_init__(self) -> None:
         if (
@@ -107,12 +111,14 @@ def replay_sample(sets: list[LabelSetRef], n: int, seed: int) -> list[LabelSetRe
     return out
 
 
-def run_replay(view: DatasetView, sample: list[LabelSetRef], progress: bool) -> list[ReplayOutcome]:
+def run_replay(
+    view: DatasetView, sample: list[LabelSetRef], scene: SceneOpener, progress: bool
+) -> list[ReplayOutcome]:
     """Replay each label set of ``sample`` from its frame's simulator state."""
     states = read_columns(view.root, [schema.SIM_STATE], [])[schema.SIM_STATE]
     actions = view.columns[schema.ACTION]
     out = []
-    with scene_sim(view.root) as sim:
+    with scene(view.root, view.meta.action_space) as sim:
         for s in tqdm(sample, desc="physics replay", unit="set", disable=not progress):
             rows = view.episode_rows(s.episode)
             reused = actions[rows][s.junction_frame : s.reference.end + 1]
@@ -141,7 +147,13 @@ def _replay_check(
         return CheckResult(
             "replay.success", CheckStatus.SKIP, "no label.sim_state: not a simulation dataset"
         )
-    outcomes = run_replay(view, replay_sample(sets, cfg.replay, cfg.seed), cfg.progress)
+    if cfg.scene is None:
+        raise ConfigError(
+            f"{view.root}: --replay needs a simulator: ValidateConfig(scene=...), e.g. "
+            "examples.replay_scene.open_scene for the demo scene"
+        )
+    sample = replay_sample(sets, cfg.replay, cfg.seed)
+    outcomes = run_replay(view, sample, cfg.scene, cfg.progress)
     report.replay = success_table(outcomes)
     wins = sum(o.success for o in outcomes)
     rate = wins / len(outcomes) if outcomes else 0.0

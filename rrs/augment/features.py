@@ -18,17 +18,14 @@ from dataset_tools import schema
 from dataset_tools.schema import LabelFeature
 
 P = schema.RRS_PREFIX
-VALID, ACTION_TYPE, TARGET_ID = P + "valid", P + "action_type", P + "target_id"
-REFERENCE, CHUNK, CHUNK_PAD = P + "reference_subtask", P + "action_chunk", P + "action_chunk_pad"
-PLAN, DISTANCE, ALIGNMENT = P + "plan", P + "distance", P + "alignment"
-JUNCTION_FRAME, JUNCTION_SCORE, METHOD = (
-    P + "junction_frame",
-    P + "junction_score",
-    P + ("approach_method"),
-)
+VALID, ACTION_TYPE, TARGET_ID = schema.RRS_VALID, schema.RRS_ACTION_TYPE, schema.RRS_TARGET_ID
+REFERENCE, CHUNK, CHUNK_PAD = schema.RRS_REFERENCE, schema.RRS_CHUNK, schema.RRS_CHUNK_PAD
+PLAN, DISTANCE, ALIGNMENT = schema.RRS_PLAN, schema.RRS_DISTANCE, schema.RRS_ALIGNMENT
+JUNCTION_FRAME, JUNCTION_SCORE = schema.RRS_JUNCTION_FRAME, schema.RRS_JUNCTION_SCORE
+METHOD = schema.RRS_METHOD
 
 #: ``label.rrs.approach_method`` codes.
-METHOD_CODES: dict[str, int] = {"rrs": 0, "linear": 1}
+METHOD_CODES: dict[str, int] = schema.APPROACH_METHOD_CODES
 
 #: Value of each integer field in an empty slot.
 EMPTY_INT: dict[str, int] = {

@@ -1,14 +1,14 @@
 """The labelled source as ``rrs augment`` reads it: checked files, per-episode arrays.
 
-Only the columns augment needs are read from ``data/*/*.parquet`` with pyarrow (videos are
-never decoded): ``label.ee_pose``, ``label.hand_state``, ``label.subtask``, ``action`` and
-the ``label.segmentation.<view>`` PNGs (decoded later, in the workers). Every failure is
-a :class:`~rrs.errors.DatasetError` naming the file, feature or episode.
+Only the columns augment needs are read from ``data/*/*.parquet`` through the contract
+layer's column reader (:mod:`dataset_tools.columns`; videos are never decoded):
+``label.ee_pose``, ``label.hand_state``, ``label.subtask``, ``action`` and the
+``label.segmentation.<view>`` PNGs (decoded later, in the workers). Every failure is a
+:class:`~rrs.errors.DatasetError` naming the file, feature or episode.
 """
 
 from __future__ import annotations
 
-import json
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -17,6 +17,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from dataset_tools import schema
+from dataset_tools.columns import lerobot_info, read_columns
 from dataset_tools.rain_meta import RainMeta, Subtask
 from rrs._optional import require
 from rrs.errors import DatasetError
@@ -55,57 +56,9 @@ class EpisodeData:
         return len(self.ee)
 
 
-def lerobot_info(root: Path) -> dict[str, Any]:
-    """``meta/info.json`` of a LeRobot dataset."""
-    path = Path(root) / "meta" / "info.json"
-    if not path.is_file():
-        raise DatasetError(f"{root} is not a LeRobot dataset: {path} is missing")
-    try:
-        info: dict[str, Any] = json.loads(path.read_text())
-    except json.JSONDecodeError as exc:
-        raise DatasetError(f"{path} is not valid JSON: {exc}") from exc
-    return info
-
-
 def has_labels(root: Path) -> bool:
     """Whether the dataset carries the per-frame labels augment needs."""
     return all(k in lerobot_info(root)["features"] for k in REQUIRED_LABELS)
-
-
-def data_files(root: Path) -> list[Path]:
-    """The data parquet files in row order."""
-    files = sorted((Path(root) / "data").glob("*/*.parquet"))
-    if not files:
-        raise DatasetError(f"{root}: no data/*/*.parquet files")
-    return files
-
-
-def _read(path: Path, columns: list[str]) -> Any:
-    pa, pq = require("pyarrow"), require("pyarrow.parquet")
-    try:
-        return pq.read_table(path, columns=columns)
-    except (pa.ArrowInvalid, OSError, KeyError) as exc:
-        raise DatasetError(f"{path}: cannot read columns {columns}: {exc}") from exc
-
-
-def _matrix(col: Any) -> NDArray[Any]:
-    """A fixed-size-list (or scalar) arrow column -> (N, D) or (N,) numpy."""
-    col = col.combine_chunks()
-    if hasattr(col, "flatten") and hasattr(col.type, "list_size"):
-        return np.asarray(col.flatten()).reshape(len(col), col.type.list_size)
-    return np.asarray(col)
-
-
-def read_columns(root: Path, numeric: list[str], images: list[str]) -> dict[str, Any]:
-    """Columns of every data file, concatenated in row order (images as lists of bytes)."""
-    out: dict[str, list[Any]] = {k: [] for k in (*numeric, *images)}
-    for path in data_files(root):
-        table = _read(path, [*numeric, *images])
-        for k in numeric:
-            out[k].append(_matrix(table.column(k)))
-        for k in images:
-            out[k].extend(table.column(k).combine_chunks().field("bytes").to_pylist())
-    return {k: (np.concatenate(v) if k in numeric else v) for k, v in out.items()}
 
 
 def check_videos(root: Path, info: dict[str, Any]) -> None:

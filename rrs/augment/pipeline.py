@@ -23,13 +23,14 @@ from tqdm import tqdm
 
 from dataset_tools import schema
 from dataset_tools.candidate_report import CandidateRows
+from dataset_tools.columns import lerobot_info
 from dataset_tools.label_output import write_with_labels
 from dataset_tools.lerobot_io import check_output_path
 from dataset_tools.rain_meta import read_rain_meta
 from rrs.augment import features as F
 from rrs.augment.config import AugmentConfig
 from rrs.augment.episode import EpisodeResult, augment_episode
-from rrs.augment.inputs import EpisodeData, check_videos, lerobot_info, load_episodes
+from rrs.augment.inputs import EpisodeData, check_videos, load_episodes
 from rrs.augment.meta_out import augmented_meta, report_writer, settings_record
 from rrs.augment.parallel import run_ordered
 from rrs.augment.settings import AugmentSettings

@@ -21,9 +21,9 @@ import numpy as np
 from numpy.typing import NDArray
 
 from dataset_tools.candidate_report import REPORT_FILE, CandidateRows, read_report
+from dataset_tools.columns import data_files
 from dataset_tools.lerobot_io import atomic_output_dir
 from dataset_tools.rain_meta import RAIN_DIR
-from rrs.augment.inputs import data_files
 from rrs.errors import DatasetError
 
 MANIFEST = "shard.json"

@@ -20,6 +20,7 @@ class ValidationFailed(DatasetError):
 
 def cmd_validate(args: argparse.Namespace) -> Any:
     """``rrs validate``: schema, labels, label-set trajectories and physics replay."""
+    from examples.replay_scene import open_scene
     from validators.validate import ValidateConfig, validate
 
     cfg = ValidateConfig(
@@ -29,6 +30,7 @@ def cmd_validate(args: argparse.Namespace) -> Any:
         min_replay_success=args.min_replay_success,
         tangent_deg=args.tangent_deg,
         progress=not args.quiet,
+        scene=open_scene,
     )
     report = validate(cfg)
     print(report.to_text())

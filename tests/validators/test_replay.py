@@ -9,7 +9,8 @@ import pyarrow.parquet as pq
 import pytest
 
 from dataset_tools.rain_meta import read_rain_meta
-from validators.replay import Judge, replay_actions, scene_sim, success_table
+from examples.replay_scene import open_scene
+from validators.replay import Judge, replay_actions, success_table
 
 
 @pytest.fixture(scope="module")
@@ -35,9 +36,9 @@ def test_recorded_grasp_succeeds_and_a_displaced_target_fails(
     ep = episodes[0]
     actions = ep["action"][grasp.start : grasp.end + 1]
     judge = Judge("grasp", grasp.target)
-    with scene_sim(demo_dataset) as sim:
+    with open_scene(demo_dataset, meta.action_space) as scene:
         good = replay_actions(
-            sim,
+            scene,
             ep["state"][grasp.start],
             actions,
             judge,
@@ -46,11 +47,11 @@ def test_recorded_grasp_succeeds_and_a_displaced_target_fails(
         )
         assert good.success and good.ik_failures == 0 and good.max_tracking_error < 0.005
         assert good.steps == grasp.end - grasp.start + 1
-        sim.set_state(ep["state"][grasp.start])
-        adr = sim.model.joint(f"{grasp.target}_free").qposadr[0]
-        sim.data.qpos[adr + 1] += 0.06  # 6 cm sideways: the recorded grasp closes on air
+        scene.set_state(ep["state"][grasp.start])
+        adr = scene.sim.model.joint(f"{grasp.target}_free").qposadr[0]
+        scene.sim.data.qpos[adr + 1] += 0.06  # 6 cm sideways: the recorded grasp closes on air
         bad = replay_actions(
-            sim, sim.get_state(), actions, judge, space=meta.action_space, method="recorded"
+            scene, scene.get_state(), actions, judge, space=meta.action_space, method="recorded"
         )
         assert not bad.success
     table = success_table([good, bad])
@@ -65,12 +66,13 @@ def test_recorded_release_succeeds_and_a_moved_plate_fails(
     ep = episodes[0]
     actions = ep["action"][release.start : release.end + 1]
     judge = Judge("release", release.target, release.held_object)
-    with scene_sim(demo_dataset) as sim:
+    with open_scene(demo_dataset, meta.action_space) as scene:
         ok = replay_actions(
-            sim, ep["state"][release.start], actions, judge, space=meta.action_space
+            scene, ep["state"][release.start], actions, judge, space=meta.action_space
         )
         assert ok.success
-        sim.set_state(ep["state"][release.start])
-        sim.data.mocap_pos[sim.model.body(release.target).mocapid[0], 0] += 0.12  # plate moved
-        moved = replay_actions(sim, sim.get_state(), actions, judge, space=meta.action_space)
+        scene.set_state(ep["state"][release.start])
+        plate = scene.sim.model.body(release.target).mocapid[0]
+        scene.sim.data.mocap_pos[plate, 0] += 0.12  # plate moved
+        moved = replay_actions(scene, scene.get_state(), actions, judge, space=meta.action_space)
         assert not moved.success

@@ -10,7 +10,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from rrs.augment import features as F
+from dataset_tools import schema
+from examples.replay_scene import open_scene
 from rrs.cli import main
 from validators.label_sets import check_chunks, check_report, check_rules, label_sets
 from validators.labels import check_completion, check_finite, check_plan_endpoints
@@ -32,7 +33,9 @@ def _tampered(view: DatasetView) -> DatasetView:
 
 
 def test_replay_of_a_stratified_sample(augmented: Path) -> None:
-    report = validate(ValidateConfig(dataset=augmented, replay=6, lerobot=False, progress=False))
+    report = validate(
+        ValidateConfig(dataset=augmented, replay=6, lerobot=False, progress=False, scene=open_scene)
+    )
     replay = next(r for r in report.results if r.name == "replay.success")
     assert replay.checked == 6 and replay.status is not CheckStatus.FAIL, report.to_text()
     for kind in ("grasp", "release", "close"):  # round-robin over the three action types
@@ -84,7 +87,7 @@ def test_tampered_label_sets_fail(view: DatasetView) -> None:
     v.report["approach"][i] = [a + 0.01 for a in v.report["approach"][i]]
     assert "chunk differs by 1.00e-02" in check_chunks(v, list(label_sets(v))).details
     v = _tampered(view)
-    v.columns[F.VALID][row, 3] = 1.0  # a valid slot the report does not know
+    v.columns[schema.RRS_VALID][row, 3] = 1.0  # a valid slot the report does not know
     assert "valid but not in the report" in check_report(v, list(label_sets(v))).details
 
 
@@ -97,7 +100,7 @@ def test_cli_exit_codes_and_json(augmented: Path, tmp_path: Path) -> None:
     shutil.copytree(augmented, broken)
     info_path = broken / "meta/rain/info.json"
     info = json.loads(info_path.read_text())
-    info["shapes"][F.PLAN] = [4, 9, 3]  # does not match the stored K * 8 * 3
+    info["shapes"][schema.RRS_PLAN] = [4, 9, 3]  # does not match the stored K * 8 * 3
     info_path.write_text(json.dumps(info))
     bad = tmp_path / "bad.json"
     assert main(["validate", str(broken), "--json", str(bad), "--quiet"]) == 2

@@ -1,0 +1,75 @@
+"""Column readers of a LeRobot v3 dataset's files (the data contract's reading side).
+
+``meta/info.json`` and the ``data/*/*.parquet`` columns, read with pyarrow (videos are
+never decoded). Fixed-size-list columns come back as (rows, D) arrays, scalars as (rows,),
+image columns as lists of PNG bytes. Every failure is a :class:`~rrs.errors.DatasetError`
+naming the file or feature. Producers (``rrs augment``) and checkers (``rrs validate``)
+both read through here; neither reads through the other.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from rrs._optional import require
+from rrs.errors import DatasetError
+
+
+def lerobot_info(root: Path) -> dict[str, Any]:
+    """``meta/info.json`` of a LeRobot dataset."""
+    path = Path(root) / "meta" / "info.json"
+    if not path.is_file():
+        raise DatasetError(f"{root} is not a LeRobot dataset: {path} is missing")
+    try:
+        info: dict[str, Any] = json.loads(path.read_text())
+    except json.JSONDecodeError as exc:
+        raise DatasetError(f"{path} is not valid JSON: {exc}") from exc
+    return info
+
+
+def data_files(root: Path) -> list[Path]:
+    """The data parquet files in row order."""
+    files = sorted((Path(root) / "data").glob("*/*.parquet"))
+    if not files:
+        raise DatasetError(f"{root}: no data/*/*.parquet files")
+    return files
+
+
+def _read(path: Path, columns: list[str]) -> Any:
+    pa, pq = require("pyarrow"), require("pyarrow.parquet")
+    try:
+        return pq.read_table(path, columns=columns)
+    except (pa.ArrowInvalid, OSError, KeyError) as exc:
+        raise DatasetError(f"{path}: cannot read columns {columns}: {exc}") from exc
+
+
+def _matrix(col: Any) -> NDArray[Any]:
+    """A fixed-size-list (or scalar) arrow column -> (N, D) or (N,) numpy."""
+    col = col.combine_chunks()
+    if hasattr(col, "flatten") and hasattr(col.type, "list_size"):
+        return np.asarray(col.flatten()).reshape(len(col), col.type.list_size)
+    return np.asarray(col)
+
+
+def read_columns(root: Path, numeric: list[str], images: list[str]) -> dict[str, Any]:
+    """Columns of every data file, concatenated in row order (images as lists of bytes).
+
+    Args:
+        root: Dataset root.
+        numeric: Numeric features, each returned as (rows, D) or (rows,).
+        images: Image features stored in the parquet files, each returned as a list of
+            PNG bytes, one per row.
+    """
+    out: dict[str, list[Any]] = {k: [] for k in (*numeric, *images)}
+    for path in data_files(root):
+        table = _read(path, [*numeric, *images])
+        for k in numeric:
+            out[k].append(_matrix(table.column(k)))
+        for k in images:
+            out[k].extend(table.column(k).combine_chunks().field("bytes").to_pylist())
+    return {k: (np.concatenate(v) if k in numeric else v) for k, v in out.items()}
