@@ -7,6 +7,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TypeVar
 
+from dataset_tools.engine import Engine
 from rrs.augment.settings import Workspace
 from rrs.candidate_types import CandidateRules
 from rrs.errors import ConfigError, choice_error
@@ -57,7 +58,9 @@ class AugmentConfig:
         method: Retarget preset: ``"rrs"`` (Hermite) or ``"linear"`` (ablation).
         max_candidates: K, label-set slots per frame.
         seed: Seed of the per-frame candidate order.
-        workers: Worker processes.
+        workers: Worker processes (local), or the CPUs of a Ray instance this run starts.
+        engine: ``"local"`` or ``"ray"`` (:mod:`dataset_tools.engine`); same bytes either way.
+        ray_address: A running Ray cluster to join (``"auto"``); None starts one locally.
         shard: Process only this episode range and write a shard (merge with ``merge``).
         limits: Cartesian speed/acceleration limits; None: ``percentile`` of the speeds and
             accelerations of every episode of the source.
@@ -78,6 +81,8 @@ class AugmentConfig:
     max_candidates: int = 4
     seed: int = 0
     workers: int = 1
+    engine: str = "local"
+    ray_address: str | None = None
     shard: ShardSpec | None = None
     limits: CartesianLimits | None = None
     percentile: float = 99.0
@@ -94,8 +99,7 @@ class AugmentConfig:
             raise choice_error("method", self.method, sorted(RETARGET_PRESETS))
         if not 1 <= self.max_candidates <= 64:
             raise ConfigError(f"max_candidates={self.max_candidates}: must be in 1..64")
-        if self.workers < 1:
-            raise ConfigError(f"workers={self.workers}: must be at least 1")
+        self.engine_spec()  # validates engine, workers and ray_address
         if not 0 < self.percentile <= 100:
             raise ConfigError(f"percentile={self.percentile}: must be in (0, 100]")
         if not 0 < self.tangent_deg < 90:
@@ -104,6 +108,10 @@ class AugmentConfig:
             raise ConfigError(f"workspace_margin={self.workspace_margin}: must be >= 0 m")
         if self.out is not None and Path(self.out).absolute() == Path(self.src).absolute():
             raise ConfigError(f"--out {self.out} is the source dataset; SRC is never modified")
+
+    def engine_spec(self) -> Engine:
+        """Where the episode jobs run."""
+        return Engine(kind=self.engine, workers=self.workers, ray_address=self.ray_address)
 
     def destination(self) -> Path:
         """Where the output goes."""

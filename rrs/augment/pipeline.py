@@ -24,6 +24,7 @@ from tqdm import tqdm
 from dataset_tools import schema
 from dataset_tools.candidate_report import CandidateRows
 from dataset_tools.columns import lerobot_info
+from dataset_tools.engine import run_ordered
 from dataset_tools.label_output import write_with_labels
 from dataset_tools.lerobot_io import check_output_path
 from dataset_tools.rain_meta import read_rain_meta
@@ -32,7 +33,6 @@ from rrs.augment.config import AugmentConfig
 from rrs.augment.episode import EpisodeResult, augment_episode
 from rrs.augment.inputs import EpisodeData, check_videos, load_episodes
 from rrs.augment.meta_out import augmented_meta, report_writer, settings_record
-from rrs.augment.parallel import run_ordered
 from rrs.augment.settings import AugmentSettings
 from rrs.augment.shards import Block, read_shards, source_fingerprint, write_shard
 from rrs.augment.source import build_settings, labelled_source
@@ -133,7 +133,7 @@ def _run(chosen: list[EpisodeData], settings: AugmentSettings, cfg: AugmentConfi
     done: Callable[[EpisodeResult], None] = lambda r: bar.update(len(r.labels[F.VALID]))  # noqa: E731
     try:
         return _collect(
-            run_ordered(augment_episode, chosen, settings, workers=cfg.workers, on_done=done),
+            run_ordered(augment_episode, chosen, settings, engine=cfg.engine_spec(), on_done=done),
             chosen,
         )
     finally:

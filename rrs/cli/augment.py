@@ -9,7 +9,13 @@ import argparse
 from pathlib import Path
 from typing import Any
 
-from rrs.cli.options import add_json_option, add_out_option, add_overwrite_option, add_quiet_option
+from rrs.cli.options import (
+    add_engine_options,
+    add_json_option,
+    add_out_option,
+    add_overwrite_option,
+    add_quiet_option,
+)
 
 
 def cmd_augment(args: argparse.Namespace) -> Any:
@@ -30,6 +36,8 @@ def cmd_augment(args: argparse.Namespace) -> Any:
         max_candidates=args.max_candidates,
         seed=args.seed,
         workers=args.workers,
+        engine=args.engine,
+        ray_address=args.ray_address,
         shard=ShardSpec.parse(args.shard) if args.shard else None,
         limits=limits,
         percentile=args.percentile,
@@ -67,6 +75,7 @@ def register_augment(sub: Any) -> None:
     )
     p.add_argument("--seed", type=int, default=0, help="seed of the candidate order")
     p.add_argument("--workers", type=int, default=1, help="worker processes (default 1)")
+    add_engine_options(p)
     p.add_argument(
         "--shard",
         metavar="I/N",

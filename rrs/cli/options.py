@@ -41,6 +41,23 @@ def add_quiet_option(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--quiet", action="store_true", help="no progress bars")
 
 
+def add_engine_options(parser: argparse.ArgumentParser) -> None:
+    """Add ``--engine local|ray`` and ``--ray-address ADDR`` (where episode jobs run)."""
+    parser.add_argument(
+        "--engine",
+        default="local",
+        choices=["local", "ray"],
+        help="run episodes in local processes (default) or as Ray tasks",
+    )
+    parser.add_argument(
+        "--ray-address",
+        metavar="ADDR",
+        default=None,
+        help="join a running Ray cluster ('auto', 'ray://head:10001'); "
+        "default: start a local instance with --workers CPUs",
+    )
+
+
 def to_jsonable(summary: Any) -> Any:
     """``summary`` as plain data: a dataclass instance via ``asdict``, an object with
     ``to_dict()`` via that, anything else as is."""

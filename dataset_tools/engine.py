@@ -1,0 +1,163 @@
+"""Where per-episode jobs run: in this process, in local worker processes, or on Ray.
+
+Every stage that works episode by episode (augment, annotate, physics replay, demo
+generation) hands its jobs to :func:`run_ordered`. A job depends only on its inputs and the
+shared settings, and the results come back in submission order whatever the engine, so the
+single writer downstream produces the same bytes for 1 worker, N workers or a Ray cluster.
+
+- ``local``: ``workers`` spawned processes (1 = this process), one BLAS thread each.
+- ``ray``: one Ray task per job; ``ray_address`` None starts a local instance with
+  ``workers`` CPUs, ``"auto"`` or ``"ray://host:10001"`` joins an existing cluster (started
+  with ``ray start``, KubeRay or a SLURM allocation). A task whose worker dies is retried
+  (``max_retries``), and its result is the same, so the output is too.
+
+At most ``2 x`` (workers or cluster CPUs) jobs are in flight, which bounds the driver's
+memory on large datasets.
+
+Example::
+
+    engine = Engine(kind="ray", workers=2)
+    for result in run_ordered(augment_episode, episodes, settings, engine=engine):
+        writer.add(result)
+"""
+
+from __future__ import annotations
+
+import multiprocessing
+import os
+from collections import deque
+from collections.abc import Callable, Iterable, Iterator
+from concurrent.futures import ProcessPoolExecutor
+from contextlib import contextmanager
+from dataclasses import dataclass
+from typing import Any, TypeVar
+
+from rrs._optional import require
+from rrs.errors import ConfigError, choice_error
+
+J = TypeVar("J")
+R = TypeVar("R")
+S = TypeVar("S")
+
+ENGINES = ("local", "ray")
+_THREAD_VARS = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS")
+
+
+@dataclass(frozen=True)
+class Engine:
+    """How to run per-episode jobs.
+
+    Attributes:
+        kind: ``"local"`` or ``"ray"``.
+        workers: Local worker processes (1 runs in this process); for a Ray instance this
+            run starts itself, its CPU count.
+        ray_address: None: start a local Ray instance; otherwise the address of a running
+            cluster (``"auto"``, ``"ray://head:10001"``).
+        max_retries: Ray retries of a task whose worker process died.
+    """
+
+    kind: str = "local"
+    workers: int = 1
+    ray_address: str | None = None
+    max_retries: int = 3
+
+    def __post_init__(self) -> None:
+        if self.kind not in ENGINES:
+            raise choice_error("engine", self.kind, ENGINES)
+        if self.workers < 1:
+            raise ConfigError(f"workers={self.workers}: must be at least 1")
+        if self.ray_address is not None and self.kind != "ray":
+            raise ConfigError("--ray-address needs --engine ray")
+        if self.max_retries < 0:
+            raise ConfigError(f"max_retries={self.max_retries}: must be >= 0")
+
+
+@contextmanager
+def _single_threaded_children() -> Iterator[None]:
+    """Spawned children read these variables when numpy loads; the parent's are restored."""
+    old = {k: os.environ.get(k) for k in _THREAD_VARS}
+    os.environ.update({k: "1" for k in _THREAD_VARS})
+    try:
+        yield
+    finally:
+        for k, v in old.items():
+            if v is None:
+                os.environ.pop(k, None)
+            else:
+                os.environ[k] = v
+
+
+def run_ordered(
+    func: Callable[[J, S], R],
+    jobs: Iterable[J],
+    shared: S,
+    *,
+    engine: Engine = Engine(),
+    on_done: Callable[[R], None] | None = None,
+) -> Iterator[R]:
+    """``func(job, shared)`` for every job, yielded in job order.
+
+    Args:
+        func: A module-level function (picklable).
+        jobs: The jobs, consumed lazily.
+        shared: Settings passed with every job (sent once to a Ray cluster).
+        engine: Where the jobs run.
+        on_done: Called with each result as it is yielded (progress).
+    """
+    if engine.kind == "ray":
+        results: Iterator[R] = _ray_ordered(func, jobs, shared, engine)
+    elif engine.workers == 1:
+        results = (func(job, shared) for job in jobs)
+    else:
+        results = _pool_ordered(func, jobs, shared, engine.workers)
+    for result in results:
+        if on_done is not None:
+            on_done(result)
+        yield result
+
+
+def _bounded(submit: Callable[[J], Any], get: Callable[[Any], R], jobs: Iterable[J],
+             in_flight: int, cancel: Callable[[Any], None]) -> Iterator[R]:  # fmt: skip
+    """Submit ahead by ``in_flight`` jobs, yield results in submission order."""
+    pending: deque[Any] = deque()
+    it = iter(jobs)
+    try:
+        for job in it:
+            pending.append(submit(job))
+            if len(pending) >= in_flight:
+                break
+        while pending:
+            result = get(pending.popleft())
+            nxt = next(it, None)
+            if nxt is not None:
+                pending.append(submit(nxt))
+            yield result
+    finally:  # a failed job or an abandoned iteration: drop what has not run
+        for handle in pending:
+            cancel(handle)
+
+
+def _pool_ordered(func: Callable[[J, S], R], jobs: Iterable[J], shared: S,
+                  workers: int) -> Iterator[R]:  # fmt: skip
+    ctx = multiprocessing.get_context("spawn")  # no inherited threads or GL contexts
+    with _single_threaded_children(), ProcessPoolExecutor(workers, mp_context=ctx) as pool:
+        yield from _bounded(lambda job: pool.submit(func, job, shared),
+                            lambda f: f.result(), jobs, 2 * workers,
+                            lambda f: f.cancel())  # fmt: skip
+
+
+def _ray_ordered(func: Callable[[J, S], R], jobs: Iterable[J], shared: S,
+                 engine: Engine) -> Iterator[R]:  # fmt: skip
+    ray = require("ray")
+    if not ray.is_initialized():
+        env = {"env_vars": {k: "1" for k in _THREAD_VARS}}
+        if engine.ray_address is None:  # a local instance, talking over loopback only
+            ray.init(num_cpus=engine.workers, include_dashboard=False, log_to_driver=False,
+                     runtime_env=env, _node_ip_address="127.0.0.1")  # fmt: skip
+        else:
+            ray.init(address=engine.ray_address, log_to_driver=False, runtime_env=env)
+    cpus = max(1, int(ray.cluster_resources().get("CPU", engine.workers)))
+    task = ray.remote(num_cpus=1, max_retries=engine.max_retries)(func)
+    shared_ref = ray.put(shared)
+    yield from _bounded(lambda job: task.remote(job, shared_ref), ray.get, jobs, 2 * cpus,
+                        lambda ref: ray.cancel(ref))  # fmt: skip
