@@ -5,7 +5,7 @@ subtask table (:mod:`rrs.augment.frame_candidates`), then junction, approach, TO
 timing and action conversion (:func:`rrs.retarget_ee`) for up to K candidates, stored as
 the ``label.rrs.*`` features (:mod:`rrs.augment.features`) with a report of every
 candidate under ``meta/rain/`` (:mod:`dataset_tools.candidate_report`). Episodes run in worker
-processes (:mod:`rrs.augment.parallel`), shards split the episodes across machines
+processes or Ray tasks (:mod:`dataset_tools.engine`), shards split the episodes across machines
 (:mod:`rrs.augment.shards`).
 
 Example::
