@@ -18,6 +18,8 @@ from tqdm import tqdm
 
 from dataset_tools import schema
 from dataset_tools.columns import read_columns
+from dataset_tools.engine import Engine, run_ordered
+from dataset_tools.rain_meta import ActionSpace
 from rrs.errors import ConfigError
 from validators.label_sets import (
     LabelSetRef,
@@ -48,6 +50,7 @@ class ValidateConfig:
             the tolerance augment recorded).
         lerobot: Also check that lerobot loads the dataset.
         progress: Show a progress bar during the replay.
+        engine: Where the replay blocks run (local processes or Ray); same report.
         scene: Opens the dataset's simulator for the replay (``rrs validate`` passes the
             demo scene's, :func:`examples.replay_scene.open_scene`); needed when
             ``replay`` > 0 and the dataset has ``label.sim_state``.
@@ -61,6 +64,7 @@ class ValidateConfig:
     lerobot: bool = True
     progress: bool = True
     scene: SceneOpener | None = None
+    engine: Engine = Engine()
 
     def __post_init__(self) -> None:
         if (
@@ -111,29 +115,59 @@ def replay_sample(sets: list[LabelSetRef], n: int, seed: int) -> list[LabelSetRe
     return out
 
 
+@dataclass(frozen=True)
+class ReplayJob:
+    """A block of label sets replayed in one simulator (one job of the engine).
+
+    Attributes:
+        root: Dataset root (the scene opener reads its scene).
+        space: The dataset's action space.
+        items: Per label set: simulator state at its frame (S,), actions (T, A), judge,
+            label and approach method.
+    """
+
+    root: Path
+    space: ActionSpace
+    items: tuple[tuple[np.ndarray, np.ndarray, Judge, str, str], ...]
+
+
+def replay_block(job: ReplayJob, scene: SceneOpener) -> list[ReplayOutcome]:
+    """Replay every label set of ``job`` in one simulator opened with ``scene``."""
+    with scene(job.root, job.space) as sim:
+        return [
+            replay_actions(sim, state, acts, judge, space=job.space, label=label, method=method)
+            for state, acts, judge, label, method in job.items
+        ]
+
+
 def run_replay(
-    view: DatasetView, sample: list[LabelSetRef], scene: SceneOpener, progress: bool
+    view: DatasetView,
+    sample: list[LabelSetRef],
+    scene: SceneOpener,
+    progress: bool,
+    engine: Engine | None = None,
+    block: int = 8,
 ) -> list[ReplayOutcome]:
-    """Replay each label set of ``sample`` from its frame's simulator state."""
+    """Replay each label set of ``sample`` from its frame's simulator state.
+
+    Label sets go to the engine in blocks of ``block`` (one simulator per block); the
+    outcomes come back in sample order, so the report is the same for any engine.
+    """
     states = read_columns(view.root, [schema.SIM_STATE], [])[schema.SIM_STATE]
     actions = view.columns[schema.ACTION]
-    out = []
-    with scene(view.root, view.meta.action_space) as sim:
-        for s in tqdm(sample, desc="physics replay", unit="set", disable=not progress):
-            rows = view.episode_rows(s.episode)
-            reused = actions[rows][s.junction_frame : s.reference.end + 1]
-            judge = Judge(s.reference.action_type, s.reference.target, s.held_object)
-            out.append(
-                replay_actions(
-                    sim,
-                    states[s.row],
-                    np.vstack([s.approach, reused]),
-                    judge,
-                    space=view.meta.action_space,
-                    label=s.label,
-                    method=s.method,
-                )
-            )
+    items = []
+    for s in sample:
+        reused = actions[view.episode_rows(s.episode)][s.junction_frame : s.reference.end + 1]
+        judge = Judge(s.reference.action_type, s.reference.target, s.held_object)
+        items.append((states[s.row], np.vstack([s.approach, reused]), judge, s.label, s.method))
+    space = view.meta.action_space
+    jobs = [ReplayJob(view.root, space, tuple(items[i : i + block]))
+            for i in range(0, len(items), block)]  # fmt: skip
+    out: list[ReplayOutcome] = []
+    with tqdm(total=len(items), desc="physics replay", unit="set", disable=not progress) as bar:
+        for outcomes in run_ordered(replay_block, jobs, scene, engine=engine or Engine(),
+                                    on_done=lambda r: bar.update(len(r))):  # fmt: skip
+            out.extend(outcomes)
     return out
 
 
@@ -153,7 +187,7 @@ def _replay_check(
             "examples.replay_scene.open_scene for the demo scene"
         )
     sample = replay_sample(sets, cfg.replay, cfg.seed)
-    outcomes = run_replay(view, sample, cfg.scene, cfg.progress)
+    outcomes = run_replay(view, sample, cfg.scene, cfg.progress, cfg.engine)
     report.replay = success_table(outcomes)
     wins = sum(o.success for o in outcomes)
     rate = wins / len(outcomes) if outcomes else 0.0

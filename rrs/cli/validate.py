@@ -10,7 +10,7 @@ import argparse
 from pathlib import Path
 from typing import Any
 
-from rrs.cli.options import add_json_option, add_quiet_option, write_json
+from rrs.cli.options import add_engine_options, add_json_option, add_quiet_option, write_json
 from rrs.errors import DatasetError
 
 
@@ -20,6 +20,7 @@ class ValidationFailed(DatasetError):
 
 def cmd_validate(args: argparse.Namespace) -> Any:
     """``rrs validate``: schema, labels, label-set trajectories and physics replay."""
+    from dataset_tools.engine import Engine
     from examples.replay_scene import open_scene
     from validators.validate import ValidateConfig, validate
 
@@ -31,6 +32,7 @@ def cmd_validate(args: argparse.Namespace) -> Any:
         tangent_deg=args.tangent_deg,
         progress=not args.quiet,
         scene=open_scene,
+        engine=Engine(kind=args.engine, workers=args.workers, ray_address=args.ray_address),
     )
     report = validate(cfg)
     print(report.to_text())
@@ -68,6 +70,8 @@ def register_validate(sub: Any) -> None:
         default=None,
         help="largest junction tangent angle of a Hermite approach (default: what augment used)",
     )
+    p.add_argument("--workers", type=int, default=1, help="replay processes (default 1)")
+    add_engine_options(p)
     add_quiet_option(p)
     add_json_option(p)
     p.set_defaults(func=cmd_validate)

@@ -97,3 +97,23 @@ def test_ray_address_needs_the_ray_engine() -> None:
         Engine(kind="local", ray_address="auto")
     with pytest.raises(ConfigError, match="'local', 'ray'"):
         Engine(kind="dask")
+
+
+def test_physics_replay_on_ray_and_on_workers_equals_one_process(
+    local_ray: None, augmented: Path
+) -> None:
+    from examples.replay_scene import open_scene
+    from validators.label_sets import label_sets
+    from validators.loading import load_view
+    from validators.validate import replay_sample, run_replay
+
+    view = load_view(augmented)
+    sample = replay_sample(list(label_sets(view)), 10, seed=0)
+
+    def replay(engine: Engine) -> list[object]:
+        return list(run_replay(view, sample, open_scene, False, engine, block=3))
+
+    one = replay(Engine())
+    assert len(one) == 10 and sum(o.success for o in one) >= 8  # type: ignore[attr-defined]
+    assert replay(Engine(kind="ray", workers=2)) == one  # same outcomes, same order
+    assert replay(Engine(workers=2)) == one
