@@ -52,7 +52,7 @@ class AugmentConfig:
     """Options of ``rrs augment``.
 
     Attributes:
-        src: Source dataset (labelled, or annotated first); never modified.
+        src: Source dataset, labelled by ``rrs annotate``; never modified.
         out: Destination; default the sibling ``<src>_<method>`` (a shard:
             ``<src>_<method>.shard-I-of-N``).
         method: Retarget preset: ``"rrs"`` (Hermite) or ``"linear"`` (ablation).
@@ -70,7 +70,6 @@ class AugmentConfig:
         tangent_deg: Largest angle between the last approach step and the reference
             tangent at the junction for an RRS approach, degrees (acceptance gate).
         rules: Candidate rules (hand-state table, thresholds).
-        registry: Task registry for annotating an unlabelled source (as ``rrs annotate``).
         overwrite: Replace an existing destination.
         progress: Show a progress bar.
     """
@@ -90,7 +89,6 @@ class AugmentConfig:
     workspace_margin: float = 0.05
     tangent_deg: float = 15.0
     rules: CandidateRules = field(default_factory=CandidateRules)
-    registry: str | None = None
     overwrite: bool = False
     progress: bool = True
 

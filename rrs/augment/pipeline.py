@@ -1,7 +1,7 @@
 """``rrs augment``: a labelled dataset -> the same dataset plus K retarget label sets per frame.
 
-1. annotate SRC first when it has no labels (:func:`annotators.annotate.annotate`, as
-   ``rrs annotate`` does, into a temporary sibling removed at the end);
+1. check that SRC carries the labels (an unlabelled SRC is annotated first by the
+   application layer, :func:`rrs.cli.augment.annotate_then_augment`, not here);
 2. read the labels, the subtask table and the segmentation PNGs; derive the timing limits
    and the workspace from *all* episodes (unless given);
 3. run :func:`rrs.augment.episode.augment_episode` per episode over worker processes,
@@ -12,7 +12,6 @@
 
 from __future__ import annotations
 
-import dataclasses
 import time
 from collections.abc import Callable, Iterator
 from pathlib import Path
@@ -31,11 +30,11 @@ from dataset_tools.rain_meta import read_rain_meta
 from rrs.augment import features as F
 from rrs.augment.config import AugmentConfig
 from rrs.augment.episode import EpisodeResult, augment_episode
-from rrs.augment.inputs import EpisodeData, check_videos, load_episodes
+from rrs.augment.inputs import REQUIRED_LABELS, EpisodeData, check_videos, has_labels, load_episodes
 from rrs.augment.meta_out import augmented_meta, report_writer, settings_record
 from rrs.augment.settings import AugmentSettings
 from rrs.augment.shards import Block, read_shards, source_fingerprint, write_shard
-from rrs.augment.source import build_settings, labelled_source
+from rrs.augment.source import build_settings
 from rrs.augment.summary import AugmentSummary
 from rrs.errors import DatasetError
 
@@ -68,56 +67,59 @@ def augment(cfg: AugmentConfig, *, merge: list[Path] | None = None) -> AugmentSu
         workers=cfg.workers,
         shard=f"{cfg.shard.index}/{cfg.shard.count}" if cfg.shard else "",
     )
-    with labelled_source(
-        cfg if merge is None else dataclasses.replace(cfg, shard=None), out, summary
-    ) as src:
-        t1 = time.perf_counter()
-        info, meta = lerobot_info(src), read_rain_meta(src)
-        views = [
-            k[len(schema.SEGMENTATION_PREFIX) :]
-            for k in info["features"]
-            if k.startswith(schema.SEGMENTATION_PREFIX)
-        ]
-        if not views:
-            raise DatasetError(
-                f"{src}: no label.segmentation.<view> feature; the candidate "
-                "rules need target masks"
-            )
-        check_videos(src, info)
-        episodes = load_episodes(src, meta, views)
-        settings = build_settings(cfg, meta, episodes, float(info["fps"]))
-        record = settings_record(cfg, settings)
-        summary.seconds["load"] = time.perf_counter() - t1
-        t2 = time.perf_counter()
-        chosen = cfg.shard.select(episodes) if cfg.shard and merge is None else episodes
-        if merge is not None:
-            block = read_shards(
-                merge,
-                fingerprint=source_fingerprint(src),
-                settings=record,
-                episodes=[e.episode for e in episodes],
-            )
-        else:
-            block = _run(chosen, settings, cfg)
-        summary.seconds["augment"] = time.perf_counter() - t2
-        summary.episodes = len(chosen)
-        valid = block.labels[F.VALID]
-        summary.count(block.rows, len(valid), int((valid.sum(axis=1) > 0).sum()))
-        t3 = time.perf_counter()
-        if cfg.shard is not None and merge is None:
-            write_shard(
-                out,
-                block,
-                {
-                    "source": source_fingerprint(src),
-                    "settings": record,
-                    "shard": [cfg.shard.index, cfg.shard.count],
-                },
-                overwrite=cfg.overwrite,
-            )
-        else:
-            _write(src, out, block, episodes, meta, settings, record, cfg)
-        summary.seconds["write"] = time.perf_counter() - t3
+    src = Path(cfg.src)
+    if not has_labels(src):
+        raise DatasetError(
+            f"{src} has no labels ({', '.join(REQUIRED_LABELS)}): annotate it first "
+            "(rrs annotate, or rrs augment, which annotates an unlabelled SRC)"
+        )
+    t1 = time.perf_counter()
+    info, meta = lerobot_info(src), read_rain_meta(src)
+    views = [
+        k[len(schema.SEGMENTATION_PREFIX) :]
+        for k in info["features"]
+        if k.startswith(schema.SEGMENTATION_PREFIX)
+    ]
+    if not views:
+        raise DatasetError(
+            f"{src}: no label.segmentation.<view> feature; the candidate "
+            "rules need target masks"
+        )
+    check_videos(src, info)
+    episodes = load_episodes(src, meta, views)
+    settings = build_settings(cfg, meta, episodes, float(info["fps"]))
+    record = settings_record(cfg, settings)
+    summary.seconds["load"] = time.perf_counter() - t1
+    t2 = time.perf_counter()
+    chosen = cfg.shard.select(episodes) if cfg.shard and merge is None else episodes
+    if merge is not None:
+        block = read_shards(
+            merge,
+            fingerprint=source_fingerprint(src),
+            settings=record,
+            episodes=[e.episode for e in episodes],
+        )
+    else:
+        block = _run(chosen, settings, cfg)
+    summary.seconds["augment"] = time.perf_counter() - t2
+    summary.episodes = len(chosen)
+    valid = block.labels[F.VALID]
+    summary.count(block.rows, len(valid), int((valid.sum(axis=1) > 0).sum()))
+    t3 = time.perf_counter()
+    if cfg.shard is not None and merge is None:
+        write_shard(
+            out,
+            block,
+            {
+                "source": source_fingerprint(src),
+                "settings": record,
+                "shard": [cfg.shard.index, cfg.shard.count],
+            },
+            overwrite=cfg.overwrite,
+        )
+    else:
+        _write(src, out, block, episodes, meta, settings, record, cfg)
+    summary.seconds["write"] = time.perf_counter() - t3
     summary.seconds["total"] = time.perf_counter() - t0
     summary.finish()
     return summary

@@ -1,9 +1,6 @@
-"""The source of an augment run: annotated first when unlabelled; settings from all episodes.
+"""The settings of an augment run, from the config and all episodes of the source.
 
-:func:`labelled_source` yields SRC itself when it carries the labels augment reads, else
-annotates it with :func:`annotators.annotate.annotate` (the code behind ``rrs annotate``,
-with the ``--registry`` given to augment) into a temporary sibling of DST that is removed
-afterwards. :func:`build_settings` derives the timing limits (a high percentile of the
+:func:`build_settings` derives the timing limits (a high percentile of the
 speeds and accelerations of *every* episode: a single demo's are often too tight) and the
 workspace from all episodes, so every worker count and every shard uses the same numbers.
 """
@@ -11,22 +8,14 @@ workspace from all episodes, so every worker count and every shard uses the same
 from __future__ import annotations
 
 import dataclasses
-import os
-import shutil
-import time
-from collections.abc import Iterator
-from contextlib import contextmanager
-from pathlib import Path
 from typing import Any
 
 import numpy as np
 
 from dataset_tools import schema
 from rrs.augment.config import AugmentConfig
-from rrs.augment.inputs import EpisodeData, has_labels
+from rrs.augment.inputs import EpisodeData
 from rrs.augment.settings import AugmentSettings, Workspace
-from rrs.augment.summary import AugmentSummary
-from rrs.errors import ConfigError
 from rrs.limits import cartesian_limits_from_demos
 from rrs.retarget_types import RETARGET_PRESETS
 from validators.trajectory import TrajectoryTolerances
@@ -66,35 +55,3 @@ def build_settings(
         workspace=workspace,
         checks=checks,
     )
-
-
-@contextmanager
-def labelled_source(cfg: AugmentConfig, out: Path, summary: AugmentSummary) -> Iterator[Path]:
-    """SRC itself when labelled, else SRC annotated into a temporary sibling of DST."""
-    if has_labels(cfg.src):
-        yield Path(cfg.src)
-        return
-    if cfg.shard is not None:
-        raise ConfigError(
-            f"{cfg.src} has no labels: annotate it once with rrs annotate before "
-            "sharding, so every shard reads the same labels"
-        )
-    from annotators.annotate import AnnotateConfig, annotate
-
-    tmp = out.with_name(f".{out.name}.annotate-{os.getpid()}")
-    t0 = time.perf_counter()
-    try:
-        annotate(
-            AnnotateConfig(
-                src=Path(cfg.src),
-                out=tmp,
-                registry=cfg.registry,
-                overwrite=True,
-                progress=cfg.progress,
-            )
-        )
-        summary.annotated = True
-        summary.seconds["annotate"] = time.perf_counter() - t0
-        yield tmp
-    finally:
-        shutil.rmtree(tmp, ignore_errors=True)

@@ -1,13 +1,24 @@
-"""``rrs augment``: a thin wrapper that builds an :class:`AugmentConfig` and runs the pipeline.
+"""``rrs augment`` and ``rrs inspect-rrs``: build an :class:`AugmentConfig`, run the stages.
 
-Registered in :data:`rrs.cli.COMMANDS`; the pipeline is imported inside the command.
+``rrs augment`` composes the two stages of the application: an unlabelled SRC is first
+annotated (:func:`annotators.annotate.annotate`, the code behind ``rrs annotate``, with
+the ``--registry`` given) into a temporary sibling of DST that is removed afterwards, and
+that copy is augmented (:func:`annotate_then_augment`). Registered in
+:data:`rrs.cli.COMMANDS`; the stages are imported inside the functions.
 """
 
 from __future__ import annotations
 
 import argparse
+import dataclasses
+import os
+import shutil
+import time
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
+
+if TYPE_CHECKING:
+    from rrs.augment import AugmentConfig, AugmentSummary
 
 from rrs.cli.options import (
     add_engine_options,
@@ -20,7 +31,7 @@ from rrs.cli.options import (
 
 def cmd_augment(args: argparse.Namespace) -> Any:
     """``rrs augment``: add K retarget label sets per frame to a labelled dataset."""
-    from rrs.augment import AugmentConfig, ShardSpec, augment
+    from rrs.augment import AugmentConfig, ShardSpec
     from rrs.errors import ConfigError
     from rrs.timing import CartesianLimits
 
@@ -41,12 +52,64 @@ def cmd_augment(args: argparse.Namespace) -> Any:
         shard=ShardSpec.parse(args.shard) if args.shard else None,
         limits=limits,
         percentile=args.percentile,
-        registry=args.registry,
         overwrite=args.overwrite,
         progress=not args.quiet,
     )
-    summary = augment(cfg, merge=[Path(m) for m in args.merge] if args.merge else None)
+    merge = [Path(m) for m in args.merge] if args.merge else None
+    summary = annotate_then_augment(cfg, registry=args.registry, merge=merge)
     print(summary.to_text())
+    return summary
+
+
+def annotate_then_augment(
+    cfg: AugmentConfig, *, registry: str | None = None, merge: list[Path] | None = None
+) -> AugmentSummary:
+    """:func:`rrs.augment.augment` on ``cfg.src``, annotated first when it has no labels.
+
+    Args:
+        cfg: The augment options; its ``src`` may be unlabelled.
+        registry: Task registry for annotating an unlabelled source (``rrs annotate
+            --registry``).
+        merge: Shard directories to join instead of computing (see ``augment``).
+
+    Returns:
+        The augment summary, with ``annotated`` set and the annotate time included.
+
+    Raises:
+        ConfigError: An unlabelled source with ``--shard`` (every shard must read the
+            same labels: annotate once first).
+    """
+    from dataset_tools.lerobot_io import check_output_path
+    from rrs.augment import augment
+    from rrs.augment.inputs import has_labels
+    from rrs.errors import ConfigError
+
+    src = Path(cfg.src)
+    if not src.is_dir():
+        return augment(cfg, merge=merge)  # which says what is wrong with SRC
+    out = check_output_path(cfg.destination(), overwrite=cfg.overwrite)
+    if has_labels(src):
+        return augment(cfg, merge=merge)
+    if cfg.shard is not None and merge is None:
+        raise ConfigError(
+            f"{cfg.src} has no labels: annotate it once with rrs annotate before "
+            "sharding, so every shard reads the same labels"
+        )
+    from annotators.annotate import AnnotateConfig, annotate
+
+    tmp = out.with_name(f".{out.name}.annotate-{os.getpid()}")
+    t0 = time.perf_counter()
+    try:
+        annotate(AnnotateConfig(src=src, out=tmp, registry=registry, overwrite=True,
+                                progress=cfg.progress))  # fmt: skip
+        seconds = time.perf_counter() - t0
+        summary = augment(dataclasses.replace(cfg, src=tmp, out=out, shard=None), merge=merge)
+    finally:
+        shutil.rmtree(tmp, ignore_errors=True)
+    summary.src = str(cfg.src)
+    summary.annotated = True
+    summary.seconds["annotate"] = seconds
+    summary.seconds["total"] = summary.seconds.get("total", 0.0) + seconds
     return summary
 
 

@@ -9,6 +9,7 @@ import pytest
 
 import dataset_tools.stats
 from rrs.augment import AugmentConfig, ShardSpec, augment
+from rrs.cli.augment import annotate_then_augment
 from rrs.errors import ConfigError, DatasetError
 
 
@@ -78,7 +79,16 @@ def test_unlabelled_source_is_annotated_first(
 ) -> None:
     """SRC without labels goes through rrs annotate's code: the same bytes as doing it by hand."""
     out = tmp_path / "dst"
-    summary = augment(AugmentConfig(src=demo_dataset, out=out, registry="tabletop", progress=False))
-    assert summary.annotated
+    with pytest.raises(DatasetError, match="has no labels"):  # the pipeline never annotates
+        augment(AugmentConfig(src=demo_dataset, out=out, progress=False))
+    cfg = AugmentConfig(src=demo_dataset, out=out, progress=False)
+    summary = annotate_then_augment(cfg, registry="tabletop")
+    assert summary.annotated and summary.src == str(demo_dataset)
+    assert summary.seconds["total"] >= summary.seconds["annotate"] > 0
     assert sorted(p.name for p in tmp_path.iterdir()) == ["dst"]  # the labelled copy is gone
     assert tree(out) == tree(augmented)
+    with pytest.raises(ConfigError, match="before sharding"):  # shards must share one labelling
+        annotate_then_augment(
+            AugmentConfig(src=demo_dataset, shard=ShardSpec(0, 2), progress=False),
+            registry="tabletop",
+        )
