@@ -25,7 +25,8 @@ from typing import Any
 import numpy as np
 from tqdm import tqdm
 
-from annotators.ee_pose import EEPoser, EESource
+from annotators.action_space import detect_action_space
+from annotators.ee_pose import EEPoser, EESource, dataset_robot
 from annotators.gripper import GripperConfig
 from annotators.labels import LabelParams, episode_labels
 from annotators.mask_stage import MaskMode, build_masks, check_seeds
@@ -34,7 +35,7 @@ from annotators.motion import MotionConfig
 from annotators.registry import TaskRegistry, load_registry
 from annotators.report import AnnotateSummary, compare_subtasks
 from annotators.seeds import BoxSeed, load_seeds
-from annotators.signals import episode_signals, sim_joint_source
+from annotators.signals import GripperSource, episode_signals, gripper_source, sim_joint_source
 from annotators.source import EpisodeSpan, SourceDataset
 from annotators.subtasks import (
     Segmentation,
@@ -47,6 +48,7 @@ from dataset_tools.label_output import write_with_labels
 from dataset_tools.lerobot_io import check_output_path
 from dataset_tools.rain_meta import RainMeta, Subtask, has_rain_meta, read_rain_meta
 from rrs.errors import ConfigError, choice_error
+from rrs.robots import RobotSpec
 
 SUBTASK_SOURCES = ("events", "meta")
 
@@ -60,6 +62,10 @@ class AnnotateConfig:
         out: Destination root.
         registry: Task registry file or preset name (:data:`annotators.registry.PRESETS`).
         boxes: File of mask seed boxes (added to the registry's).
+        robot: The robot (``None``: ``meta/rain`` robot entry, else lerobot's ``robot_type``).
+        action_space: ``"ee_delta"`` / ``"joint_absolute"``, or ``None``: recorded in
+            ``meta/rain`` or detected from the ``action`` names
+            (:func:`annotators.action_space.detect_action_space`).
         ee: Where EE poses come from.
         labels: Label sizes, alpha and completion window.
         gripper: Gripper-event thresholds.
@@ -75,6 +81,8 @@ class AnnotateConfig:
     out: Path
     registry: str | None = None
     boxes: str | None = None
+    robot: RobotSpec | None = None
+    action_space: str | None = None
     ee: EESource = field(default_factory=EESource)
     labels: LabelParams = field(default_factory=LabelParams)
     gripper: GripperConfig = field(default_factory=GripperConfig)
@@ -113,12 +121,11 @@ def _segment(
     registry: TaskRegistry | None,
     objects: _Objects,
     joints: Any,
+    grip: GripperSource,
 ) -> Segmentation:
     if cfg.subtask_source == "meta":
         return segmentation_from_table(meta.episode_subtasks(span.index), span.length)
-    sig = episode_signals(
-        src, span, meta.action_space, gripper=cfg.gripper, motion=cfg.motion, joints=joints
-    )
+    sig = episode_signals(src, span, grip, gripper=cfg.gripper, motion=cfg.motion, joints=joints)
     rules = (
         registry.resolve(span.task, episode=span.index)
         if registry
@@ -139,7 +146,17 @@ def annotate(cfg: AnnotateConfig) -> AnnotateSummary:
     tracker = load_tracker(cfg.mask_tracker) if seeds else None
     src = SourceDataset(cfg.src)
     t_open = time.perf_counter()
-    meta = read_rain_meta(cfg.src) if has_rain_meta(cfg.src) else RainMeta()
+    recorded = has_rain_meta(cfg.src)
+    meta = read_rain_meta(cfg.src) if recorded else RainMeta()
+    robot = dataset_robot(cfg.robot, meta.robot, src.robot_type)
+    poser = EEPoser(cfg.ee, robot, src.state_names)
+    space = detect_action_space(
+        given=cfg.action_space,
+        recorded=meta.action_space if recorded else None,
+        names=src.action_names,
+        dim=src.action_dim,
+        robot=robot,
+    )
     truth = list(meta.subtasks)
     types = (
         list(registry.action_types)
@@ -149,13 +166,15 @@ def annotate(cfg: AnnotateConfig) -> AnnotateSummary:
     objects = _Objects(meta)
     if registry is not None:
         registry.check_names(objects.ids if objects.fixed else (), types)
-    poser = EEPoser(cfg.ee, meta.robot, src.state_names)
+    grip = gripper_source(src, robot, space)
     joints = sim_joint_source(src, meta)
     parts: dict[str, list[Any]] = {}
     rows: list[Subtask] = []
     summary = AnnotateSummary(src=str(cfg.src), out=str(Path(cfg.out).absolute()))
+    summary.robot = robot.name if robot is not None else ""
+    summary.action_space = space.kind
     for span in tqdm(src.episodes, desc="annotate", unit="ep", disable=not cfg.progress):
-        seg = _segment(src, span, meta, cfg, registry, objects, joints)
+        seg = _segment(src, span, meta, cfg, registry, objects, joints, grip)
         ee = poser(src.episode(span, schema.STATE))
         labels = episode_labels(
             ee,
@@ -195,6 +214,8 @@ def annotate(cfg: AnnotateConfig) -> AnnotateSummary:
     out_meta = dataclasses.replace(
         meta,
         action_types=types,
+        action_space=space,
+        robot=robot.to_dict() if robot is not None else dict(meta.robot),
         objects={i: n for n, i in objects.ids.items()},
         shapes={**meta.shapes, **schema.logical_shapes(features)},
         label_params=cfg.labels.to_meta(),

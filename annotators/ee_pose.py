@@ -1,13 +1,13 @@
-"""EE pose per frame: forward kinematics of the joint state, or the dataset's own EE state.
+"""EE pose per frame: forward kinematics of the follower's joints, or the dataset's EE state.
 
 ``label.ee_pose`` is (T, 7): position (m) and quaternion (x, y, z, w) of the EE frame in
 the robot base frame. Two sources:
 
-- ``"fk"``: pinocchio forward kinematics of the arm joints in ``observation.state``. The
-  URDF, EE frame and joint names come from ``meta/rain`` ``robot`` (``urdf``, ``ee_frame``,
-  ``arm_joints``) unless given. A URDF written ``example-robot-data:<path>`` is looked up in
-  the installed example-robot-data package. Joints of the URDF that are not arm joints (the
-  fingers) are locked.
+- ``"fk"``: pinocchio forward kinematics of the arm joints in ``observation.state`` (the
+  follower). The robot is a :class:`rrs.robots.RobotSpec` (``--robot``, else ``meta/rain``
+  ``robot``, else lerobot's ``robot_type``, :func:`dataset_robot`). Its joints are found by
+  name (:func:`rrs.joint_names.match_joints`), never by position, and converted from the
+  dataset's units (degrees for an SO-101 recording) to URDF radians before FK.
 - ``"state"``: the state records the EE pose LIBERO-style: position (3) then axis-angle (3)
   starting at ``state_offset``.
 """
@@ -15,19 +15,18 @@ the robot base frame. Two sources:
 from __future__ import annotations
 
 from dataclasses import dataclass
-from pathlib import Path
 from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
 from scipy.spatial.transform import Rotation
 
-from rrs._optional import require
 from rrs.errors import ConfigError, DatasetError, choice_error
-from rrs.robot import RobotModel, panda_package_dir
+from rrs.joint_names import JointColumns, match_joints
+from rrs.robot import RobotModel
+from rrs.robots import PRESETS, ROBOT_ALIASES, RobotSpec, resolve_robot
 
 EE_SOURCES = ("fk", "state")
-_ERD = "example-robot-data:"
 
 
 @dataclass(frozen=True)
@@ -36,17 +35,10 @@ class EESource:
 
     Attributes:
         kind: ``"fk"`` or ``"state"``.
-        urdf: URDF path (``None``: ``meta/rain`` robot ``urdf``).
-        ee_frame: EE frame of the URDF (``None``: ``meta/rain`` robot ``ee_frame``).
-        joints: Names of the arm joints, in ``observation.state`` naming (``None``:
-            ``meta/rain`` robot ``arm_joints``, else the URDF's movable joints in order).
         state_offset: For ``"state"``: index of the EE x in ``observation.state``.
     """
 
     kind: str = "fk"
-    urdf: str | None = None
-    ee_frame: str | None = None
-    joints: tuple[str, ...] | None = None
     state_offset: int = 0
 
     def __post_init__(self) -> None:
@@ -56,44 +48,17 @@ class EESource:
             raise ConfigError(f"state_offset={self.state_offset}: must be >= 0")
 
 
-def resolve_urdf(spec: str) -> Path:
-    """A URDF path, with ``example-robot-data:<path>`` resolved in that package."""
-    if spec.startswith(_ERD):
-        path = panda_package_dir() / "example-robot-data" / "robots" / spec[len(_ERD) :]
-    else:
-        path = Path(spec).expanduser()
-    if not path.is_file():
-        raise ConfigError(f"URDF {spec!r} not found (looked at {path})")
-    return path
-
-
-def robot_model(source: EESource, robot: dict[str, Any]) -> RobotModel:
-    """The kinematic model for ``source`` with ``meta/rain`` ``robot`` as the fallback."""
-    urdf = source.urdf or robot.get("urdf")
-    ee_frame = source.ee_frame or robot.get("ee_frame")
-    if not urdf or not ee_frame:
-        raise ConfigError(
-            "EE pose by forward kinematics needs a URDF and an EE frame: "
-            "pass --robot URDF --ee-frame NAME (meta/rain has no robot entry)"
-        )
-    path = resolve_urdf(str(urdf))
-    joints = source.joints or tuple(robot.get("arm_joints", ()))
-    pin = require("pinocchio")
-    full = pin.buildModelFromUrdf(str(path))
-    names = [full.names[i] for i in range(1, full.njoints)]
-    unknown = [j for j in joints if j not in names]
-    if unknown:
-        raise ConfigError(f"joints {unknown} are not in {path}; its joints: {names}")
-    locked = tuple(n for n in names if joints and n not in joints)
-    return RobotModel.from_urdf(path, ee_frame=str(ee_frame), locked_joints=locked)
-
-
-def _joint_columns(model: RobotModel, state_names: list[str] | None, width: int) -> list[int]:
-    if state_names and all(j in state_names for j in model.joint_names):
-        return [state_names.index(j) for j in model.joint_names]
-    if width < model.nq:
-        raise DatasetError(f"observation.state has {width} values; the robot has {model.nq} joints")
-    return list(range(model.nq))
+def dataset_robot(
+    given: RobotSpec | None, recorded: dict[str, Any], robot_type: str | None
+) -> RobotSpec | None:
+    """The dataset's robot: ``given``, else the ``meta/rain`` entry, else a preset named
+    by lerobot's ``robot_type`` (``so101_follower`` -> ``so101``), else ``None``."""
+    if given is not None:
+        return given
+    if recorded:
+        return RobotSpec.from_dict(recorded)
+    name = ROBOT_ALIASES.get(robot_type or "", robot_type or "")
+    return resolve_robot(name) if name in PRESETS else None
 
 
 def continuous_quaternions(quat: NDArray[np.float64]) -> NDArray[np.float64]:
@@ -110,16 +75,36 @@ class EEPoser:
 
     Args:
         source: Where the pose comes from.
-        robot: ``meta/rain`` ``robot`` entry (fallback URDF, EE frame, joint names).
-        state_names: Names of the ``observation.state`` components, to find the arm joints.
+        robot: The robot (required for ``"fk"``).
+        state_names: Component names of ``observation.state`` (lerobot ``names``).
+
+    Raises:
+        ConfigError: FK without a robot.
+        DatasetError: A robot joint with no state component (both sides listed).
     """
 
     def __init__(
-        self, source: EESource, robot: dict[str, Any], state_names: list[str] | None = None
+        self, source: EESource, robot: RobotSpec | None, state_names: list[str] | None = None
     ) -> None:
         self.source = source
-        self.model = robot_model(source, robot) if source.kind == "fk" else None
-        self.state_names = state_names
+        self.robot = robot
+        self.model: RobotModel | None = None
+        self.columns: JointColumns | None = None
+        if source.kind == "fk":
+            if robot is None:
+                raise ConfigError(
+                    "EE pose by forward kinematics needs the robot: pass --robot "
+                    f"({', '.join(sorted(PRESETS))}, a URDF with --ee-frame, or a robot file); "
+                    "the dataset has no meta/rain robot entry or known robot_type"
+                )
+            self.columns = match_joints(robot, state_names, feature="observation.state")
+            self.model = RobotModel.from_spec(robot)
+
+    def joints_rad(self, state: NDArray[Any]) -> NDArray[np.float64]:
+        """The follower's arm joints (T, n_arm) in URDF radians, from the state (T, S)."""
+        if self.columns is None or self.robot is None:
+            raise ConfigError("joints_rad needs an FK source with a robot")
+        return self.robot.arm_to_rad(self.columns.arm_values(state))
 
     def __call__(self, state: NDArray[np.floating[Any]]) -> NDArray[np.float64]:
         """EE poses (T, 7) of one episode's ``observation.state`` (T, S).
@@ -137,9 +122,8 @@ class EEPoser:
             quat = Rotation.from_rotvec(state[:, o + 3 : o + 6]).as_quat()
             out = np.concatenate([state[:, o : o + 3], quat], axis=1)
         else:
-            cols = _joint_columns(self.model, self.state_names, state.shape[1])
             out = np.empty((len(state), 7))
-            for t, q in enumerate(state[:, cols]):
+            for t, q in enumerate(self.joints_rad(state)):
                 pos, quat = self.model.fk(q)
                 out[t, :3], out[t, 3:] = pos, quat
         out[:, 3:] = continuous_quaternions(out[:, 3:])

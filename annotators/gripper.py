@@ -1,13 +1,22 @@
-"""Gripper events: where the gripper is commanded to close or open, and whether it then holds.
+"""Gripper events read from the follower's gripper state, relative to its open/closed range.
 
-The command is the last component of ``action`` (both EE-delta and joint-absolute actions
-end with it), read with the dataset's convention (``gripper_open`` / ``gripper_closed``,
-LIBERO: -1 open, +1 closed): a value past the midpoint towards ``gripper_closed`` means
-closed. When the command never changes, events come from the gripper width in
-``observation.state`` instead (a drop or rise of at least ``width_step`` in one frame).
+The follower's gripper value ``g`` (the robot's own units: finger width in m for the Panda,
+0..100 for an SO-101) becomes the closure ``c = (g - open) / (closed - open)``: 0 fully
+open, 1 fully closed (:meth:`rrs.robots.RobotSpec.gripper_fraction`). Every threshold is a
+fraction of that range, so no threshold is in metres:
 
-A close *holds* an object when the width, ``settle_frames`` after the event (or just before
-the next event), is still above ``held_min_width``: the fingers stopped on something.
+- a frame *moves* when ``|c[t] - c[t-1]| > move_fraction``; runs of moving frames in one
+  direction, joined across pauses of at most ``gap_frames``, whose net change reaches
+  ``event_fraction`` are a close or an open (one jitter step, or a slow drift, is not);
+- a close's frame is where the follower *stops closing* (the last moving frame of the run:
+  the jaws have met the object or each other); it *holds* when the closure there, or
+  ``settle_frames`` later if the next event is further away, is at most
+  ``1 - held_margin``: the jaws stopped on something;
+- an open's frame is where the follower *starts opening* (the first moving frame).
+
+The leader's command (the last ``action`` component, read with the action space's
+``gripper_open``/``gripper_closed``) leads the follower by a few frames; it is used only
+when the state has no gripper component (:func:`command_events`).
 """
 
 from __future__ import annotations
@@ -19,7 +28,6 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from dataset_tools.rain_meta import ActionSpace
 from rrs.errors import ConfigError
 
 
@@ -32,12 +40,13 @@ class EventKind(enum.Enum):
 
 @dataclass(frozen=True)
 class GripperEvent:
-    """One change of the gripper command.
+    """One close or open of the gripper.
 
     Attributes:
         kind: Close or open.
-        frame: First frame with the new command (episode-local).
-        held: For a close, whether the fingers stopped on an object (``None``: no width
+        frame: Episode-local frame: where the follower stops closing (close) or starts
+            opening (open); for command events, the first frame with the new command.
+        held: For a close, whether the jaws stopped on an object (``None``: no follower
             signal, unknown); ``False`` for an open.
     """
 
@@ -48,83 +57,93 @@ class GripperEvent:
 
 @dataclass(frozen=True)
 class GripperConfig:
-    """How gripper events are read.
+    """How gripper events are read; every value is a fraction of the open..closed range.
 
     Attributes:
-        held_min_width: Width (m) above which a closed gripper holds an object.
-        settle_frames: Frames after a close at which the width is judged.
-        width_step: Width change (m) in one frame that counts as an event when the
-            command carries none.
+        event_fraction: Net change of one close/open run (default 0.15 of the range).
+        move_fraction: Per-frame change above which the gripper moves (default 0.01).
+        held_margin: A close stopping at least this short of fully closed holds an object
+            (default 0.05: 4 mm of the Panda's 80 mm, 5 of an SO-101's 100).
+        settle_frames: Frames after a close at which holding is judged.
+        gap_frames: Longest pause inside one run (frames).
     """
 
-    held_min_width: float = 0.004
+    event_fraction: float = 0.15
+    move_fraction: float = 0.01
+    held_margin: float = 0.05
     settle_frames: int = 10
-    width_step: float = 0.004
+    gap_frames: int = 2
 
     def __post_init__(self) -> None:
-        if self.held_min_width < 0 or self.width_step <= 0 or self.settle_frames < 1:
+        fr = (self.event_fraction, self.move_fraction, self.held_margin)
+        if not all(0.0 < f < 1.0 for f in fr) or self.move_fraction >= self.event_fraction:
             raise ConfigError(
-                f"invalid gripper config {self}: widths must be positive (m) and settle_frames >= 1"
+                f"invalid gripper config {self}: fractions of the open..closed range must lie "
+                "in (0, 1), with move_fraction < event_fraction"
             )
+        if self.settle_frames < 1 or self.gap_frames < 0:
+            raise ConfigError(f"invalid gripper config {self}: settle_frames >= 1, gap_frames >= 0")
 
 
-def width_columns(state_names: list[str] | None) -> list[int]:
-    """Indices of the state components that give the gripper width (names with gripper/finger)."""
-    if not state_names:
-        return []
-    return [i for i, n in enumerate(state_names) if "gripper" in n or "finger" in n]
+def _runs(c: NDArray[np.float64], config: GripperConfig) -> list[tuple[int, int, int]]:
+    """Runs ``(sign, first, last)`` of moving frames (frame t moves when c[t] - c[t-1] does)."""
+    d = np.diff(c, prepend=c[:1])
+    sign = np.where(d > config.move_fraction, 1, np.where(d < -config.move_fraction, -1, 0))
+    runs: list[list[int]] = []
+    for t in np.flatnonzero(sign).tolist():
+        s = int(sign[t])
+        if runs and runs[-1][0] == s and t - runs[-1][2] <= config.gap_frames + 1:
+            runs[-1][2] = t
+        else:
+            runs.append([s, t, t])
+    out = []
+    for s, a, b in runs:
+        if abs(c[b] - c[a - 1]) >= config.event_fraction:
+            out.append((s, a, b))
+    return out
 
 
-def commanded_closed(actions: NDArray[Any], space: ActionSpace) -> NDArray[np.bool_]:
-    """(T,) True where the last action component commands a closed gripper."""
-    g = np.asarray(actions, dtype=np.float64)[:, -1]
-    mid = 0.5 * (space.gripper_open + space.gripper_closed)
-    return g > mid if space.gripper_closed > space.gripper_open else g < mid
-
-
-def _width_closed(width: NDArray[np.float64], step: float) -> NDArray[np.bool_]:
-    closed = np.zeros(len(width), dtype=bool)
-    state = False
-    for t in range(1, len(width)):
-        d = width[t] - width[t - 1]
-        if d <= -step:
-            state = True
-        elif d >= step:
-            state = False
-        # the command precedes the motion it causes by one frame
-        closed[t - 1] = state
-    closed[-1] = state
-    return closed
-
-
-def gripper_events(
-    actions: NDArray[Any],
-    width: NDArray[Any] | None,
-    *,
-    space: ActionSpace,
-    config: GripperConfig = GripperConfig(),
+def follower_events(
+    closure: NDArray[Any], *, config: GripperConfig = GripperConfig()
 ) -> list[GripperEvent]:
-    """The close and open events of one episode.
+    """Close and open events of one episode from the follower's closure.
 
     Args:
-        actions: The episode's ``action`` (T, A); the last component is the gripper command.
-        width: Gripper width per frame (T,), m, or ``None`` when the state has none.
-        space: The dataset's action convention.
-        config: Thresholds.
+        closure: (T,) closure per frame, 0 open .. 1 closed (may overshoot slightly).
+        config: Thresholds (fractions of the range).
+
+    Returns:
+        Events in frame order; consecutive events of the same kind are merged away
+        (a second close while closed is the same grasp squeezing).
     """
-    closed = commanded_closed(actions, space)
-    w = None if width is None else np.asarray(width, dtype=np.float64)
-    if w is not None and not np.any(closed != closed[0]):
-        closed = _width_closed(w, config.width_step)
-    frames = (np.flatnonzero(closed[1:] != closed[:-1]) + 1).tolist()
-    events = []
-    for i, f in enumerate(frames):
-        if not closed[f]:
-            events.append(GripperEvent(EventKind.OPEN, f, False))
-            continue
-        held: bool | None = None
-        if w is not None:
-            nxt = frames[i + 1] - 1 if i + 1 < len(frames) else len(w) - 1
-            held = bool(w[min(f + config.settle_frames, nxt)] > config.held_min_width)
-        events.append(GripperEvent(EventKind.CLOSE, f, held))
+    c = np.asarray(closure, dtype=np.float64)
+    runs = _runs(c, config)
+    events: list[GripperEvent] = []
+    closed = bool(runs) and runs[0][0] < 0  # an episode whose first move opens began closed
+    for i, (s, a, b) in enumerate(runs):
+        if s > 0 and not closed:
+            nxt = runs[i + 1][1] - 1 if i + 1 < len(runs) else len(c) - 1
+            judge = c[max(b, min(b + config.settle_frames, nxt))]
+            held = bool(judge <= 1.0 - config.held_margin)
+            events.append(GripperEvent(EventKind.CLOSE, b, held))
+            closed = True
+        elif s < 0 and closed:
+            events.append(GripperEvent(EventKind.OPEN, a, False))
+            closed = False
     return events
+
+
+def command_events(actions: NDArray[Any], *, open_value: float, closed_value: float
+                   ) -> list[GripperEvent]:  # fmt: skip
+    """Events from the commanded gripper (last ``action`` component): past the midpoint
+    towards ``closed_value`` is closed. ``held`` is unknown (``None``)."""
+    g = np.asarray(actions, dtype=np.float64)[:, -1]
+    mid = 0.5 * (open_value + closed_value)
+    closed = g > mid if closed_value > open_value else g < mid
+    frames = (np.flatnonzero(closed[1:] != closed[:-1]) + 1).tolist()
+    return [
+        GripperEvent(EventKind.CLOSE, f, None)
+        if closed[f]
+        else GripperEvent(EventKind.OPEN, f, False)
+        for f in frames
+    ]

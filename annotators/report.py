@@ -82,6 +82,8 @@ class AnnotateSummary:
     out: str
     episodes: int = 0
     frames: int = 0
+    robot: str = ""
+    action_space: str = ""
     subtasks: int = 0
     action_types: dict[str, int] = field(default_factory=dict)
     unnamed_targets: int = 0
@@ -102,6 +104,7 @@ class AnnotateSummary:
         lines = [
             f"annotated dataset: {self.out} (from {self.src})",
             f"  episodes / frames : {self.episodes} / {self.frames}",
+            f"  robot / actions   : {self.robot or '(none: EE from state)'} / {self.action_space}",
             f"  subtasks          : {self.subtasks} {self.action_types}",
         ]
         if self.unnamed_targets:

@@ -3,17 +3,18 @@
 from __future__ import annotations
 
 from collections.abc import Callable
+from dataclasses import dataclass
 from typing import Any
 
-import numpy as np
-
-from annotators.gripper import GripperConfig, gripper_events, width_columns
+from annotators.gripper import GripperConfig, command_events, follower_events
 from annotators.motion import MotionConfig, still_frames
 from annotators.sim_joint import SimJointReader
 from annotators.source import EpisodeSpan, SourceDataset
 from annotators.subtasks import EpisodeSignals
 from dataset_tools import schema
 from dataset_tools.rain_meta import ActionSpace, RainMeta
+from rrs.joint_names import JointColumns, match_joints
+from rrs.robots import RobotSpec
 
 JointSource = Callable[[], SimJointReader]
 
@@ -35,25 +36,66 @@ def sim_joint_source(src: SourceDataset, meta: RainMeta) -> JointSource | None:
     return get
 
 
-def episode_signals(src: SourceDataset, span: EpisodeSpan, space: ActionSpace, *,
+@dataclass(frozen=True)
+class GripperSource:
+    """Where one dataset's gripper and arm signals are.
+
+    Attributes:
+        robot: The robot (units, gripper range), or ``None`` (no kinematics given).
+        state: The robot's components in ``observation.state`` (the follower), or ``None``.
+        action: The robot's components in ``action`` (joint-absolute), or ``None``.
+        space: The action space.
+    """
+
+    robot: RobotSpec | None
+    state: JointColumns | None
+    action: JointColumns | None
+    space: ActionSpace
+
+
+def gripper_source(src: SourceDataset, robot: RobotSpec | None, space: ActionSpace
+                   ) -> GripperSource:  # fmt: skip
+    """Match the robot's joints in ``observation.state`` and (joint-absolute) ``action``."""
+    state = action = None
+    if robot is not None:
+        state = match_joints(robot, src.state_names, feature=schema.STATE)
+        if space.kind == "joint_absolute":
+            action = match_joints(robot, src.action_names, feature=schema.ACTION)
+    return GripperSource(robot, state, action, space)
+
+
+def episode_signals(src: SourceDataset, span: EpisodeSpan, grip: GripperSource, *,
                     gripper: GripperConfig, motion: MotionConfig,
                     joints: JointSource | None) -> EpisodeSignals:  # fmt: skip
-    """Gripper events (width = sum of |gripper/finger state components|), holds, joints.
+    """Gripper events (from the follower's gripper state), arm holds, scene joints.
+
+    Events come from the follower's gripper component of ``observation.state`` relative to
+    the robot's open/closed range (:func:`annotators.gripper.follower_events`); without one,
+    from the commanded gripper (:func:`annotators.gripper.command_events`). Holds come from
+    the commanded arm motion: EE-delta action norms, or joint-target steps in radians.
 
     Args:
         src: The dataset.
         span: The episode.
-        space: The action convention (gripper values; EE-delta or joint-absolute arm part).
-        gripper: Gripper-event thresholds.
+        grip: The robot's components and the action space.
+        gripper: Gripper-event thresholds (fractions of the open..closed range).
         motion: Arm-hold thresholds.
         joints: Scene-joint reader source for ``sim_joint`` rules, or ``None``.
     """
     state, actions = src.episode(span, schema.STATE), src.episode(span, schema.ACTION)
-    wcols = width_columns(src.state_names)
-    width = np.abs(state[:, wcols]).sum(axis=1) if wcols else None
-    events = gripper_events(actions, width, space=space, config=gripper)
-    arm = 6 if space.kind == "ee_delta" else src.action_dim - 1
-    still = still_frames(actions, kind=space.kind, arm_dims=arm, config=motion)
+    space, robot = grip.space, grip.robot
+    follower = grip.state.gripper_values(state) if grip.state is not None else None
+    if follower is not None and robot is not None:
+        events = follower_events(robot.gripper_fraction(follower), config=gripper)
+    else:
+        events = command_events(actions, open_value=space.gripper_open,
+                                closed_value=space.gripper_closed)  # fmt: skip
+    if grip.action is not None and robot is not None:
+        arm = robot.arm_to_rad(grip.action.arm_values(actions))
+        still = still_frames(arm, kind="joint_absolute", arm_dims=robot.n_arm, config=motion)
+    else:
+        dims = 6 if space.kind == "ee_delta" else src.action_dim - 1
+        still = still_frames(actions, kind=space.kind, arm_dims=dims, config=motion)
     joint = None
     if joints is not None:
         sim = src.episode(span, schema.SIM_STATE)

@@ -67,6 +67,8 @@ class SourceDataset:
         self.features: dict[str, Any] = dict(feats)
         self.fps = float(self.lerobot.meta.fps)
         self.state_names = feature_names(feats[schema.STATE])
+        self.action_names = feature_names(feats[schema.ACTION])
+        self.robot_type: str | None = getattr(self.lerobot.meta, "robot_type", None)
         self.action_dim = int(feats[schema.ACTION]["shape"][0])
         self.episodes = self._spans()
         cols = [schema.STATE, schema.ACTION, "episode_index"]

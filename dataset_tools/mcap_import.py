@@ -93,6 +93,8 @@ def rain_meta(m: McapMapping, plans: Sequence[EpisodePlan]) -> RainMeta:
         "name": m.robot.name, "urdf": m.robot.urdf, "ee_frame": m.robot.ee_frame,
         "base_frame": m.robot.base_frame, "arm_joints": list(m.joints.names),
         "gripper_joint": g.joint, "state_gripper": f"{g.scale} x position of {g.joint}",
+        "joint_features": list(m.joints.names), "joint_units": "rad",
+        "gripper_feature": "gripper", "gripper_open": g.open, "gripper_closed": g.closed,
     }  # fmt: skip
     if m.ee_pose is not None:
         robot["ee_pose_feature"] = "observation.ee_pose"
@@ -157,9 +159,7 @@ def import_mcap(bags: Sequence[str | Path], mapping: McapMapping, *, out: str | 
         for path, plans in per_bag:
             with Bag(path) as bag:
                 for p in plans:
-                    writer.add_episode(
-                        EpisodeFrames(bag, p, mapping, shapes), p.task
-                    )
+                    writer.add_episode(EpisodeFrames(bag, p, mapping, shapes), p.task)
                     bar.update(p.frames)
         write_rain_meta(writer.root, rain_meta(mapping, all_plans))
     bar.close()

@@ -3,7 +3,8 @@
 lerobot lists the components of a vector feature under ``names`` in ``meta/info.json``
 (``["shoulder_pan.pos", ..., "gripper.pos"]`` for an SO-101). A robot joint ``j`` with
 dataset feature name ``f`` (:attr:`rrs.robots.RobotSpec.joint_features`) is the component
-named ``f``, else ``j``, else ``j.pos``. Nothing is matched by position: a joint with no
+named ``f``, else ``j``, else ``j.pos``; the gripper likewise, else the component
+``gripper``. Nothing is matched by position: a joint with no
 component is an error that lists the robot's joints and the feature's names.
 """
 
@@ -87,8 +88,9 @@ def match_joints(
             arm.append(i)
     grip = None
     if spec.gripper_feature or spec.gripper_joint:
-        cands = tuple(c for c in (spec.gripper_feature, spec.gripper_joint,
-                                  f"{spec.gripper_joint}.pos") if c and c != ".pos")  # fmt: skip
+        g = spec.gripper_joint
+        names_of = (spec.gripper_feature, g, f"{g}.pos", "gripper")
+        cands = tuple(c for c in names_of if c and c != ".pos")
         grip = _find(names, cands)
         if grip is None and require_gripper:
             missing.append(spec.gripper_feature or spec.gripper_joint)

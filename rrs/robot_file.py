@@ -78,6 +78,25 @@ def read_urdf_tree(path: Path) -> UrdfTree:
     return UrdfTree(movable=tuple(movable), frames=frozenset(links + joints))
 
 
+def in_chain_order(spec: RobotSpec) -> RobotSpec:
+    """``spec`` with its arm joints (and their features, accelerations) in the URDF's chain
+    order; unchanged when they already are or a joint is not in the URDF (reported later,
+    when the model is built)."""
+    movable = read_urdf_tree(spec.urdf_path()).movable
+    if any(j not in movable for j in spec.arm_joints):
+        return spec
+    order = sorted(range(spec.n_arm), key=lambda i: movable.index(spec.arm_joints[i]))
+    if order == list(range(spec.n_arm)):
+        return spec
+    acc = tuple(spec.acceleration[i] for i in order) if spec.acceleration else ()
+    return dataclasses.replace(
+        spec,
+        arm_joints=tuple(spec.arm_joints[i] for i in order),
+        joint_features=tuple(spec.joint_features[i] for i in order),
+        acceleration=acc,
+    )
+
+
 def spec_from_urdf(urdf: str, **fields: Any) -> RobotSpec:
     """A :class:`RobotSpec` for a bare URDF plus the given fields.
 

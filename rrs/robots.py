@@ -204,17 +204,20 @@ class RobotSpec:
         for key in ("arm_joints", "joint_features", "acceleration"):
             if key in given:
                 given[key] = tuple(given[key])
-        base = PRESETS.get(_ALIASES.get(str(d.get("name", "")), str(d.get("name", ""))))
+        base = PRESETS.get(ROBOT_ALIASES.get(str(d.get("name", "")), str(d.get("name", ""))))
+        from rrs.robot_file import in_chain_order
+
         if base is not None:
             given.pop("name", None)
-            if "arm_joints" in given and "joint_features" not in given:
-                given["joint_features"] = tuple(given["arm_joints"])
-            return dataclasses.replace(base, **given)
+            return in_chain_order(_override(base, given))
         missing = [k for k in ("name", "urdf", "ee_frame", "arm_joints") if k not in given]
         if missing:
             raise ConfigError(f"robot entry lacks {missing} (has {sorted(d)})")
         given.setdefault("joint_features", given["arm_joints"])
-        return cls(**given)
+        try:
+            return in_chain_order(cls(**given))
+        except TypeError as exc:
+            raise ConfigError(f"robot entry {d}: {exc}") from exc
 
 
 #: Keys older ``robot`` entries carry that the spec does not model.
@@ -254,7 +257,21 @@ PRESETS: dict[str, RobotSpec] = {
         base_frame="base_link",
     ),
 }
-_ALIASES = {"franka_panda": "panda", "so101_follower": "so101", "so_101": "so101"}
+ROBOT_ALIASES = {"franka_panda": "panda", "so101_follower": "so101", "so_101": "so101"}
+
+
+def _override(base: RobotSpec, given: dict[str, Any]) -> RobotSpec:
+    """``base`` with ``given`` fields; arm joints given alone keep their features (the
+    joint names) and the preset's per-joint accelerations, by name."""
+    given = dict(given)
+    if "arm_joints" in given:
+        joints = tuple(given["arm_joints"])
+        given.setdefault("joint_features", joints)
+        by_name = dict(zip(base.arm_joints, base.acceleration, strict=False))
+        if "acceleration" not in given:
+            known = all(j in by_name for j in joints)
+            given["acceleration"] = tuple(by_name[j] for j in joints) if known else ()
+    return dataclasses.replace(base, **given)
 
 
 def resolve_robot(name_or_urdf: str, **overrides: Any) -> RobotSpec:
@@ -271,19 +288,16 @@ def resolve_robot(name_or_urdf: str, **overrides: Any) -> RobotSpec:
         ConfigError: Unknown name (the message lists the presets), unknown override, a
             joint or frame the URDF does not have.
     """
-    from rrs.robot_file import load_robot_file, spec_from_urdf
+    from rrs.robot_file import in_chain_order, load_robot_file, spec_from_urdf
 
     fields = {f.name for f in dataclasses.fields(RobotSpec)}
     bad = sorted(set(overrides) - fields)
     if bad:
         raise ConfigError(f"unknown robot option(s) {bad}; known: {sorted(fields)}")
     given = {k: v for k, v in overrides.items() if v is not None}
-    key = _ALIASES.get(name_or_urdf, name_or_urdf)
+    key = ROBOT_ALIASES.get(name_or_urdf, name_or_urdf)
     if key in PRESETS:
-        base = PRESETS[key]
-        if "arm_joints" in given and "joint_features" not in given:
-            given["joint_features"] = tuple(given["arm_joints"])
-        return dataclasses.replace(base, **given)
+        return in_chain_order(_override(PRESETS[key], given))
     path = Path(name_or_urdf).expanduser()
     suffix = path.suffix.lower()
     if suffix in (".json", ".yaml", ".yml") and path.is_file():

@@ -10,6 +10,7 @@ from pathlib import Path
 from typing import Any
 
 from rrs.cli.options import add_json_option, add_out_option, add_overwrite_option, add_quiet_option
+from rrs.cli.robot_options import add_robot_options, robot_from_args
 
 
 def cmd_annotate(args: argparse.Namespace) -> Any:
@@ -22,9 +23,6 @@ def cmd_annotate(args: argparse.Namespace) -> Any:
 
     ee = EESource(
         kind="state" if args.ee_from_state is not None else "fk",
-        urdf=args.robot,
-        ee_frame=args.ee_frame,
-        joints=tuple(args.joints) if args.joints else None,
         state_offset=args.ee_from_state or 0,
     )
     labels = LabelParams(
@@ -37,6 +35,8 @@ def cmd_annotate(args: argparse.Namespace) -> Any:
         out=Path(args.out),
         registry=args.registry,
         boxes=args.boxes,
+        robot=robot_from_args(args),
+        action_space=args.action_space,
         ee=ee,
         labels=labels,
         subtask_source=args.subtasks,
@@ -60,11 +60,7 @@ def register_annotate(sub: Any) -> None:
     add_out_option(p)
     p.add_argument("--registry", help="task registry file (YAML/JSON) or preset name (tabletop)")
     p.add_argument("--boxes", help="file of seed boxes for cameras without segmentation")
-    p.add_argument(
-        "--robot", metavar="URDF", help="URDF for forward kinematics (default: meta/rain robot)"
-    )
-    p.add_argument("--ee-frame", help="EE frame of the URDF (default: meta/rain robot)")
-    p.add_argument("--joints", nargs="+", help="arm joint names in observation.state")
+    add_robot_options(p)
     p.add_argument(
         "--ee-from-state",
         type=int,

@@ -73,7 +73,8 @@ def tiny_dataset(
         names = [f"panda_joint{i}" for i in range(1, 8)] + ["gripper_width"]
         feats["observation.state"] = {"dtype": "float32", "shape": (8,), "names": names}
     if action:
-        feats["action"] = {"dtype": "float32", "shape": (7,), "names": None}
+        names = ["dx", "dy", "dz", "drx", "dry", "drz", "gripper"]
+        feats["action"] = {"dtype": "float32", "shape": (7,), "names": names}
     rows = []
     for t in range(frames):
         closed = gripper_events and t >= frames // 2

@@ -36,21 +36,19 @@ def test_nan_in_the_state_names_episode_and_frame(tmp_path: Path) -> None:
 def test_no_gripper_events_and_no_registry(tmp_path: Path) -> None:
     src = tiny_dataset(tmp_path / "src", gripper_events=False)
     with pytest.raises(DatasetError, match="episode 0: no gripper events .* pass --registry"):
-        _run(src, tmp_path, ee=_panda_fk())
+        _run(src, tmp_path, robot=_panda_fk())
 
 
 def _panda_fk() -> object:
-    from annotators.ee_pose import EESource
+    from rrs.robots import resolve_robot
 
-    urdf = "example-robot-data:panda_description/urdf/panda.urdf"
-    joints = tuple(f"panda_joint{i}" for i in range(1, 8))
-    return EESource(urdf=urdf, ee_frame="panda_hand_tcp", joints=joints)
+    return resolve_robot("panda")
 
 
 def test_tiny_dataset_without_meta_rain_annotates_from_events(tmp_path: Path) -> None:
     src = tiny_dataset(tmp_path / "src")
     summary = annotate(
-        AnnotateConfig(src=src, out=tmp_path / "out", ee=_panda_fk(), progress=False)
+        AnnotateConfig(src=src, out=tmp_path / "out", robot=_panda_fk(), progress=False)
     )  # type: ignore[arg-type]
     assert summary.action_types == {"grasp": 1} and summary.unnamed_targets == 1
     assert summary.boundary is None and summary.masks == {

@@ -8,12 +8,13 @@ import numpy as np
 import pytest
 from annotator_cases import Annotated
 
-from annotators.gripper import EventKind, gripper_events
+from annotators.gripper import EventKind, follower_events
 from annotators.motion import MotionConfig, still_frames
 from annotators.registry import load_registry, registry_from_dict
 from annotators.subtasks import EpisodeSignals, rules_from_events, segment_episode
-from dataset_tools.rain_meta import ActionSpace, read_rain_meta
+from dataset_tools.rain_meta import read_rain_meta
 from rrs.errors import DatasetError
+from rrs.robots import PRESETS
 
 
 def test_boundaries_targets_and_types_match_ground_truth(annotated: Annotated) -> None:
@@ -49,7 +50,8 @@ def _signals(demo: Path, episode: int) -> tuple[EpisodeSignals, str]:
     src = SourceDataset(demo)
     span = src.episodes[episode]
     state, actions = src.episode(span, "observation.state"), src.episode(span, "action")
-    events = tuple(gripper_events(actions, state[:, -1], space=ActionSpace()))
+    closure = PRESETS["panda"].gripper_fraction(state[:, -1])
+    events = tuple(follower_events(closure))
     still = still_frames(actions, kind="ee_delta", arm_dims=6)
     return EpisodeSignals(episode, span.length, events, still, 10, 3), span.task
 

@@ -174,3 +174,14 @@ def test_normalized_range_needs_calibration_and_round_trips(tmp_path: Path) -> N
     path.write_text(json.dumps(cal))
     with pytest.raises(ConfigError, match="wrist_roll"):
         spec.arm_to_rad(np.zeros(5))
+
+
+def test_entry_with_joints_out_of_order_keeps_per_joint_accelerations() -> None:
+    panda = PRESETS["panda"]
+    shuffled = [panda.arm_joints[i] for i in (1, 0, 2, 3, 4, 5, 6)]
+    entry = {"name": "franka_panda", "urdf": panda.urdf, "ee_frame": panda.ee_frame,
+             "arm_joints": shuffled, "gripper_feature": "gripper"}  # fmt: skip
+    spec = RobotSpec.from_dict(entry)
+    assert spec.arm_joints == panda.arm_joints and spec.acceleration == panda.acceleration
+    cols = match_joints(spec, [*shuffled, "gripper"])
+    assert cols.arm == (1, 0, 2, 3, 4, 5, 6) and cols.gripper == 7
