@@ -6,7 +6,7 @@ STAMP  := $(VENV)/.installed
 OUT    ?= out
 export MUJOCO_GL ?= egl
 
-.PHONY: demo test lint bench clean
+.PHONY: demo test test-fast lint lint-imports bench clean
 
 $(STAMP): pyproject.toml
 	@command -v $(PYTHON) >/dev/null || { echo "need $(PYTHON) on PATH (or run: make PYTHON=/path/to/python3.11)"; exit 1; }
@@ -32,11 +32,19 @@ demo: $(STAMP)
 	$(RRS) inspect $(OUT)/demo_rrs --episode 2 --out $(OUT)/inspect --frames 40 120 200
 	@echo "demo done: datasets and pictures under $(OUT)/ (summaries: $(OUT)/*.json)"
 
-## test: the whole offline test suite
-test: $(STAMP)
+## test: the layer contracts, then the whole offline test suite (both tiers)
+test: $(STAMP) lint-imports
 	$(PY) -m pytest -q
 
-lint: $(STAMP)
+## test-fast: the layer contracts and the unit tier (no test marked slow), under 2 minutes
+test-fast: $(STAMP) lint-imports
+	$(PY) -m pytest -q -m "not slow"
+
+## lint-imports: the import-linter contracts of pyproject.toml (the layers, one direction)
+lint-imports: $(STAMP)
+	$(VENV)/bin/lint-imports --no-logo --no-cache
+
+lint: $(STAMP) lint-imports
 	$(VENV)/bin/ruff check .
 	$(VENV)/bin/mypy rrs dataset_tools annotators validators rain_model examples
 
