@@ -1,0 +1,129 @@
+"""Peak memory and throughput of annotate and augment as datasets grow, locally and on Ray.
+
+Datasets are the demo's longest episode (a two-object pick-and-place, 385 frames at 64 px)
+replicated at the file level (``bench_augment.replicate``: no rendering, lerobot loads it
+like any dataset) up to each size. Every measurement runs in a fresh interpreter with its
+data segment capped (``--cap-gib``, default 16 GiB), so a run that would exhaust the machine
+fails with a MemoryError instead of waking the OOM killer.
+
+Printed per stage, engine and size: frames, wall time, frames/s, and peak resident memory
+of the driver and of the largest worker (local worker processes, or Ray workers sampled
+every 50 ms).
+
+Usage::
+
+    MUJOCO_GL=egl python benchmarks/bench_scale.py [--work DIR] [--sizes 30000 100000 300000]
+        [--annotate-sizes 30000 100000] [--ray-size 30000]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import resource
+import subprocess
+import sys
+import tempfile
+import threading
+import time
+from pathlib import Path
+
+from bench_augment import make_demo, replicate
+
+EPISODE_FRAMES = 385  # the replicated episode's length (demo seed 0, place_two)
+
+
+def _ray_worker_peak(stop: threading.Event, peak: list[float]) -> None:
+    import psutil
+
+    while not stop.is_set():
+        for proc in psutil.process_iter(["cmdline", "memory_info"]):
+            cmd = " ".join(proc.info["cmdline"] or ())
+            mem = proc.info["memory_info"]
+            if cmd.startswith("ray::") and mem is not None:
+                peak[0] = max(peak[0], mem.rss / 2**20)
+        time.sleep(0.05)
+
+
+def child(stage: str, src: Path, out: Path, engine: str, cap_gib: float) -> dict[str, float]:
+    """One run in this (fresh) process; figures as a dict."""
+    cap = int(cap_gib * 2**30)
+    resource.setrlimit(resource.RLIMIT_DATA, (cap, cap))
+    stop, ray_peak = threading.Event(), [0.0]
+    sampler = threading.Thread(target=_ray_worker_peak, args=(stop, ray_peak), daemon=True)
+    if engine == "ray":
+        sampler.start()
+    t0 = time.perf_counter()
+    if stage == "augment":
+        from rrs.augment import AugmentConfig, augment
+
+        s = augment(AugmentConfig(src=src, out=out, engine=engine, workers=2, progress=False))
+        frames = s.frames
+    else:
+        from annotators.annotate import AnnotateConfig, annotate
+
+        a = annotate(AnnotateConfig(src=src, out=out, registry="tabletop", progress=False))
+        frames = a.frames
+    wall = time.perf_counter() - t0
+    stop.set()
+    workers = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss / 1024
+    return {
+        "frames": frames,
+        "wall_s": wall,
+        "frames_per_s": frames / wall,
+        "driver_mib": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024,
+        "worker_mib": max(workers, ray_peak[0]),
+    }
+
+
+def measure(stage: str, src: Path, work: Path, engine: str, cap_gib: float) -> str:
+    out = work / f"out_{stage}_{src.name}_{engine}"
+    cmd = [sys.executable, __file__, "--child", stage, str(src), str(out), engine, str(cap_gib)]
+    res = subprocess.run(cmd, capture_output=True, text=True)
+    subprocess.run(["rm", "-rf", str(out)], check=False)
+    if res.returncode != 0:
+        last = (res.stderr.strip().splitlines() or ["?"])[-1]
+        return f"{stage:8} {engine:6} {src.name:>16}  failed: {last[:90]}"
+    r = json.loads(res.stdout.strip().splitlines()[-1])
+    return (
+        f"{stage:8} {engine:6} {r['frames']:9.0f} {r['wall_s']:8.1f} {r['frames_per_s']:9.0f}"
+        f" {r['driver_mib']:10.0f} {r['worker_mib']:10.0f}"
+    )
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--work", type=Path, default=None, help="scratch directory (default: temp)")
+    ap.add_argument("--sizes", type=int, nargs="+", default=[30_000, 100_000, 300_000])
+    ap.add_argument("--annotate-sizes", type=int, nargs="+", default=[30_000, 100_000])
+    ap.add_argument("--ray-size", type=int, default=30_000, help="size also run on Ray")
+    ap.add_argument("--cap-gib", type=float, default=16.0, help="data-segment cap per run")
+    ap.add_argument("--child", nargs=5, help=argparse.SUPPRESS)
+    args = ap.parse_args()
+    if args.child:
+        stage, src, out, engine, cap = args.child
+        print(json.dumps(child(stage, Path(src), Path(out), engine, float(cap))))
+        return
+    os.environ.setdefault("MUJOCO_GL", "egl")
+    work = args.work or Path(tempfile.mkdtemp(prefix="bench_scale_"))
+    work.mkdir(parents=True, exist_ok=True)
+    labelled = make_demo(work)
+    demo = work / "demo"
+    print(f"scale benchmark ({os.cpu_count()} CPUs; 2 workers; {args.cap_gib:g} GiB cap per run)")
+    print(f"{'stage':8} {'engine':6} {'frames':>9} {'wall s':>8} {'frames/s':>9}"
+          f" {'driver MiB':>10} {'worker MiB':>10}")  # fmt: skip
+    runs = [("augment", labelled, n) for n in args.sizes]
+    runs += [("annotate", demo, n) for n in args.annotate_sizes]
+    for stage, base, n in runs:
+        copies = max(1, round(n / EPISODE_FRAMES))
+        src = replicate(base, work / f"{base.name}_x{copies}", copies)
+        engines = ["local", "ray"] if n == args.ray_size else ["local"]
+        for engine in engines:
+            if stage == "annotate" and engine == "ray":
+                continue  # annotate runs in one process (its engine is not wired yet)
+            print(measure(stage, src, work, engine, args.cap_gib), flush=True)
+
+
+if __name__ == "__main__":
+    main()
