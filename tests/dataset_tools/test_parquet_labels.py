@@ -1,0 +1,98 @@
+"""The pyarrow label-column writer: what lerobot's add_features writes, without its copies."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from dataset_tools.lerobot_io import DatasetWriter, open_dataset
+from dataset_tools.parquet_labels import write_label_columns
+from rrs.errors import DatasetError
+
+LENGTHS = (5, 7)
+FEATURES = {
+    "observation.state": {"dtype": "float32", "shape": (3,), "names": None},
+    "action": {"dtype": "float32", "shape": (2,), "names": None},
+}
+LABELS = {
+    "label.subtask": {"dtype": "int64", "shape": (1,), "names": None},
+    "label.plan": {"dtype": "float32", "shape": (24,), "names": None},
+    "label.segmentation.top": {"dtype": "uint8", "shape": (12,), "names": None},
+}
+
+
+@pytest.fixture(scope="module")
+def source(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    out = tmp_path_factory.mktemp("plabels") / "src"
+    rng = np.random.default_rng(0)
+    with DatasetWriter(out, fps=10, features=FEATURES) as w:
+        for n in LENGTHS:
+            w.add_episode(
+                ({"observation.state": rng.normal(size=3).astype(np.float32),
+                  "action": rng.normal(size=2).astype(np.float32)} for _ in range(n)),
+                task="reach",
+            )  # fmt: skip
+    return out
+
+
+def _columns(n: int, seed: int) -> dict[str, np.ndarray]:
+    rng = np.random.default_rng(seed)
+    return {
+        "label.subtask": rng.integers(0, 4, n),
+        "label.plan": rng.normal(size=(n, 24)).astype(np.float32),
+        "label.segmentation.top": rng.integers(0, 9, (n, 12)).astype(np.uint8),
+    }
+
+
+def _loaded(root: Path) -> dict[str, np.ndarray]:
+    hf = open_dataset(root).hf_dataset.with_format("numpy")
+    return {k: np.asarray(hf[k]) for k in hf.column_names}
+
+
+def test_columns_match_lerobot_add_features_and_sources_keep_their_values(
+    source: Path, tmp_path: Path
+) -> None:
+    tools = pytest.importorskip("lerobot.datasets.dataset_tools")
+    n = sum(LENGTHS)
+    cols = _columns(n, 1)
+    write_label_columns(source, tmp_path / "ours", infos=LABELS, columns=cols)
+    add = {k: (v if v.ndim == 1 else _objects(v), LABELS[k]) for k, v in cols.items()}
+    tools.add_features(open_dataset(source), add, output_dir=tmp_path / "lerobot")
+    ours, theirs, src = (_loaded(p) for p in (tmp_path / "ours", tmp_path / "lerobot", source))
+    assert sorted(ours) == sorted(theirs)
+    for k in theirs:
+        assert ours[k].dtype == theirs[k].dtype, k
+        np.testing.assert_array_equal(ours[k], theirs[k], err_msg=k)
+    for k in src:
+        np.testing.assert_array_equal(ours[k], src[k], err_msg=k)
+    info = json.loads((tmp_path / "ours/meta/info.json").read_text())
+    assert info["features"]["label.plan"]["shape"] == [24]
+    assert (tmp_path / "ours/meta/episodes").is_dir()
+
+
+def _objects(v: np.ndarray) -> np.ndarray:
+    col = np.empty(len(v), dtype=object)
+    col[:] = list(v)
+    return col
+
+
+def test_replacing_a_column_keeps_one_copy_with_the_new_values(
+    source: Path, tmp_path: Path
+) -> None:
+    n = sum(LENGTHS)
+    write_label_columns(source, tmp_path / "a", infos=LABELS, columns=_columns(n, 1))
+    new = _columns(n, 2)
+    write_label_columns(tmp_path / "a", tmp_path / "b", infos=LABELS, columns=new)
+    got = _loaded(tmp_path / "b")
+    assert list(got).count("label.plan") == 1
+    np.testing.assert_array_equal(got["label.plan"], new["label.plan"])
+    np.testing.assert_array_equal(got["label.subtask"], new["label.subtask"])
+
+
+def test_a_column_of_the_wrong_length_names_the_feature(source: Path, tmp_path: Path) -> None:
+    cols = _columns(sum(LENGTHS) - 1, 1)
+    with pytest.raises(DatasetError, match="label.subtask has 11 rows, the dataset 12"):
+        write_label_columns(source, tmp_path / "bad", infos=LABELS, columns=cols)
