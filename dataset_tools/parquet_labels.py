@@ -69,13 +69,13 @@ def write_label_columns(
     Raises:
         DatasetError: A column's length or width does not match the dataset.
     """
-    pa, pq = require("pyarrow"), require("pyarrow.parquet")
+    pq = require("pyarrow.parquet")
     utils = require("lerobot.datasets.utils")
     info = json.loads((src / "meta" / "info.json").read_text())
     shutil.copytree(src, dst, ignore=lambda d, _names: ["data"] if Path(d) == src else [])
     features = {**info["features"], **{k: dict(v) for k, v in infos.items()}}
-    for k, v in features.items():
-        v["shape"] = list(v["shape"])
+    for entry in features.values():
+        entry["shape"] = list(entry["shape"])
     info["features"] = features
     hf = utils.get_hf_features_from_features(_lerobot_features(info))
     schema = hf.arrow_schema
