@@ -9,25 +9,38 @@ with ``J^+`` the undamped pseudo-inverse, so the posture term stays in the
 nullspace; then ``dq`` is capped to ``max_step`` (inf-norm) and ``q + dq`` is clamped to the joint
 limits. Joints resting on a limit whose step points outward are frozen (their Jacobian
 columns zeroed) and the step recomputed, so the other joints take over the motion.
+
+Arms with fewer than 6 joints (e.g. the 5-joint SO-101) take the task-priority step of
+:mod:`rrs.ik_priority` instead: position is held exactly and orientation as far as the arm
+allows. Such a solve ends :attr:`IKStatus.ORIENTATION_LIMITED` when the position is met
+and the orientation cannot improve any more; ``rotation_error`` is then the residual.
 """
 
 from __future__ import annotations
 
 import enum
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
 
 from rrs._optional import require
 from rrs.errors import ConfigError
+from rrs.ik_priority import priority_step
 from rrs.robot import RobotModel
+
+#: Rotation (rad) a nullspace step must still achieve for the orientation to count as
+#: improving (reduced arms).
+ROTATION_STALL = 1e-6
 
 
 class IKStatus(enum.Enum):
     """Outcome of an IK solve."""
 
     CONVERGED = "converged"
+    #: Position met; the orientation is the closest the arm (fewer than 6 joints) reaches.
+    ORIENTATION_LIMITED = "orientation_limited"
     MAX_ITERATIONS = "max_iterations"
 
 
@@ -72,7 +85,8 @@ class IKResult:
         status: Whether the tolerances were met.
         q: Final configuration, shape (n,), rad; always inside the joint limits.
         position_error: Final EE position error norm, m.
-        rotation_error: Final EE rotation error angle, rad.
+        rotation_error: Final EE rotation error angle, rad (for
+            :attr:`IKStatus.ORIENTATION_LIMITED`: the residual the arm cannot remove).
         iterations: Iterations used.
     """
 
@@ -84,7 +98,13 @@ class IKResult:
 
     @property
     def converged(self) -> bool:
-        """Whether the solve met both tolerances."""
+        """Whether the solve met its goal: both tolerances, or (arms with fewer than 6
+        joints) the position tolerance with the orientation at the arm's best."""
+        return self.status in (IKStatus.CONVERGED, IKStatus.ORIENTATION_LIMITED)
+
+    @property
+    def exact(self) -> bool:
+        """Whether both the position and the rotation tolerance were met."""
         return self.status is IKStatus.CONVERGED
 
 
@@ -151,6 +171,8 @@ def solve_ik(
     r_target = _quat_matrix(quat)
     weights = np.array([1.0, 1.0, 1.0] + [config.rotation_weight] * 3)
     eye = np.eye(robot.nq)
+    reduced = robot.nq < 6
+    stalled = False
     dp: NDArray[np.float64] = np.zeros(3)
     dr: NDArray[np.float64] = np.zeros(3)
     it = 0
@@ -158,24 +180,19 @@ def solve_ik(
         jac = robot.jacobian(q)
         p, r = robot.ee_placement()
         dp, dr = p_target - p, _rot_error(r_target, r)
-        if np.linalg.norm(dp) <= config.position_tolerance and (
-            np.linalg.norm(dr) <= config.rotation_tolerance
-        ):
+        pos_ok = np.linalg.norm(dp) <= config.position_tolerance
+        if pos_ok and np.linalg.norm(dr) <= config.rotation_tolerance:
             return IKResult(IKStatus.CONVERGED, q, float(np.linalg.norm(dp)),
+                            float(np.linalg.norm(dr)), it)  # fmt: skip
+        if pos_ok and stalled:
+            return IKResult(IKStatus.ORIENTATION_LIMITED, q, float(np.linalg.norm(dp)),
                             float(np.linalg.norm(dr)), it)  # fmt: skip
         if it == config.max_iterations:
             break
-        err = weights * np.concatenate([dp, dr])
-        jw = weights[:, None] * jac
-        for _ in range(2):
-            dq = _dls_step(jw, err, config.damping)
-            null = eye - _pinv(jw) @ jw
-            dq += null @ (config.posture_gain * (posture - q))
-            blocked = ((q <= lim.lower) & (dq < 0)) | ((q >= lim.upper) & (dq > 0))
-            if not blocked.any():
-                break
-            jw = jw.copy()
-            jw[:, blocked] = 0.0
+        if reduced:
+            dq, stalled = _reduced_step(jac, dp, dr, q, lim, config)
+        else:
+            dq = _full_step(jac, weights * np.concatenate([dp, dr]), q, posture, lim, config, eye)
         peak = np.max(np.abs(dq))
         if peak > config.max_step:
             dq *= config.max_step / peak
@@ -184,15 +201,52 @@ def solve_ik(
                     float(np.linalg.norm(dr)), it)  # fmt: skip
 
 
+def _blocked(q: NDArray[np.float64], dq: NDArray[np.float64], lim: Any) -> NDArray[np.bool_]:
+    return np.asarray(((q <= lim.lower) & (dq < 0)) | ((q >= lim.upper) & (dq > 0)))
+
+
+def _full_step(jac: NDArray[np.float64], err: NDArray[np.float64], q: NDArray[np.float64],
+               posture: NDArray[np.float64], lim: Any, config: IKConfig,
+               eye: NDArray[np.float64]) -> NDArray[np.float64]:  # fmt: skip
+    """Weighted DLS step plus the nullspace posture pull (6+ joints)."""
+    weights = np.array([1.0, 1.0, 1.0] + [config.rotation_weight] * 3)
+    jw = weights[:, None] * jac
+    for _ in range(2):
+        dq = _dls_step(jw, err, config.damping)
+        null = eye - _pinv(jw) @ jw
+        dq += null @ (config.posture_gain * (posture - q))
+        blocked = _blocked(q, dq, lim)
+        if not blocked.any():
+            break
+        jw = jw.copy()
+        jw[:, blocked] = 0.0
+    return dq
+
+
+def _reduced_step(jac: NDArray[np.float64], dp: NDArray[np.float64], dr: NDArray[np.float64],
+                  q: NDArray[np.float64], lim: Any,
+                  config: IKConfig) -> tuple[NDArray[np.float64], bool]:  # fmt: skip
+    """Task-priority step (fewer than 6 joints); also whether the orientation has stalled."""
+    jac = jac.copy()
+    for _ in range(2):
+        step = priority_step(jac, dp, dr, damping=config.damping,
+                             rotation_weight=config.rotation_weight)  # fmt: skip
+        blocked = _blocked(q, step.dq, lim)
+        if not blocked.any():
+            break
+        jac[:, blocked] = 0.0
+    return step.dq, step.rotation_gain < ROTATION_STALL
+
+
 @dataclass(frozen=True)
 class IKPathResult:
     """IK along a sequence of poses.
 
     Attributes:
         q: Solutions, shape (N, nq), rad.
-        converged: Per-pose convergence flags, shape (N,).
+        converged: Per-pose flags, shape (N,): :attr:`IKResult.converged` of each solve.
         position_error: Per-pose position error, shape (N,), m.
-        rotation_error: Per-pose rotation error, shape (N,), rad.
+        rotation_error: Per-pose rotation error (residual), shape (N,), rad.
         iterations: Total iterations over the path.
     """
 
