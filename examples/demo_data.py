@@ -17,13 +17,25 @@ import numpy as np
 from tqdm import tqdm
 
 from dataset_tools.lerobot_io import DatasetWriter, check_output_path, to_rgb_ids
-from dataset_tools.rain_meta import RAIN_DIR, RainMeta, Subtask, write_rain_meta
+from dataset_tools.rain_meta import RAIN_DIR, ActionSpace, RainMeta, Subtask, write_rain_meta
 from examples import scene
 from examples.cameras import camera_calibration
 from examples.demonstrator import Demonstrator, DemoStatus, Episode
 from examples.sim import CAMERAS, STATE_SPEC, TabletopSim
 from examples.tasks import FAMILIES, make_task, sample_layout
 from rrs.errors import ConfigError, RainError, choice_error
+from rrs.robots import PRESETS
+
+ROBOTS: tuple[str, ...] = ("panda",)
+ACTION_SPACES: tuple[str, ...] = ("ee_delta", "joint")
+PANDA = PRESETS["panda"]
+#: Joint-absolute Panda actions: 7 joint targets (rad) + commanded finger width (m).
+PANDA_JOINT_SPACE = ActionSpace(kind="joint_absolute", pos_scale=1.0, rot_scale=1.0,
+                                gripper_open=PANDA.gripper_open,
+                                gripper_closed=PANDA.gripper_closed)  # fmt: skip
+#: Component names of ``observation.state`` and joint-absolute ``action`` (the ``panda``
+#: robot preset's joint and gripper features).
+PANDA_JOINT_NAMES: tuple[str, ...] = (*PANDA.joint_features, PANDA.gripper_feature)
 
 
 @dataclass(frozen=True)
@@ -39,6 +51,12 @@ class DemoDataConfig:
         max_attempts: Attempts per episode before giving up.
         overwrite: Replace an existing ``out``.
         progress: Show a progress bar.
+        robot: The arm (:data:`ROBOTS`).
+        action_space: ``"ee_delta"`` (LIBERO convention) or ``"joint"`` (joint-absolute
+            targets, state and action both named :data:`PANDA_JOINT_NAMES`).
+        like_recording: Write what a real recording has: no simulator segmentation, no
+            subtask table, objects or cameras in ``meta/rain``; ``label.sim_state``, the
+            scene and the action space stay so that physics replay works.
     """
 
     out: Path
@@ -49,8 +67,15 @@ class DemoDataConfig:
     max_attempts: int = 5
     overwrite: bool = False
     progress: bool = True
+    robot: str = "panda"
+    action_space: str = "ee_delta"
+    like_recording: bool = False
 
     def __post_init__(self) -> None:
+        if self.robot not in ROBOTS:
+            raise choice_error("robot", self.robot, ROBOTS)
+        if self.action_space not in ACTION_SPACES:
+            raise choice_error("action_space", self.action_space, ACTION_SPACES)
         if self.episodes < 1:
             raise ConfigError(f"episodes={self.episodes}: must be at least 1")
         if not 16 <= self.resolution <= 640:
@@ -90,31 +115,40 @@ class DemoDataSummary:
         return "\n".join(lines)
 
 
-def features(resolution: int, state_size: int) -> dict[str, dict[str, Any]]:
-    """The demo dataset's lerobot features."""
+def action_space(cfg: DemoDataConfig) -> ActionSpace:
+    """The recorded action convention of ``cfg``."""
+    return PANDA_JOINT_SPACE if cfg.action_space == "joint" else ActionSpace()
+
+
+def features(resolution: int, state_size: int, *, joint: bool = False,
+             segmentation: bool = True) -> dict[str, dict[str, Any]]:  # fmt: skip
+    """The demo dataset's lerobot features (joint-absolute actions when ``joint``)."""
     img = {"shape": (resolution, resolution, 3), "names": ["height", "width", "channels"]}
     feats: dict[str, dict[str, Any]] = {}
     for cam in CAMERAS:
         feats[f"observation.images.{cam}"] = {"dtype": "video", **img}
-    joints = [f"panda_joint{i}" for i in range(1, 8)]
     feats["observation.state"] = {"dtype": "float32", "shape": (8,),
-                                  "names": [*joints, "gripper_width"]}  # fmt: skip
-    feats["action"] = {"dtype": "float32", "shape": (7,),
-                       "names": ["dx", "dy", "dz", "drx", "dry", "drz", "gripper"]}  # fmt: skip
-    for cam in CAMERAS:
+                                  "names": list(PANDA_JOINT_NAMES)}  # fmt: skip
+    feats["action"] = (
+        {"dtype": "float32", "shape": (8,), "names": list(PANDA_JOINT_NAMES)} if joint else
+        {"dtype": "float32", "shape": (7,),
+         "names": ["dx", "dy", "dz", "drx", "dry", "drz", "gripper"]}
+    )  # fmt: skip
+    for cam in CAMERAS if segmentation else ():
         feats[f"label.segmentation.{cam}"] = {"dtype": "image", **img}
     feats["label.sim_state"] = {"dtype": "float64", "shape": (state_size,), "names": None}
     return feats
 
 
-def _frames(ep: Episode) -> list[dict[str, Any]]:
+def _frames(ep: Episode, segmentation: bool = True) -> list[dict[str, Any]]:
     rows = []
     for f, action in zip(ep.frames, ep.actions, strict=True):
         row: dict[str, Any] = {"observation.state": f.state, "action": action,
                                "label.sim_state": f.sim_state}  # fmt: skip
         for cam in CAMERAS:
             row[f"observation.images.{cam}"] = f.rgb[cam]
-            row[f"label.segmentation.{cam}"] = to_rgb_ids(f.instances[cam])
+            if segmentation:
+                row[f"label.segmentation.{cam}"] = to_rgb_ids(f.instances[cam])
         rows.append(row)
     return rows
 
@@ -128,24 +162,26 @@ def _meta(sim: TabletopSim, episodes: list[Episode], cfg: DemoDataConfig) -> Rai
         for i, ep in enumerate(episodes)
         for j, s in enumerate(ep.subtasks)
     ]
-    res = cfg.resolution
+    res, real = cfg.resolution, cfg.like_recording
     return RainMeta(
-        objects={v: k for k, v in scene.INSTANCE_IDS.items()},
-        robot={"name": "franka_panda", "urdf": "example-robot-data:panda_description/urdf/"
-               "panda.urdf", "ee_frame": "panda_hand_tcp",
-               "arm_joints": list(scene.ARM_JOINTS), "state_gripper": "finger width (m)"},
-        shapes={f"label.segmentation.{c}": [res, res, 1] for c in CAMERAS},
-        cameras=camera_calibration(sim, res),
+        objects={} if real else {v: k for k, v in scene.INSTANCE_IDS.items()},
+        action_space=action_space(cfg),
+        robot=PANDA.to_dict(),
+        shapes={} if real else {f"label.segmentation.{c}": [res, res, 1] for c in CAMERAS},
+        cameras={} if real else camera_calibration(sim, res),
         extra={
             "source": "simulation",
-            "segmentation_storage": "instance id replicated in the 3 image channels",
+            **({} if real else {
+                "segmentation_storage": "instance id replicated in the 3 image channels"}),
             "sim_state_spec": str(STATE_SPEC).split(".")[-1],
-            "generator": {"seed": cfg.seed, "resolution": res, "families": list(cfg.families)},
+            "generator": {"seed": cfg.seed, "resolution": res, "families": list(cfg.families),
+                          "robot": cfg.robot, "action_space": cfg.action_space,
+                          "like_recording": real},
             "episodes": [{"episode": i, "family": ep.task.family,
                           "instruction": ep.task.instruction, "layout": asdict(ep.layout)}
                          for i, ep in enumerate(episodes)],  # fmt: skip
         },
-        subtasks=subtasks,
+        subtasks=[] if real else subtasks,
     )
 
 
@@ -156,11 +192,13 @@ def generate(cfg: DemoDataConfig) -> DemoDataSummary:
     summary = DemoDataSummary(out=str(out))
     discarded: Counter[str] = Counter()
     with TabletopSim() as sim:
-        demo = Demonstrator(sim, render_size=cfg.resolution)
-        state_size = len(sim.get_state())
+        demo = Demonstrator(sim, render_size=cfg.resolution, action_space=action_space(cfg))
+        state_size, seg = len(sim.get_state()), not cfg.like_recording
+        feats = features(cfg.resolution, state_size, joint=cfg.action_space == "joint",
+                         segmentation=seg)  # fmt: skip
         written: list[Episode] = []
         bar = tqdm(total=cfg.episodes, desc="demo episodes", unit="ep", disable=not cfg.progress)
-        with DatasetWriter(out, fps=sim.fps, features=features(cfg.resolution, state_size),
+        with DatasetWriter(out, fps=sim.fps, features=feats,
                            repo_id=f"rain/{out.name}", robot_type="franka_panda",
                            overwrite=cfg.overwrite) as writer:  # fmt: skip
             for i in range(cfg.episodes):
@@ -177,7 +215,7 @@ def generate(cfg: DemoDataConfig) -> DemoDataSummary:
                     raise RainError(f"episode {i} ({fam}): {cfg.max_attempts} attempts failed; "
                                     f"last: {ep.reason}")  # fmt: skip
                 tw = time.perf_counter()
-                writer.add_episode(_frames(ep), task.instruction)
+                writer.add_episode(_frames(ep, seg), task.instruction)
                 summary.seconds["write"] = summary.seconds.get("write", 0.0) + (
                     time.perf_counter() - tw)
                 written.append(ep)

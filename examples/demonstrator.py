@@ -49,6 +49,7 @@ class Frame:
     state: NDArray[np.float32]
     sim_state: NDArray[np.float64]
     cmd_pose: tuple[NDArray[np.float64], NDArray[np.float64]]
+    cmd_q: NDArray[np.float64]
     gripper: float
     drawer_opening: float
     rgb: dict[str, NDArray[np.uint8]] = field(default_factory=dict)
@@ -113,7 +114,7 @@ class Demonstrator:
         sim = self.sim
         sim.forward()  # images and predicates must describe the state being stored
         frame = Frame(state=sim.robot_state(), sim_state=sim.get_state(),
-                      cmd_pose=self.robot.fk(self._q), gripper=self._grip,
+                      cmd_pose=self.robot.fk(self._q), cmd_q=self._q.copy(), gripper=self._grip,
                       drawer_opening=sim.drawer_opening)  # fmt: skip
         if self.render_size is not None:
             t0 = time.perf_counter()
@@ -222,7 +223,7 @@ class Demonstrator:
                 else:
                     inter, held = self._close_drawer(), ""
                 episode.subtasks.append(SubtaskRecord(st, start, self.frame - 1, inter, held))
-            final_pose = self._ee()
+            final_pose, final_q = self._ee(), self._q.copy()
             self._recording = False
             pos, quat = final_pose
             self._line(np.array([pos[0], pos[1], LIFT_HEIGHT]), quat, self._grip, slow=0.6)
@@ -235,6 +236,9 @@ class Demonstrator:
             episode.status, episode.reason = DemoStatus.TASK_FAILED, str(exc)
             return episode
         episode.frames = self._frames
+        if self.space.kind == "joint_absolute":
+            episode.actions = joint_actions(self._frames, final_q, self.space)
+            return episode
         poses = [f.cmd_pose for f in self._frames] + [final_pose]
         grip = np.array([f.gripper for f in self._frames])
         actions = ee_delta_actions(np.array([p for p, _ in poses]), np.array([q for _, q in poses]),
@@ -250,6 +254,17 @@ class Demonstrator:
 
 class _TaskFailure(Exception):
     """Internal: the simulator judged a subtask as failed."""
+
+
+def joint_actions(frames: list[Frame], final_q: NDArray[np.float64],
+                  space: ActionSpace) -> NDArray[np.float32]:  # fmt: skip
+    """Joint-absolute actions (T, 8): the commanded joints of frame k + 1 (rad) and the
+    commanded finger width (m) of frame k (``space.gripper_open`` open, ``gripper_closed``
+    closed); the last frame's joints are the final commanded joints."""
+    q = np.array([f.cmd_q for f in frames[1:]] + [final_q])
+    closed = np.array([f.gripper for f in frames]) > 0
+    grip = np.where(closed, space.gripper_closed, space.gripper_open)
+    return np.column_stack([q, grip]).astype(np.float32)
 
 
 def _yaw(quat: NDArray[np.float64]) -> float:

@@ -39,3 +39,30 @@ def augmented(labelled: Path, tmp_path_factory: pytest.TempPathFactory) -> Path:
     out = tmp_path_factory.mktemp("augmented") / "demo_rrs"
     augment(AugmentConfig(src=labelled, out=out, progress=False))
     return out
+
+
+@pytest.fixture(scope="session")
+def panda_joint_dataset(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """Three Panda episodes (one per family) with joint-absolute actions, 64 px, seed 0."""
+    from examples.demo_data import DemoDataConfig, generate
+
+    out = tmp_path_factory.mktemp("panda_joint") / "panda_joint"
+    generate(DemoDataConfig(out=out, episodes=3, seed=0, resolution=64, progress=False,
+                            action_space="joint"))  # fmt: skip
+    return out
+
+
+@pytest.fixture(scope="session")
+def panda_joint_recording(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """The first two episodes of ``panda_joint_dataset`` written like a real recording
+    (``rrs demo-data --action-space joint --like-recording``): no segmentation, no subtask
+    table; ``label.sim_state`` and the scene kept."""
+    from rrs.cli import main
+
+    out = tmp_path_factory.mktemp("panda_joint_rec") / "panda_joint_rec"
+    code = main(["demo-data", "--out", str(out), "--episodes", "2", "--seed", "0",
+                 "--resolution", "64", "--action-space", "joint", "--like-recording",
+                 "--quiet"])  # fmt: skip
+    if code != 0:
+        raise RuntimeError(f"rrs demo-data exited {code}")
+    return out

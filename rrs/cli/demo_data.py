@@ -16,7 +16,8 @@ def cmd_demo_data(args: argparse.Namespace) -> Any:
     cfg = DemoDataConfig(
         out=Path(args.out), episodes=args.episodes, seed=args.seed, resolution=args.resolution,
         families=tuple(args.families) if args.families else DemoDataConfig.families,
-        overwrite=args.overwrite, progress=not args.quiet,
+        overwrite=args.overwrite, progress=not args.quiet, robot=args.robot,
+        action_space=args.action_space, like_recording=args.like_recording,
     )  # fmt: skip
     summary = generate(cfg)
     print(summary.to_text())
@@ -36,6 +37,12 @@ def register_demo_data(sub: Any) -> None:
         default=None,
         help="task families (default: all: place_one place_two drawer_store)",
     )
+    demo.add_argument("--robot", default="panda", help="arm in the scene: panda")
+    demo.add_argument("--action-space", default="ee_delta", choices=("ee_delta", "joint"),
+                      help="recorded actions: EE-delta (LIBERO) or joint-absolute targets")
+    demo.add_argument("--like-recording", action="store_true",
+                      help="no simulator segmentation or subtask table (like a real recording);"
+                           " label.sim_state and the scene stay for physics replay")
     add_overwrite_option(demo)
     add_quiet_option(demo)
     add_json_option(demo)

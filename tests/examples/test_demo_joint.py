@@ -1,0 +1,127 @@
+"""Joint-absolute demonstrations (``--action-space joint``) and ``--like-recording`` output."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pyarrow.parquet as pq
+import pytest
+
+from dataset_tools.rain_meta import RAIN_DIR, ActionSpace, read_rain_meta
+from examples.joint_controller import JointPositionController
+from examples.sim import TabletopSim
+from rrs.errors import ConfigError
+from rrs.robot import RobotModel
+from rrs.robots import PRESETS
+
+pytestmark = pytest.mark.slow
+
+NAMES = [*PRESETS["panda"].joint_features, PRESETS["panda"].gripper_feature]
+
+
+def _table(root: Path) -> pd.DataFrame:
+    files = sorted((root / "data").rglob("*.parquet"))
+    return pd.concat([pq.read_table(f).to_pandas() for f in files], ignore_index=True)
+
+
+def _episodes(root: Path):
+    return _table(root).groupby("episode_index")
+
+
+def test_features_action_space_and_robot(panda_joint_dataset: Path) -> None:
+    from lerobot.datasets.lerobot_dataset import LeRobotDataset
+
+    ds = LeRobotDataset("rain/panda_joint", root=panda_joint_dataset, video_backend="pyav")
+    feats = ds.meta.features
+    assert feats["action"]["names"] == NAMES and tuple(feats["action"]["shape"]) == (8,)
+    assert feats["observation.state"]["names"] == NAMES
+    assert tuple(ds[3]["action"].shape) == (8,)
+    meta = read_rain_meta(panda_joint_dataset)
+    space = meta.action_space
+    assert space.kind == "joint_absolute"
+    assert (space.gripper_open, space.gripper_closed) == (0.08, 0.0)
+    assert meta.robot["name"] == "panda" and meta.robot["joint_units"] == "rad"
+    assert {s.action_type for s in meta.subtasks} == {"grasp", "release", "close"}
+
+
+def test_actions_are_the_next_frames_joint_targets(panda_joint_dataset: Path) -> None:
+    """a_k[:7] is the commanded q of frame k + 1: the measured state of k + 1 follows it
+    within the controller's tracking error (5 mrad in free space; pushing the drawer shut
+    the fingers meet the front before the targets do, up to 30 mrad), and the gripper
+    command switches exactly at the subtask table's grasp and release interaction frames."""
+    meta = read_rain_meta(panda_joint_dataset)
+    for ep, d in _episodes(panda_joint_dataset):
+        st, act = np.stack(d["observation.state"].values), np.stack(d["action"].values)
+        lag = np.abs(act[:-1, :7] - st[1:, :7]).max()
+        has_close = any(s.action_type == "close" for s in meta.episode_subtasks(int(ep)))
+        assert lag < (0.03 if has_close else 0.005), ep
+        assert set(np.unique(act[:, 7]).tolist()) <= {0.0, np.float32(0.08)}
+        for s in meta.episode_subtasks(int(ep)):
+            k = s.interaction_frame
+            if s.action_type == "grasp":
+                assert act[k - 1, 7] == np.float32(0.08) and act[k, 7] == 0.0, (ep, s)
+                assert 0.005 < st[s.end, 7] < 0.07  # the fingers rest on the object
+            elif s.action_type == "release":
+                assert act[k - 1, 7] == 0.0 and act[k, 7] == np.float32(0.08), (ep, s)
+
+
+def test_replaying_joint_actions_repeats_each_demo(panda_joint_dataset: Path) -> None:
+    meta = read_rain_meta(panda_joint_dataset)
+    robot = RobotModel.panda()
+    with TabletopSim() as sim:
+        for ep, d in _episodes(panda_joint_dataset):
+            st = np.stack(d["observation.state"].values).astype(float)
+            sim.set_state(np.asarray(d.iloc[0]["label.sim_state"]))
+            ctl = JointPositionController(sim, meta.action_space, robot=robot)
+            err = []
+            for k, a in enumerate(np.stack(d["action"].values)[:-1]):
+                ctl.step(a)
+                err.append(np.abs(sim.robot_state()[:7] - st[k + 1, :7]).max())
+            assert max(err) < 2e-3, ep  # rad: interpolated targets vs TOPP-RA samples
+            for s in meta.episode_subtasks(int(ep)):
+                if s.action_type != "grasp":
+                    assert sim.subtask_done(s.action_type, s.target, s.held_object), (ep, s)
+
+
+def test_a_displaced_object_makes_the_joint_replay_fail(panda_joint_dataset: Path) -> None:
+    meta = read_rain_meta(panda_joint_dataset)
+    ep, d = next(iter(_episodes(panda_joint_dataset)))
+    grasp, release = meta.episode_subtasks(int(ep))[:2]
+    with TabletopSim() as sim:
+        sim.set_state(np.asarray(d.iloc[0]["label.sim_state"]))
+        adr = sim.model.joint(f"{grasp.target}_free").qposadr[0]
+        sim.data.qpos[adr + 1] += 0.08  # 8 cm sideways: the recorded grasp closes on air
+        sim.forward()
+        JointPositionController(sim, meta.action_space).run(np.stack(d["action"].values))
+        assert not sim.subtask_done("release", release.target, release.held_object)
+
+
+def test_bad_joint_action_is_rejected(panda_joint_dataset: Path) -> None:
+    meta = read_rain_meta(panda_joint_dataset)
+    with TabletopSim() as sim:
+        ctl = JointPositionController(sim, meta.action_space)
+        with pytest.raises(ConfigError, match="8 finite numbers"):
+            ctl.step(np.zeros(7))
+        with pytest.raises(ConfigError, match="joint_absolute"):
+            JointPositionController(sim, ActionSpace())  # the EE-delta default
+
+
+def test_like_recording_has_no_simulator_labels(
+    panda_joint_recording: Path, panda_joint_dataset: Path
+) -> None:
+    """Same seed, same motions; only what a real recording lacks is gone."""
+    info = json.loads((panda_joint_recording / "meta/info.json").read_text())
+    assert not [k for k in info["features"] if k.startswith("label.segmentation")]
+    assert "label.sim_state" in info["features"]
+    meta = read_rain_meta(panda_joint_recording)
+    assert meta.subtasks == [] and meta.objects == {} and meta.cameras == {}
+    assert meta.action_space.kind == "joint_absolute"
+    assert (panda_joint_recording / RAIN_DIR / "scene.xml").is_file()
+    rec, full = _table(panda_joint_recording), _table(panda_joint_dataset)
+    full = full[full["episode_index"] < 2]
+    for key in ("observation.state", "action", "label.sim_state"):
+        a, b = np.stack(rec[key].values), np.stack(full[key].values)
+        assert a.tobytes() == b.tobytes(), key
