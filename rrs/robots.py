@@ -257,6 +257,7 @@ PRESETS: dict[str, RobotSpec] = {
         base_frame="base_link",
     ),
 }
+ROBOT_PRESETS = PRESETS  # the name rrs exports
 ROBOT_ALIASES = {"franka_panda": "panda", "so101_follower": "so101", "so_101": "so101"}
 
 

@@ -27,6 +27,7 @@ from rrs.cli.options import (
     add_overwrite_option,
     add_quiet_option,
 )
+from rrs.cli.robot_options import add_robot_options, robot_from_args
 
 
 def cmd_augment(args: argparse.Namespace) -> Any:
@@ -56,13 +57,26 @@ def cmd_augment(args: argparse.Namespace) -> Any:
         progress=not args.quiet,
     )
     merge = [Path(m) for m in args.merge] if args.merge else None
-    summary = annotate_then_augment(cfg, registry=args.registry, merge=merge)
+    summary = annotate_then_augment(
+        cfg,
+        registry=args.registry,
+        merge=merge,
+        boxes=args.boxes,
+        robot=robot_from_args(args),
+        action_space=args.action_space,
+    )
     print(summary.to_text())
     return summary
 
 
 def annotate_then_augment(
-    cfg: AugmentConfig, *, registry: str | None = None, merge: list[Path] | None = None
+    cfg: AugmentConfig,
+    *,
+    registry: str | None = None,
+    merge: list[Path] | None = None,
+    boxes: str | None = None,
+    robot: Any = None,
+    action_space: str | None = None,
 ) -> AugmentSummary:
     """:func:`rrs.augment.augment` on ``cfg.src``, annotated first when it has no labels.
 
@@ -70,6 +84,9 @@ def annotate_then_augment(
         cfg: The augment options; its ``src`` may be unlabelled.
         registry: Task registry for annotating an unlabelled source (``rrs annotate
             --registry``).
+        boxes: Mask seed boxes for annotating an unlabelled source (``--boxes``).
+        robot: :class:`rrs.robots.RobotSpec` for annotating (``None``: the dataset's).
+        action_space: ``ee_delta`` / ``joint_absolute`` for annotating (``None``: detected).
         merge: Shard directories to join instead of computing (see ``augment``).
 
     Returns:
@@ -100,7 +117,8 @@ def annotate_then_augment(
     tmp = out.with_name(f".{out.name}.annotate-{os.getpid()}")
     t0 = time.perf_counter()
     try:
-        annotate(AnnotateConfig(src=src, out=tmp, registry=registry, overwrite=True,
+        annotate(AnnotateConfig(src=src, out=tmp, registry=registry, boxes=boxes, robot=robot,
+                                action_space=action_space, overwrite=True,
                                 progress=cfg.progress))  # fmt: skip
         seconds = time.perf_counter() - t0
         summary = augment(dataclasses.replace(cfg, src=tmp, out=out, shard=None), merge=merge)
@@ -159,6 +177,8 @@ def register_augment(sub: Any) -> None:
         help="percentile of the data-derived limits over all episodes (default 99)",
     )
     p.add_argument("--registry", help="task registry for annotating an unlabelled SRC")
+    p.add_argument("--boxes", help="mask seed boxes for annotating an unlabelled SRC")
+    add_robot_options(p)
     add_overwrite_option(p)
     add_quiet_option(p)
     add_json_option(p)

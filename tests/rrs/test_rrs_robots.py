@@ -185,3 +185,16 @@ def test_entry_with_joints_out_of_order_keeps_per_joint_accelerations() -> None:
     assert spec.arm_joints == panda.arm_joints and spec.acceleration == panda.acceleration
     cols = match_joints(spec, [*shuffled, "gripper"])
     assert cols.arm == (1, 0, 2, 3, 4, 5, 6) and cols.gripper == 7
+
+
+def test_robot_options_build_the_spec_and_need_robot() -> None:
+    from rrs.cli import build_parser
+    from rrs.cli.robot_options import robot_from_args
+
+    parse = build_parser().parse_args
+    args = parse(["annotate", "src", "--out", "o", "--robot", "so101", "--gripper-open", "40"])
+    spec = robot_from_args(args)
+    assert spec == resolve_robot("so101", gripper_open=40.0)
+    assert robot_from_args(parse(["augment", "src"])) is None
+    with pytest.raises(ConfigError, match="--ee-frame need --robot"):
+        robot_from_args(parse(["augment", "src", "--ee-frame", "tool0"]))
