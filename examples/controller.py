@@ -3,7 +3,12 @@
 It keeps a *commanded* TCP pose, initialised from the measured pose when it is reset,
 and integrates each action into it (``p += a[:3] * pos_scale``,
 ``R = exp(a[3:6] * rot_scale) R``), exactly how :mod:`examples.demonstrator` recorded the
-actions. Damped least-squares IK (pinocchio, warm-started) turns the commanded pose into
+actions. Before each action the commanded pose is pulled to within ``max_drift`` (2 cm) and
+``max_rot_drift`` (0.2 rad) of the *measured* TCP pose, then the delta is added: LIBERO applies each delta to the measured pose, and
+without a bound a motion blocked by contact (the table, a closed drawer) winds the commanded
+pose up, so that later opposite actions are eaten by the accumulated error (a policy once
+drove the commanded z 15 cm below the table while the TCP sat on it). Free-space tracking
+error is ~2 mm and contact pushes ~1 cm, so the bound leaves recorded replays unchanged. Damped least-squares IK (pinocchio, warm-started) turns the commanded pose into
 joint targets, which are interpolated over the frame's physics steps with a constant
 velocity feed-forward. Replaying a demonstration's actions from its first frame therefore
 repeats the demonstration; replaying a retarget label set executes the synthesised motion.
@@ -24,6 +29,22 @@ from rrs.ik import IKConfig, solve_ik
 from rrs.robot import RobotModel
 
 _IK = IKConfig(max_iterations=50, position_tolerance=2e-4, rotation_tolerance=2e-3)
+#: Largest distance between the commanded and the measured TCP position, m.
+MAX_DRIFT = 0.02
+#: Largest angle between the commanded and the measured TCP orientation, rad.
+MAX_ROT_DRIFT = 0.2
+
+
+def bound_drift(
+    commanded: NDArray[np.float64], measured: NDArray[np.float64], limit: float
+) -> NDArray[np.float64]:
+    """``commanded`` moved onto the ball of radius ``limit`` around ``measured`` if outside.
+
+    Works for positions (3,) in m and for rotation vectors (3,) in rad alike.
+    """
+    offset = np.asarray(commanded, float) - np.asarray(measured, float)
+    norm = float(np.linalg.norm(offset))
+    return measured + offset * (limit / norm) if norm > limit else np.asarray(commanded, float)
 
 
 @dataclass(frozen=True)
@@ -48,10 +69,17 @@ class EEDeltaController:
         sim: The simulator; its state is whatever the caller restored.
         robot: Arm kinematics (default: the Panda from example-robot-data).
         space: The action convention of the dataset.
+        max_drift: Bound on |commanded - measured| TCP position, m (``inf``: no bound).
+        max_rot_drift: Bound on the commanded-to-measured rotation angle, rad.
     """
 
     def __init__(self, sim: TabletopSim, robot: RobotModel | None = None,
-                 space: ActionSpace | None = None) -> None:  # fmt: skip
+                 space: ActionSpace | None = None, *, max_drift: float = MAX_DRIFT,
+                 max_rot_drift: float = MAX_ROT_DRIFT) -> None:  # fmt: skip
+        if not (max_drift > 0 and max_rot_drift > 0):
+            raise ConfigError(f"max_drift={max_drift} m and max_rot_drift={max_rot_drift} rad "
+                              "must be positive")  # fmt: skip
+        self.max_drift, self.max_rot_drift = float(max_drift), float(max_rot_drift)
         self.sim = sim
         self.robot = robot or RobotModel.panda()
         self.space = space or ActionSpace()
@@ -81,6 +109,7 @@ class EEDeltaController:
         a = np.asarray(action, dtype=float)
         if a.shape != (7,) or not np.all(np.isfinite(a)):
             raise ConfigError(f"an EE-delta action is 7 finite numbers, got {a!r}")
+        self._bound_to_measured()
         self._pos = self._pos + a[:3] * self.space.pos_scale
         self._rot = Rotation.from_rotvec(a[3:6] * self.space.rot_scale) * self._rot
         ik = solve_ik(self.robot, self._pos, self._rot.as_quat(), self._q, config=_IK)
@@ -95,6 +124,14 @@ class EEDeltaController:
         measured = self.sim.ee_pose()[0]
         return StepReport(ik.converged, ik.position_error,
                           float(np.linalg.norm(measured - self._pos)))  # fmt: skip
+
+    def _bound_to_measured(self) -> None:
+        """Pull the commanded pose to within the drift bounds of the measured (current) pose."""
+        m_pos, m_quat = self.robot.fk(self.sim.arm_q)
+        self._pos = bound_drift(self._pos, m_pos, self.max_drift)
+        m_rot = Rotation.from_quat(m_quat)
+        err = (self._rot * m_rot.inv()).as_rotvec()
+        self._rot = Rotation.from_rotvec(bound_drift(err, np.zeros(3), self.max_rot_drift)) * m_rot
 
     def run(self, actions: NDArray[np.float64]) -> list[StepReport]:
         """Apply a sequence of actions (T, 7); returns one report per action."""

@@ -51,3 +51,33 @@ def test_bad_action_is_rejected(demo_dataset: Path) -> None:
         c = EEDeltaController(sim)
         with pytest.raises(ConfigError, match="7 finite"):
             c.step(np.array([0.0, np.nan, 0, 0, 0, 0, 1]))
+
+
+def test_a_blocked_downward_command_cannot_wind_the_commanded_pose_up() -> None:
+    """Pressing down on the table for 2 s leaves the commanded z within the bound; up acts at once."""
+    from examples.controller import MAX_DRIFT
+    from examples.tasks import sample_layout
+
+    with TabletopSim() as sim:
+        sim.reset(sample_layout(np.random.default_rng(0)))
+        c = EEDeltaController(sim)
+        down = np.array([0.0, 0.0, -0.4, 0.0, 0.0, 0.0, -1.0])  # 2 cm per frame
+        reports = c.run(np.tile(down, (40, 1)))
+        measured = sim.ee_pose()[0]
+        assert measured[2] < 0.06  # it reached the table and stayed there ...
+        # ... without wind-up: at most the bound plus one frame's delta below the TCP
+        assert c.commanded_pose[0][2] >= measured[2] - MAX_DRIFT - 0.02 - 1e-9
+        assert max(r.tracking_error for r in reports[10:]) <= MAX_DRIFT + 0.02 + 1e-6
+        up = np.array([0.0, 0.0, 0.4, 0.0, 0.0, 0.0, -1.0])
+        c.run(np.tile(up, (3, 1)))  # 6 cm commanded up: the TCP follows immediately
+        assert sim.ee_pose()[0][2] > measured[2] + 0.03
+
+
+def test_drift_bound_is_a_projection_onto_the_ball() -> None:
+    from examples.controller import bound_drift
+
+    m = np.array([0.1, 0.2, 0.3])
+    np.testing.assert_allclose(bound_drift(m + [0, 0, -0.5], m, 0.02), m + [0, 0, -0.02])
+    np.testing.assert_allclose(bound_drift(m + [0.01, 0, 0], m, 0.02), m + [0.01, 0, 0])
+    with TabletopSim() as sim, pytest.raises(ConfigError, match="max_drift"):
+        EEDeltaController(sim, max_drift=0.0)
