@@ -203,16 +203,23 @@ class DeployConfig:
         flow_steps: Euler steps of the flow ODE per chunk.
         execute_actions: Actions of each chunk executed before re-planning.
         switch_threshold: Completion probability that counts towards a subtask switch.
-        switch_consecutive: Consecutive policy steps at or above the threshold to switch.
+        switch_consecutive: Consecutive completion evaluations at or above the threshold to
+            switch.
+        progress_every: Control steps between Progress Head evaluations while a chunk
+            executes (1: every step, as the paper's "two consecutive timesteps"; a value
+            >= ``execute_actions`` judges completion only at chunk queries). With labels
+            that are 1 only in the last ``completion_window`` seconds of a subtask, switching
+            needs ``completion_window * fps >= switch_consecutive * progress_every``.
     """
 
     flow_steps: int = 4
     execute_actions: int = 8
     switch_threshold: float = 0.7
     switch_consecutive: int = 2
+    progress_every: int = 1
 
     def __post_init__(self) -> None:
-        for name in ("flow_steps", "execute_actions", "switch_consecutive"):
+        for name in ("flow_steps", "execute_actions", "switch_consecutive", "progress_every"):
             check_positive(f"deploy.{name}", getattr(self, name))
         check_probability("deploy.switch_threshold", self.switch_threshold)
 

@@ -94,7 +94,7 @@ class RainModel(nn.Module):
             head_dim=c.head_dim,
             mlp_ratio=c.mlp_ratio,
         )
-        self.progress_head = ProgressHead(c.hidden_size)
+        self.progress_head = ProgressHead(c.hidden_size, c.state_dim)
         self.normalizer = Normalizer(stats or NormStats.identity(c.state_dim, c.action_dim))
 
     @classmethod
@@ -124,9 +124,18 @@ class RainModel(nn.Module):
         tokens = tokens.view(b, v, tokens.shape[1], tokens.shape[2])
         return self.tce(tokens, masks_to_grid(masks, self.config.encoder.grid))
 
-    def progress(self, context: Tensor, action_type: Tensor) -> Progress:
-        """Progress Head on the context and the action-type indices (B,)."""
-        return self.progress_head(context, self.type_embedding(action_type))
+    def progress(self, context: Tensor, state: Tensor, action_type: Tensor) -> Progress:
+        """Progress Head on the context, the normalised state (B, S) and action types (B,)."""
+        return self.progress_head(context, self.type_embedding(action_type), state)
+
+    @torch.no_grad()
+    def predict_progress(
+        self, images: Tensor, masks: Tensor, state: Tensor, action_type: Tensor
+    ) -> Progress:
+        """Progress Head only (no flow sampling) for raw inputs, cheap enough for every step."""
+        context = self.encode(images, masks)
+        return self.progress(context, self.normalizer.normalize("state", state.float()),
+                             action_type)  # fmt: skip
 
     @torch.no_grad()
     def sample(
@@ -184,5 +193,5 @@ class RainModel(nn.Module):
         return Prediction(
             plan=self.normalizer.unnormalize("plan", plan.float()),
             chunk=self.normalizer.unnormalize("action", actions.float()),
-            progress=self.progress(context, action_type),
+            progress=self.progress(context, state_n, action_type),
         )

@@ -82,7 +82,8 @@ class RainObjective(nn.Module):
         with torch.no_grad():
             context = m.encode(batch["images"], batch["masks"])
             e_c = m.type_embedding(batch["action_type"])
-        pred = m.progress_head(context, e_c)
+            state = m.normalizer.normalize("state", batch["state"])
+        pred = m.progress_head(context, e_c, state)
         terms = progress_losses(pred, batch["completion"], batch["distance"], batch["alignment"])
         total = (
             w.lambda_dist * terms["dist"]

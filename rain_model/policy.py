@@ -93,6 +93,45 @@ class RainPolicy:
             raise choice_error("action_type", action_type, range(len(names)))
         return int(action_type)
 
+    def _inputs(
+        self, observation: Mapping[str, Any], masks: Mapping[str, Any] | None
+    ) -> tuple[Tensor, Tensor, Tensor]:
+        """Batched images (1, V, 3, S, S), mask grids (1, V, S, S) and state (1, S)."""
+        mc, size = self.config.model, self.config.model.encoder.image_size
+        masks = dict(masks or {})
+        unknown = sorted(set(masks) - set(mc.views))
+        if unknown:
+            raise ConfigError(f"masks for unknown view(s) {unknown}; views: {list(mc.views)}")
+        images, grids = [], []
+        for v in mc.views:
+            img = observation.get(IMAGE_PREFIX + v, observation.get(v))
+            if img is None:
+                raise ConfigError(f"observation has no image for view {v!r}")
+            images.append(_image_tensor(v, img, size))
+            grids.append(_mask_tensor(masks[v], size) if v in masks else torch.zeros(size, size))
+        state = torch.as_tensor(np.asarray(observation["observation.state"], np.float32))
+        if state.shape != (mc.state_dim,):
+            raise ConfigError(
+                f"observation.state has shape {tuple(state.shape)}; expected ({mc.state_dim},)"
+            )
+        return (
+            torch.stack(images)[None].to(self.device),
+            torch.stack(grids)[None].to(self.device),
+            state[None].to(self.device),
+        )
+
+    @torch.no_grad()
+    def progress(
+        self,
+        observation: Mapping[str, Any],
+        action_type: str | int,
+        masks: Mapping[str, Any] | None = None,
+    ) -> float:
+        """Completion probability of the current subtask (Progress Head only, no flow)."""
+        images, grids, state = self._inputs(observation, masks)
+        types = torch.tensor([self.action_index(action_type)], device=self.device)
+        return float(self.model.predict_progress(images, grids, state, types).completion[0])
+
     @torch.no_grad()
     def predict(
         self,
@@ -113,30 +152,14 @@ class RainPolicy:
             flow_steps: Euler steps (default ``deploy.flow_steps``, 4).
             seed: Seed of this call's initial noise (default: the policy's generator).
         """
-        mc, size = self.config.model, self.config.model.encoder.image_size
-        masks = dict(masks or {})
-        unknown = sorted(set(masks) - set(mc.views))
-        if unknown:
-            raise ConfigError(f"masks for unknown view(s) {unknown}; views: {list(mc.views)}")
-        images, grids = [], []
-        for v in mc.views:
-            img = observation.get(IMAGE_PREFIX + v, observation.get(v))
-            if img is None:
-                raise ConfigError(f"observation has no image for view {v!r}")
-            images.append(_image_tensor(v, img, size))
-            grids.append(_mask_tensor(masks[v], size) if v in masks else torch.zeros(size, size))
-        state = torch.as_tensor(np.asarray(observation["observation.state"], np.float32))
-        if state.shape != (mc.state_dim,):
-            raise ConfigError(
-                f"observation.state has shape {tuple(state.shape)}; expected ({mc.state_dim},)"
-            )
+        images, grids, state = self._inputs(observation, masks)
         gen = self.generator
         if seed is not None:
             gen = torch.Generator(device=self.device).manual_seed(seed)
         pred = self.model.predict(
-            torch.stack(images)[None].to(self.device),
-            torch.stack(grids)[None].to(self.device),
-            state[None].to(self.device),
+            images,
+            grids,
+            state,
             torch.tensor([self.action_index(action_type)], device=self.device),
             steps=flow_steps or self.config.deploy.flow_steps,
             generator=gen,

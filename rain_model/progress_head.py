@@ -7,6 +7,8 @@ from dataclasses import dataclass
 import torch
 from torch import Tensor, nn
 
+from rrs.errors import ConfigError
+
 
 class ActionTypeEmbedding(nn.Module):
     """e_c: a learned table, or a frozen CLIP text embedding of the word plus a learned projection.
@@ -62,21 +64,41 @@ class Progress:
 
 
 class ProgressHead(nn.Module):
-    """Mean-pooled TCE context + action-type embedding -> completion logit, S_dist, S_align."""
+    """Mean-pooled TCE context + action-type embedding + state -> completion, S_dist, S_align.
 
-    def __init__(self, dim: int, hidden: int | None = None):
+    The proprioceptive state is an input (a deviation from the paper, which names pooled
+    features and the action type only): at the end of a grasp or release the images barely
+    change while the completion label flips, and the gripper width in the state is what tells
+    "closed on the object" from "still closing".
+
+    Args:
+        dim: Width D of the context and of the type embedding.
+        state_dim: Size S of the (normalised) state; 0 for no state input.
+        hidden: Width of the MLP (default D).
+    """
+
+    def __init__(self, dim: int, state_dim: int = 0, hidden: int | None = None):
         super().__init__()
         hidden = hidden or dim
+        self.state_dim = state_dim
         self.norm = nn.LayerNorm(dim)
+        self.state_proj = nn.Linear(state_dim, dim) if state_dim else None
+        width = (3 if state_dim else 2) * dim
         self.mlp = nn.Sequential(
-            nn.Linear(2 * dim, hidden), nn.GELU(), nn.Linear(hidden, hidden), nn.GELU()
+            nn.Linear(width, hidden), nn.GELU(), nn.Linear(hidden, hidden), nn.GELU()
         )
         self.out = nn.Linear(hidden, 3)
 
-    def forward(self, context: Tensor, type_embedding: Tensor) -> Progress:
-        """context (B, L, D), type_embedding (B, D) -> :class:`Progress`."""
-        pooled = self.norm(context.mean(dim=1))
-        out = self.out(self.mlp(torch.cat([pooled, type_embedding], dim=-1))).float()
+    def forward(
+        self, context: Tensor, type_embedding: Tensor, state: Tensor | None = None
+    ) -> Progress:
+        """context (B, L, D), type_embedding (B, D), normalised state (B, S) -> Progress."""
+        parts = [self.norm(context.mean(dim=1)), type_embedding]
+        if self.state_proj is not None:
+            if state is None:
+                raise ConfigError("this Progress Head takes the state: pass state (B, S)")
+            parts.append(self.state_proj(state.to(type_embedding.dtype)))
+        out = self.out(self.mlp(torch.cat(parts, dim=-1))).float()
         return Progress(
             completion_logit=out[:, 0],
             distance=torch.sigmoid(out[:, 1]),

@@ -1,10 +1,13 @@
 """Multi-subtask rollouts with automatic switching, as the paper deploys RAIN.
 
-At each policy step the runner observes, queries the policy for the current subtask and
-counts the steps whose completion is at least ``switch_threshold`` (0.7) in a row. At
-``switch_consecutive`` (2) such steps it moves to the next subtask of the registry and
-queries again at once; otherwise it executes the first ``execute_actions`` (8) actions of the
-chunk. The environment is anything with ``observe``, ``target_masks`` and ``step`` (a MuJoCo
+At each query the runner observes and asks the policy for a chunk for the current subtask,
+then executes its first ``execute_actions`` (8) actions. Completion is judged at every
+control step: the query's own completion at the chunk's first state, and the Progress Head
+alone (``policy.progress``, no flow sampling) after every ``progress_every`` (1) executed
+actions. At ``switch_consecutive`` (2) evaluations in a row at or above ``switch_threshold``
+(0.7) it moves to the next subtask of the registry, dropping the rest of the chunk, and
+queries again at once. (Judging only at queries, every 8 frames, never switches on labels
+that are 1 in the last 0.25 s of a subtask: two queries never both fall in the window.) The environment is anything with ``observe``, ``target_masks`` and ``step`` (a MuJoCo
 scene, a real robot, or a test double).
 """
 
@@ -62,6 +65,15 @@ class Predictor(Protocol):
         masks: Mapping[str, Any] | None = None,
     ) -> PolicyOutput: ...
 
+    def progress(
+        self,
+        observation: Mapping[str, Any],
+        action_type: str | int,
+        masks: Mapping[str, Any] | None = None,
+    ) -> float:
+        """Completion probability only (called between queries)."""
+        ...
+
 
 class RunStatus(enum.Enum):
     """How a rollout ended."""
@@ -75,7 +87,7 @@ class SwitchEvent:
     """A subtask the Progress Head declared complete."""
 
     subtask: int
-    policy_step: int
+    policy_step: int  # index into RunResult.completions of the deciding evaluation
     env_step: int
 
 
@@ -87,7 +99,7 @@ class RunResult:
         status: Completed every subtask, or ran out of environment steps.
         subtasks_completed: Number of subtasks switched past.
         env_steps: Actions executed.
-        completions: Completion probability of every policy step, in order.
+        completions: Every completion evaluation (queries and Progress-Head-only), in order.
         switches: When each subtask was declared complete.
     """
 
@@ -116,29 +128,45 @@ class SubtaskRunner:
     def run(self, env: RainEnv, *, max_env_steps: int) -> RunResult:
         """Roll out until every subtask is complete or ``max_env_steps`` actions ran."""
         d = self.deploy
-        current, streak, env_steps = 0, 0, 0
-        completions: list[float] = []
-        switches: list[SwitchEvent] = []
+        self._current, self._streak = 0, 0
+        self._completions: list[float] = []
+        self._switches: list[SwitchEvent] = []
+        env_steps = 0
         while env_steps < max_env_steps:
-            spec = self.registry[current]
+            spec = self.registry[self._current]
             out = self.policy.predict(env.observe(), spec.action_type, env.target_masks(spec))
-            completions.append(out.completion)
-            streak = streak + 1 if out.completion >= d.switch_threshold else 0
-            if streak >= d.switch_consecutive:
-                switches.append(SwitchEvent(current, len(completions) - 1, env_steps))
-                current, streak = current + 1, 0
-                if current == len(self.registry):
-                    return RunResult(
-                        RunStatus.COMPLETED, current, env_steps, tuple(completions), tuple(switches)
-                    )
+            if self._judge(out.completion, env_steps):
+                if self._current == len(self.registry):
+                    return self._result(RunStatus.COMPLETED, env_steps)
                 continue
             if len(out.chunk) == 0:
                 raise ConfigError("the policy returned an empty action chunk")
-            for action in out.chunk[: d.execute_actions]:
+            chunk = out.chunk[: d.execute_actions]
+            for i, action in enumerate(chunk, start=1):
                 if env_steps >= max_env_steps:
                     break
                 env.step(action)
                 env_steps += 1
-        return RunResult(
-            RunStatus.OUT_OF_STEPS, current, env_steps, tuple(completions), tuple(switches)
-        )
+                if i < len(chunk) and i % d.progress_every == 0:
+                    c = self.policy.progress(env.observe(), spec.action_type,
+                                             env.target_masks(spec))  # fmt: skip
+                    if self._judge(c, env_steps):
+                        break
+            if self._current == len(self.registry):
+                return self._result(RunStatus.COMPLETED, env_steps)
+        return self._result(RunStatus.OUT_OF_STEPS, env_steps)
+
+    def _judge(self, completion: float, env_steps: int) -> bool:
+        """Count one evaluation; True when it switched to the next subtask."""
+        d = self.deploy
+        self._completions.append(float(completion))
+        self._streak = self._streak + 1 if completion >= d.switch_threshold else 0
+        if self._streak < d.switch_consecutive:
+            return False
+        self._switches.append(SwitchEvent(self._current, len(self._completions) - 1, env_steps))
+        self._current, self._streak = self._current + 1, 0
+        return True
+
+    def _result(self, status: RunStatus, env_steps: int) -> RunResult:
+        return RunResult(status, self._current, env_steps, tuple(self._completions),
+                         tuple(self._switches))  # fmt: skip

@@ -7,12 +7,14 @@ import pytest
 
 from dataset_tools.rain_meta import read_rain_meta
 from rain_model import get_preset
+from rain_model.configuration_rain import DeployConfig
 from rain_model.modeling_rain import RainModel
 from rain_model.policy import PolicyOutput, RainPolicy
 from rain_model.runner import RunStatus, SubtaskRunner, SubtaskSpec, registry_from_meta
 from rrs.errors import ConfigError
 
 REGISTRY = [SubtaskSpec("grasp", "cube"), SubtaskSpec("release", "plate")]
+AT_QUERIES = DeployConfig(progress_every=8)  # completion judged at chunk queries only
 
 
 class ScriptedPolicy:
@@ -57,7 +59,7 @@ class RecordingEnv:
 def test_switches_after_two_consecutive_confident_steps():
     policy = ScriptedPolicy([0.1, 0.8, 0.5, 0.75, 0.9, 0.95, 0.2, 0.7, 0.71])
     env = RecordingEnv()
-    result = SubtaskRunner(policy, REGISTRY).run(env, max_env_steps=1000)
+    result = SubtaskRunner(policy, REGISTRY, deploy=AT_QUERIES).run(env, max_env_steps=1000)
     assert result.status is RunStatus.COMPLETED and result.subtasks_completed == 2
     # calls 0-3 and 5-7 execute a chunk; calls 4 and 8 switch instead
     assert result.env_steps == 7 * 8 == len(env.actions)
@@ -73,11 +75,46 @@ def test_switches_after_two_consecutive_confident_steps():
 
 
 def test_runs_out_of_steps_mid_chunk():
-    result = SubtaskRunner(ScriptedPolicy([0.0] * 10), REGISTRY).run(
+    result = SubtaskRunner(ScriptedPolicy([0.0] * 10), REGISTRY, deploy=AT_QUERIES).run(
         RecordingEnv(), max_env_steps=20
     )
     assert result.status is RunStatus.OUT_OF_STEPS
     assert (result.env_steps, result.subtasks_completed, len(result.completions)) == (20, 0, 3)
+
+
+class StepIndexedPolicy:
+    """Completion of a subtask as a function of the executed step count: 1 inside its window."""
+
+    def __init__(self, env, windows):
+        self.env, self.windows, self.judged = env, windows, []
+
+    def _completion(self, action_type):
+        t = len(self.env.actions)
+        self.judged.append(t)
+        lo, hi = self.windows[action_type]
+        return float(lo <= t <= hi)
+
+    def predict(self, observation, action_type, masks=None):
+        chunk = np.zeros((16, 2), np.float32)
+        return PolicyOutput(chunk, np.zeros((8, 3)), self._completion(action_type), 0.0, 0.0)
+
+    def progress(self, observation, action_type, masks=None):
+        return self._completion(action_type)
+
+
+def test_every_step_judging_switches_inside_a_window_shorter_than_two_queries():
+    # windows of 5 steps (0.25 s at 20 Hz) that two queries 8 steps apart cannot both see
+    env = RecordingEnv()
+    windows = {"grasp": (19, 23), "release": (45, 49)}
+    policy = StepIndexedPolicy(env, windows)
+    result = SubtaskRunner(policy, REGISTRY).run(env, max_env_steps=200)
+    assert result.status is RunStatus.COMPLETED
+    assert [(s.subtask, s.env_step) for s in result.switches] == [(0, 20), (1, 46)]
+    assert policy.judged == list(range(21)) + list(range(20, 47))  # each state judged once
+    env2 = RecordingEnv()
+    slow = SubtaskRunner(StepIndexedPolicy(env2, windows), REGISTRY,
+                         deploy=AT_QUERIES).run(env2, max_env_steps=200)  # fmt: skip
+    assert slow.status is RunStatus.OUT_OF_STEPS and slow.subtasks_completed == 0
 
 
 def test_runner_drives_a_real_policy(rain_dataset):
