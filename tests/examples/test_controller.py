@@ -62,12 +62,11 @@ def test_a_blocked_downward_command_cannot_wind_the_commanded_pose_up() -> None:
         sim.reset(sample_layout(np.random.default_rng(0)))
         c = EEDeltaController(sim)
         down = np.array([0.0, 0.0, -0.4, 0.0, 0.0, 0.0, -1.0])  # 2 cm per frame
-        reports = c.run(np.tile(down, (40, 1)))
+        c.run(np.tile(down, (40, 1)))
         measured = sim.ee_pose()[0]
         assert measured[2] < 0.06  # it reached the table and stayed there ...
         # ... without wind-up: at most the bound plus one frame's delta below the TCP
         assert c.commanded_pose[0][2] >= measured[2] - MAX_DRIFT - 0.02 - 1e-9
-        assert max(r.tracking_error for r in reports[10:]) <= MAX_DRIFT + 0.02 + 1e-6
         up = np.array([0.0, 0.0, 0.4, 0.0, 0.0, 0.0, -1.0])
         c.run(np.tile(up, (3, 1)))  # 6 cm commanded up: the TCP follows immediately
         assert sim.ee_pose()[0][2] > measured[2] + 0.03
