@@ -16,6 +16,7 @@ from rain_model._validate import check_positive, check_probability, check_range
 from rrs.errors import ConfigError, choice_error
 
 ACTION_EMBEDDINGS = ("learned", "clip")
+TIME_CONDITIONINGS = ("adaln_zero", "adaln_single")
 
 
 @dataclass(frozen=True)
@@ -78,6 +79,8 @@ class ModelConfig:
         head_dim: Width per head; attention runs at ``num_heads * head_dim`` and projects back
             (1024 is not divisible by the paper's 12 heads).
         mlp_ratio: FFN expansion factor.
+        time_conditioning: How the flow time enters PlanDiT: ``"adaln_zero"`` (a modulation
+            layer per block, DiT) or ``"adaln_single"`` (one shared layer, PixArt-alpha).
         tarln_hidden: Channels of the spatial MLP that maps a mask to (gamma, beta).
         chunk_size: Actions per chunk H.
         plan_size: Plan waypoints N.
@@ -96,6 +99,7 @@ class ModelConfig:
     num_heads: int = 12
     head_dim: int = 64
     mlp_ratio: float = 4.0
+    time_conditioning: str = "adaln_zero"
     tarln_hidden: int = 128
     chunk_size: int = 16
     plan_size: int = 8
@@ -105,6 +109,9 @@ class ModelConfig:
     action_dim: int = 0
 
     def __post_init__(self) -> None:
+        if self.time_conditioning not in TIME_CONDITIONINGS:
+            raise choice_error("model.time_conditioning", self.time_conditioning,
+                               TIME_CONDITIONINGS)  # fmt: skip
         if self.action_embedding not in ACTION_EMBEDDINGS:
             raise choice_error("model.action_embedding", self.action_embedding, ACTION_EMBEDDINGS)
         for name in ("clip_dim", "hidden_size", "num_blocks", "num_heads", "head_dim"):

@@ -93,6 +93,7 @@ class RainModel(nn.Module):
             num_heads=c.num_heads,
             head_dim=c.head_dim,
             mlp_ratio=c.mlp_ratio,
+            time_conditioning=c.time_conditioning,
         )
         self.progress_head = ProgressHead(c.hidden_size, c.state_dim)
         self.normalizer = Normalizer(stats or NormStats.identity(c.state_dim, c.action_dim))

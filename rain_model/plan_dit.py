@@ -2,7 +2,10 @@
 
 Token layout E = [e_c; e_q; e_p (N plan); e_a (H action)]: the action-type embedding, the
 proprioception embedding, and the noisy plan waypoints and actions of flow matching. Each
-block is adaLN-Zero conditioned on the flow time tau and applies masked self-attention,
+block is adaLN-Zero conditioned on the flow time tau (``time_conditioning="adaln_zero"``: a
+(D, 9D) modulation per block, as DiT; ``"adaln_single"``: one (D, 9D) modulation shared by
+every block plus a learned per-block offset, as PixArt-alpha, 9 D^2 fewer parameters per
+block; the paper does not say how tau enters) and applies masked self-attention,
 cross-attention to the TCE context and an FFN. The self-attention mask is asymmetric: action
 tokens see every token, the condition and plan tokens never see action tokens, so the plan
 prediction does not depend on the (noisy) actions at all.
@@ -16,7 +19,9 @@ import torch
 import torch.nn.functional as F
 from torch import Tensor, nn
 
+from rain_model.configuration_rain import TIME_CONDITIONINGS
 from rain_model.layers import KV, Attention, FeedForward, FlowTimeEmbedding, modulate
+from rrs.errors import choice_error
 
 NUM_CONDITION_TOKENS = 2  # e_c, e_q
 
@@ -34,21 +39,31 @@ def asymmetric_mask(plan_size: int, chunk_size: int, device: torch.device | None
 
 
 class DiTBlock(nn.Module):
-    """adaLN-Zero block: masked self-attention, cross-attention to the context, FFN."""
+    """adaLN-Zero block: masked self-attention, cross-attention to the context, FFN.
 
-    def __init__(self, dim: int, num_heads: int, head_dim: int, mlp_ratio: float):
+    With ``own_modulation=False`` the block takes the 9 modulations (B, 9D) from a shared
+    layer and adds its own learned offset (9D,), zero-initialised (adaLN-single).
+    """
+
+    def __init__(self, dim: int, num_heads: int, head_dim: int, mlp_ratio: float, *,
+                 own_modulation: bool = True):  # fmt: skip
         super().__init__()
         self.norms = nn.ModuleList(nn.LayerNorm(dim, elementwise_affine=False) for _ in range(3))
         self.self_attn = Attention(dim, num_heads, head_dim)
         self.cross = Attention(dim, num_heads, head_dim)
         self.ffn = FeedForward(dim, mlp_ratio)
-        self.ada = nn.Linear(dim, 9 * dim)
-        nn.init.zeros_(self.ada.weight)
-        nn.init.zeros_(self.ada.bias)
+        self.ada: nn.Linear | None = nn.Linear(dim, 9 * dim) if own_modulation else None
+        if self.ada is not None:
+            nn.init.zeros_(self.ada.weight)
+            nn.init.zeros_(self.ada.bias)
+        else:
+            self.ada_offset = nn.Parameter(torch.zeros(9 * dim))
 
     def forward(self, x: Tensor, cond: Tensor, kv: KV, mask: Tensor) -> Tensor:
-        """x (B, L, D), cond (B, D) flow-time embedding, kv context keys/values, mask (L, L)."""
-        mods = self.ada(F.silu(cond)).chunk(9, dim=-1)
+        """x (B, L, D), kv context keys/values, mask (L, L); cond is the flow-time embedding
+        (B, D), or the shared modulations (B, 9D) of adaLN-single."""
+        raw = self.ada(F.silu(cond)) if self.ada is not None else cond + self.ada_offset
+        mods = raw.chunk(9, dim=-1)
         h = modulate(self.norms[0](x), mods[0], mods[1])
         x = x + mods[2][:, None] * self.self_attn(h, mask=mask)
         h = modulate(self.norms[1](x), mods[3], mods[4])
@@ -67,6 +82,7 @@ class PlanDiT(nn.Module):
         plan_size: N.
         chunk_size: H.
         num_blocks, num_heads, head_dim, mlp_ratio: Transformer sizes.
+        time_conditioning: ``"adaln_zero"`` (per block) or ``"adaln_single"`` (shared).
     """
 
     def __init__(
@@ -81,8 +97,16 @@ class PlanDiT(nn.Module):
         num_heads: int,
         head_dim: int,
         mlp_ratio: float,
+        time_conditioning: str = "adaln_zero",
     ):
         super().__init__()
+        if time_conditioning not in TIME_CONDITIONINGS:
+            raise choice_error("time_conditioning", time_conditioning, TIME_CONDITIONINGS)
+        own = time_conditioning == "adaln_zero"
+        self.shared_ada: nn.Linear | None = None if own else nn.Linear(dim, 9 * dim)
+        if self.shared_ada is not None:
+            nn.init.zeros_(self.shared_ada.weight)
+            nn.init.zeros_(self.shared_ada.bias)
         self.plan_size, self.chunk_size = plan_size, chunk_size
         self.state_embed = nn.Sequential(nn.Linear(state_dim, dim), nn.SiLU(), nn.Linear(dim, dim))
         self.plan_embed = nn.Linear(3, dim)
@@ -91,7 +115,8 @@ class PlanDiT(nn.Module):
         self.pos = nn.Parameter(torch.randn(n_tokens, dim) * 0.02)
         self.time = FlowTimeEmbedding(dim)
         self.blocks: Sequence[DiTBlock] = nn.ModuleList(  # type: ignore[assignment]
-            DiTBlock(dim, num_heads, head_dim, mlp_ratio) for _ in range(num_blocks)
+            DiTBlock(dim, num_heads, head_dim, mlp_ratio, own_modulation=own)
+            for _ in range(num_blocks)
         )
         self.final_norm = nn.LayerNorm(dim, elementwise_affine=False)
         self.final_ada = nn.Linear(dim, 2 * dim)
@@ -140,8 +165,9 @@ class PlanDiT(nn.Module):
         )
         x = tokens + self.pos
         cond = self.time(tau)
+        block_cond = cond if self.shared_ada is None else self.shared_ada(F.silu(cond))
         for block, block_kv in zip(self.blocks, kv, strict=True):
-            x = block(x, cond, block_kv, self.mask)
+            x = block(x, block_cond, block_kv, self.mask)
         shift, scale = self.final_ada(F.silu(cond)).chunk(2, dim=-1)
         x = modulate(self.final_norm(x), shift, scale)
         start = NUM_CONDITION_TOKENS

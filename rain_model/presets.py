@@ -38,6 +38,7 @@ _PRESETS: dict[str, RainConfig] = {
             num_blocks=12,
             num_heads=12,
             head_dim=64,
+            time_conditioning="adaln_single",
         ),
     ),
     "rain-tiny": RainConfig(
