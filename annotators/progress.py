@@ -20,8 +20,13 @@ from rrs.errors import ConfigError
 
 #: Default alpha of S_dist, 1/m: S_dist = 0.37 at 10 cm, 0.9 at 1 cm.
 DEFAULT_ALPHA = 10.0
-#: Default completion window, s.
-DEFAULT_COMPLETION_WINDOW = 0.25
+#: Default completion window, s. It spans the scripted demonstrator's pause after each
+#: interaction (0.6 s after a grasp, 0.5 s after a release; the gripper settles within
+#: 2 frames) so that y_t flips where the state changes (the gripper width), never inside a
+#: motionless pause a Progress Head cannot tell apart; 0.25 s flipped 3 frames into the
+#: grasp pause and the head could not exceed ~0.5. With completion judged every control step
+#: (deploy.progress_every = 1) two consecutive steps need only 0.1 s at 20 Hz.
+DEFAULT_COMPLETION_WINDOW = 0.45
 
 
 @dataclass(frozen=True)

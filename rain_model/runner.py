@@ -125,6 +125,11 @@ class SubtaskRunner:
         self.policy, self.registry = policy, list(registry)
         self.deploy = deploy or DeployConfig()
 
+    @property
+    def current_subtask(self) -> int:
+        """Registry index of the subtask being executed (during :meth:`run`)."""
+        return getattr(self, "_current", 0)
+
     def run(self, env: RainEnv, *, max_env_steps: int) -> RunResult:
         """Roll out until every subtask is complete or ``max_env_steps`` actions ran."""
         d = self.deploy

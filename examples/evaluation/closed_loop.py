@@ -6,7 +6,10 @@ the Progress Head: completion >= 0.7 on two consecutive queries) for at most
 ``max_env_steps`` actions. The rollout ends at the first step at which the goal holds
 (:class:`~examples.evaluation.success.Outcome` ``SUCCESS``, or ``WHOLE_TASK`` when a
 forbidden effect holds too); when the runner declares every subtask complete first, the arm
-holds still for ``settle_steps`` frames before the episode counts as ``STOPPED``.
+does what the demonstrator does before it is judged (:meth:`SimEnv.retreat`: the gripper
+finishes its motion, then the hand lifts for ``settle_steps`` frames) before the episode
+counts as ``STOPPED``: the last release is declared complete while the fingers still touch
+the object, which does not yet "rest on the plate".
 """
 
 from __future__ import annotations
@@ -83,7 +86,7 @@ def run_episode(policy: RainPolicy, env: SimEnv, episode: EpisodeSpec, *,
         result = runner.run(env, max_env_steps=episode.max_env_steps)
         completed = result.subtasks_completed
         if result.status is RunStatus.COMPLETED:
-            env.hold(settle_steps)
+            env.retreat(lift_steps=settle_steps)
             outcome = Outcome.STOPPED
         else:
             outcome = Outcome.TIMEOUT

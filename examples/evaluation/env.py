@@ -104,6 +104,15 @@ class SimEnv:
             self.outcome = verdict
             raise EpisodeEnded(verdict.value)
 
+    def retreat(self, *, hold_steps: int = 4, lift_steps: int = 10, speed: float = 0.1) -> None:
+        """What the demonstrator does before it is judged: keep the gripper as commanded
+        for ``hold_steps`` frames (a release finishes opening), then lift straight up for
+        ``lift_steps`` frames at ``speed`` (action units; 0.1 = 5 mm a frame). The goal is
+        judged after every step."""
+        self.hold(hold_steps)
+        for _ in range(lift_steps):
+            self.step(np.array([0, 0, speed, 0, 0, 0, self.last_gripper]))
+
     def hold(self, steps: int) -> None:
         """Keep the commanded pose and gripper for ``steps`` frames (the goal is judged)."""
         for _ in range(steps):

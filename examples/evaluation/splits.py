@@ -130,18 +130,25 @@ def _check_episode(spec: EpisodeSpec) -> None:
 
 
 def split_path(name: str) -> Path:
-    """The file of a split name, or ``name`` itself when it is a path to a JSON file."""
+    """The file of a split name, or ``name`` itself when it is a JSON file or a dataset."""
     if name in SPLIT_NAMES:
         return SPLIT_DIR / f"{name}.json"
     path = Path(name)
     if path.suffix == ".json" and path.is_file():
         return path
-    raise choice_error("split", name, SPLIT_NAMES)
+    if path.is_dir() and (path / "meta" / "rain").is_dir():
+        return path
+    raise choice_error("split", name, SPLIT_NAMES + ("<split.json>", "<demo dataset dir>"))
 
 
 def load_split(name: str) -> Split:
-    """Read a split by name (``id``, ``object``, ``layout``, ``task``) or JSON path."""
+    """Read a split by name (``id``, ``object``, ``layout``, ``task``), JSON path, or the
+    directory of a ``rrs demo-data`` dataset (its own training episodes)."""
     path = split_path(name)
+    if path.is_dir():
+        from examples.evaluation.train_split import split_from_dataset
+
+        return split_from_dataset(path)
     try:
         data = json.loads(path.read_text())
     except (OSError, json.JSONDecodeError) as exc:
