@@ -40,7 +40,7 @@ class LabelParams:
 
     @classmethod
     def paper(cls) -> LabelParams:
-        """The RAIN paper's sizes: H = 16, N = 8; alpha 10 1/m, completion window 0.25 s."""
+        """The RAIN paper's sizes: H = 16, N = 8; alpha 10 1/m, completion window 0.45 s (see annotators.progress)."""
         return cls()
 
     def to_meta(self) -> dict[str, Any]:

@@ -72,8 +72,9 @@ def register_annotate(sub: Any) -> None:
     p.add_argument(
         "--completion-window",
         type=float,
-        default=0.25,
-        help="seconds before a subtask end with completion 1 (default 0.25)",
+        default=0.45,
+        help="seconds before a subtask end with completion 1 (default 0.45: the scripted "
+        "demonstrator's pause after an interaction)",
     )
     p.add_argument("--chunk", type=int, default=16, help="action chunk length H (default 16)")
     p.add_argument("--plan", type=int, default=8, help="plan waypoints N (default 8)")

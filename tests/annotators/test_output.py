@@ -41,7 +41,7 @@ def test_dst_loads_with_labels_stats_and_meta(annotated: Annotated) -> None:
     assert all(f"stats/{k}/mean" in table.column_names for k in LABELS)
     meta = read_rain_meta(annotated.out)
     assert meta.shapes["label.plan"] == [8, 3] and meta.shapes["label.action_chunk"] == [16, 7]
-    assert meta.label_params["H"] == 16 and meta.label_params["completion_window"] == 0.25
+    assert meta.label_params["H"] == 16 and meta.label_params["completion_window"] == 0.45
     assert (annotated.out / "meta/rain/scene.xml").is_file()
 
 
