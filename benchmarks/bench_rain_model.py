@@ -134,7 +134,9 @@ def bench_inference(model, cfg, iters: int, device) -> dict[str, float]:
             "PlanDiT, 4 flow steps": _timed(
                 lambda: model.sample(ctx, d["state"], d["action_type"], steps=4), iters, device
             ),
-            "Progress Head": _timed(lambda: model.progress(ctx, d["action_type"]), iters, device),
+            "Progress Head": _timed(
+                lambda: model.progress(ctx, d["state"], d["action_type"]), iters, device
+            ),
             "full query": _timed(
                 lambda: model.predict(
                     d["images"], d["masks"], d["state"], d["action_type"], steps=4

@@ -160,6 +160,7 @@ class TrainConfig:
         save_every: Checkpoint period in steps (and at the end of each stage).
         log_every: Loss-log period in steps.
         keep_last: Checkpoints kept on disk.
+        cache_frames: Decoded frames each data process keeps in memory (0: none).
     """
 
     lr: float = 1e-4
@@ -182,6 +183,7 @@ class TrainConfig:
     save_every: int = 5000
     log_every: int = 50
     keep_last: int = 2
+    cache_frames: int = 0
 
     def __post_init__(self) -> None:
         for name in ("lr", "grad_clip", "groups_per_batch", "frames_per_group"):
@@ -190,7 +192,7 @@ class TrainConfig:
             check_positive(f"train.{name}", getattr(self, name))
         for name in ("weight_decay", "warmup_steps", "stage1_steps", "stage2_steps"):
             check_range(f"train.{name}", getattr(self, name), 0, None)
-        for name in ("num_workers", "seed"):
+        for name in ("num_workers", "seed", "cache_frames"):
             check_range(f"train.{name}", getattr(self, name), 0, None)
         for name in ("lambda_fm", "lambda_cons", "lambda_dist", "lambda_align", "lambda_comp"):
             check_range(f"train.{name}", getattr(self, name), 0, None)

@@ -58,6 +58,24 @@ def open_lerobot(root: str | Path) -> Any:
     return mod.LeRobotDataset(f"local/{root.name}", root=root, video_backend="pyav")
 
 
+def _is_pixels(key: str) -> bool:
+    return key.startswith(IMAGE_PREFIX) or key.startswith(SEG_PREFIX)
+
+
+def _to_u8(key: str, value: Any) -> Any:
+    """Images in [0, 1] (and 3-channel segmentation) -> exact uint8 for the cache."""
+    if _is_pixels(key) and isinstance(value, Tensor) and value.is_floating_point():
+        return torch.round(value * 255).to(torch.uint8)
+    return value
+
+
+def _from_u8(key: str, value: Any) -> Any:
+    """Inverse of :func:`_to_u8` for images; segmentation stays uint8 ids (see ``_mask``)."""
+    if key.startswith(IMAGE_PREFIX) and isinstance(value, Tensor) and value.dtype == torch.uint8:
+        return value.float() / 255
+    return value
+
+
 class RainDataset(torch.utils.data.Dataset):
     """RAIN samples over a ``LeRobotDataset``.
 
@@ -66,6 +84,9 @@ class RainDataset(torch.utils.data.Dataset):
         views: Camera names to use, in order; all ``observation.images.*`` when ``None``.
         image_size: Side the images and masks are resized to (the encoder's input size).
         rrs_probability: Probability of serving a valid retarget label set.
+        cache_frames: Decoded frames kept in memory (images as uint8, ~50 kB a frame at
+            64 px, two views); 0 decodes every access. On a small dataset video decoding
+            dominates a training step on CPU, and each frame is decoded many times.
     """
 
     def __init__(
@@ -75,7 +96,10 @@ class RainDataset(torch.utils.data.Dataset):
         views: tuple[str, ...] | None = None,
         image_size: int,
         rrs_probability: float = 0.0,
+        cache_frames: int = 0,
     ):
+        self.cache_frames = max(0, int(cache_frames))
+        self._cache: dict[int, dict[str, Any]] = {}
         self.lerobot = dataset if not isinstance(dataset, (str, Path)) else open_lerobot(dataset)
         self.root = Path(self.lerobot.root)
         self.meta: RainMeta = read_rain_meta(self.root)
@@ -140,7 +164,7 @@ class RainDataset(torch.utils.data.Dataset):
 
     def __getitem__(self, key: int | tuple[int, int]) -> dict[str, Tensor]:
         index, seed = (key, 0) if isinstance(key, (int, np.integer)) else key
-        item = self.lerobot[int(index)]
+        item = self._item(int(index))
         labels = self._original(item)
         if self.has_rrs and self.rrs_probability > 0:
             rng = np.random.default_rng(seed)
@@ -163,6 +187,17 @@ class RainDataset(torch.utils.data.Dataset):
             "group_key": torch.tensor(group, dtype=torch.long),
             **labels,
         }
+
+    def _item(self, index: int) -> dict[str, Any]:
+        """The lerobot item ``index``, from the decoded-frame cache when it holds it."""
+        hit = self._cache.get(index)
+        if hit is None:
+            item = self.lerobot[index]
+            if len(self._cache) >= self.cache_frames:
+                return item
+            hit = {k: _to_u8(k, v) for k, v in item.items()}
+            self._cache[index] = hit
+        return {k: _from_u8(k, v) for k, v in hit.items()}
 
     def _original(self, item: dict[str, Tensor]) -> dict[str, Tensor]:
         pad = item.get("label.action_chunk_pad", torch.zeros(self.chunk_size))

@@ -158,6 +158,7 @@ def _fit(
             views=probe.model.views or None,
             image_size=probe.model.encoder.image_size,
             rrs_probability=probe.train.rrs_probability,
+            cache_frames=probe.train.cache_frames,
         )
     )
     cfg = resolve_config(base, ds)

@@ -98,3 +98,16 @@ def test_logical_shapes_must_match_the_metadata(small_dataset, tmp_path):
     write_rain_meta(root, meta)
     with pytest.raises(DatasetError, match="label.action_chunk"):
         RainDataset(root, image_size=32)
+
+
+def test_decoded_frame_cache_serves_the_same_samples(rain_dataset):
+    plain = RainDataset(rain_dataset, image_size=16)
+    cached = RainDataset(rain_dataset, image_size=16, cache_frames=2)
+    for i in (0, 1, 2, 0, 1):  # 0 and 1 are cached, 2 is over the bound
+        a, b = plain[i], cached[i]
+        assert a.keys() == b.keys()
+        for k in a:
+            torch.testing.assert_close(b[k], a[k], atol=1e-6, rtol=0, msg=k)
+    assert sorted(cached._cache) == [0, 1]
+    assert all(v.dtype == torch.uint8 for k, v in cached._cache[0].items()
+               if k.startswith("observation.images."))  # fmt: skip
