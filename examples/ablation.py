@@ -41,6 +41,8 @@ class AblationConfig:
     max_episodes: int | None = None
     open_loop: bool = True
     resume: bool = False
+    probe: bool = True
+    closed_loop: bool = True
 
     def __post_init__(self) -> None:
         if self.episodes < 1 or self.stage1_steps < 1 or self.stage2_steps < 1:
@@ -93,6 +95,8 @@ def plan_commands(cfg: AblationConfig) -> list[tuple[str, list[str]]]:
           "--json", str(out / "eval.json"), "--table", str(out / "eval_table.md"),
           "--plot", str(out / "ablation.png")]
     ev += ["--open-loop"] if cfg.open_loop else []
+    ev += ["--probe"] if cfg.probe else []
+    ev += [] if cfg.closed_loop else ["--no-closed-loop"]
     ev += ["--max-episodes", str(cfg.max_episodes)] if cfg.max_episodes else []
     cmds.append((str(out / "eval.json"), ev))
     return cmds
@@ -158,6 +162,7 @@ def run_ablation(cfg: AblationConfig) -> AblationSummary:
 def _report(cfg: AblationConfig, summary: AblationSummary) -> str:
     """Write ``ablation.md`` and ``ablation.json``; returns the Markdown."""
     from examples.evaluation.evaluate import EvalSummary
+    from examples.evaluation.probe import probe_markdown
     from examples.evaluation.table import write_table
 
     out = Path(cfg.out)
@@ -181,7 +186,8 @@ def _report(cfg: AblationConfig, summary: AblationSummary) -> str:
         rows,
         result.splits,
         preamble=f"# RRS ablation\n\n{budget}",
-        epilogue=f"Commands:\n\n{cmds}\n\n| step | wall time (s) |\n|---|---|\n{times}",
+        epilogue=f"{probe_markdown(ev['results'])}\n\nCommands:\n\n{cmds}\n\n"
+        f"| step | wall time (s) |\n|---|---|\n{times}",
     )
     (out / "ablation.json").write_text(
         json.dumps(

@@ -12,8 +12,11 @@ from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any
 
-from examples.evaluation.closed_loop import evaluate_split
+from annotators.progress import DEFAULT_COMPLETION_WINDOW
+from examples.evaluation.closed_loop import SplitResult, evaluate_split
 from examples.evaluation.open_loop import collect_samples, open_loop_errors
+from examples.evaluation.oracle import oracle_split
+from examples.evaluation.probe import collect_probe_samples, probe
 from examples.evaluation.splits import check_split_names, load_split
 from examples.evaluation.table import TableRow
 from examples.sim import TabletopSim
@@ -35,6 +38,10 @@ class EvalRequest:
         device: Torch device of the policies.
         threads: Torch CPU threads (on a small shared CPU one is fastest for rain-tiny).
         progress: Show progress bars.
+        probe: Also the retarget probe (:mod:`examples.evaluation.probe`) per split.
+        closed_loop: Run the closed-loop rollouts (off: open-loop / probe figures only).
+        oracle: Add an ``oracle`` row: ground-truth chunks and completion labels
+            (:mod:`examples.evaluation.oracle`), the harness check.
     """
 
     checkpoints: tuple[str, ...]
@@ -47,10 +54,13 @@ class EvalRequest:
     device: str = "cpu"
     threads: int | None = 1
     progress: bool = True
+    probe: bool = False
+    closed_loop: bool = True
+    oracle: bool = False
 
     def __post_init__(self) -> None:
-        if not self.checkpoints:
-            raise ConfigError("give at least one checkpoint directory")
+        if not self.checkpoints and not self.oracle:
+            raise ConfigError("give at least one checkpoint directory (or --oracle)")
         for c in self.checkpoints:
             if not (Path(c) / "config.json").is_file():
                 raise ConfigError(f"{c} is not a RAIN checkpoint (no config.json)")
@@ -75,6 +85,7 @@ class EvalSummary:
         out = []
         for v, per in self.results.items():
             ol = {s: r for s, r in per.items() if "interaction_error_m" in r}
+            per = {s: r for s, r in per.items() if "successes" in r}
             out.append(TableRow(
                 v, {s: r["successes"] for s, r in per.items()},
                 {s: r["episodes"] for s, r in per.items()},
@@ -91,9 +102,26 @@ class EvalSummary:
             for s, r in per.items():
                 ol = (f", plan end err {100 * r['interaction_error_m']:.1f} cm, chunk MAE "
                       f"{r['chunk_mae']:.3f}" if "interaction_error_m" in r else "")  # fmt: skip
-                lines.append(f"    {s:7s} success {r['successes']}/{r['episodes']} "
-                             f"{r['outcomes']}{ol}")  # fmt: skip
+                cl = (f"success {r['successes']}/{r['episodes']} {r['outcomes']}"
+                      if "successes" in r else "")  # fmt: skip
+                lines.append(f"    {s:7s} {cl}{ol}")
+                if "probe" in r:
+                    pr = r["probe"]
+                    lines.append(f"    {'':7s} probe ({pr['samples']} retargeted queries): plan end "
+                                 f"{100 * pr['new_error_m']:.1f} cm from the new target, "
+                                 f"{100 * pr['orig_error_m']:.1f} cm from the original; closer "
+                                 f"to the new {100 * pr['closer_fraction']:.0f} %, completion "
+                                 f"{pr['completion']:.2f}")  # fmt: skip
         return "\n".join(lines)
+
+
+def _closed_loop_entry(res: SplitResult) -> dict[str, Any]:
+    return {
+        "successes": sum(e.success for e in res.episodes),
+        "episodes": len(res.episodes), "success_rate": res.success_rate,
+        "outcomes": res.outcomes(),
+        "per_episode": [asdict(e) | {"outcome": e.outcome.value} for e in res.episodes],
+    }  # fmt: skip
 
 
 def evaluate(req: EvalRequest) -> EvalSummary:
@@ -110,25 +138,33 @@ def evaluate(req: EvalRequest) -> EvalSummary:
     policies = {v: RainPolicy.from_pretrained(c, device=req.device)
                 for v, c in zip(variants, req.checkpoints, strict=True)}  # fmt: skip
     summary = EvalSummary(dict(zip(variants, req.checkpoints, strict=True)), list(names))
+    if req.oracle:
+        summary.checkpoints["oracle"] = "ground-truth chunks and completion labels"
     with TabletopSim() as sim:
         for name in names:
             split = load_split(name)
             if req.max_episodes:
                 split = type(split)(split.name, split.description,
                                     split.episodes[: req.max_episodes])  # fmt: skip
+            if req.oracle:
+                summary.results.setdefault("oracle", {})[name] = _closed_loop_entry(
+                    oracle_split(split, window=DEFAULT_COMPLETION_WINDOW, sim=sim))
+            if not policies:
+                continue
             views = next(iter(policies.values())).config.model.views
             samples = (collect_samples(split, sim=sim, views=views, render_size=req.render_size,
                                        stride=req.stride) if req.open_loop else [])  # fmt: skip
+            probes = (collect_probe_samples(split, sim=sim, views=views,
+                                            render_size=req.render_size, stride=req.stride)
+                      if req.probe else [])  # fmt: skip
             for v, policy in policies.items():
-                res = evaluate_split(policy, split, sim=sim, render_size=req.render_size,
-                                     progress=req.progress)  # fmt: skip
-                entry: dict[str, Any] = {
-                    "successes": sum(e.success for e in res.episodes),
-                    "episodes": len(res.episodes), "success_rate": res.success_rate,
-                    "outcomes": res.outcomes(),
-                    "per_episode": [asdict(e) | {"outcome": e.outcome.value}
-                                    for e in res.episodes],
-                }  # fmt: skip
+                entry: dict[str, Any] = {}
+                if req.closed_loop:
+                    entry = _closed_loop_entry(evaluate_split(
+                        policy, split, sim=sim, render_size=req.render_size,
+                        progress=req.progress))  # fmt: skip
+                if probes:
+                    entry["probe"] = probe(policy, name, probes).to_dict()
                 if samples:
                     ol = open_loop_errors(policy, name, samples)
                     entry |= {"samples": ol.samples, "chunk_mae": ol.chunk_mae,

@@ -105,7 +105,10 @@ def oracle_split(split: Any, *, window: float, sim: Any = None,
             return {}
 
         def target_masks(self, subtask: Any) -> dict[str, Any]:
-            self.queries += 1
+            key = (subtask.action_type, subtask.target)
+            if self._last_spec is not None and key != self._last_spec:
+                self.subtasks_reached += 1
+            self._last_spec, self.queries = key, self.queries + 1
             return {}
 
     own = sim is None
@@ -131,6 +134,7 @@ def oracle_split(split: Any, *, window: float, sim: Any = None,
                     outcome = Outcome.TIMEOUT
             except EpisodeEnded:
                 outcome = env.outcome or Outcome.SUCCESS
+                completed = env.subtasks_reached
             results.append(EpisodeResult(spec.id, spec.kind, outcome, env.env_steps, env.queries,
                                          completed))  # fmt: skip
     finally:

@@ -17,7 +17,8 @@ def cmd_eval(args: argparse.Namespace) -> Any:
                       variants=tuple(args.variants or ()), render_size=args.render_size,
                       max_episodes=args.max_episodes, open_loop=args.open_loop,
                       stride=args.stride, device=args.device, threads=args.threads or None,
-                      progress=not args.quiet)  # fmt: skip
+                      progress=not args.quiet, probe=args.probe,
+                      closed_loop=not args.no_closed_loop, oracle=args.oracle)  # fmt: skip
     summary = evaluate(req)
     print(summary.to_text())
     if args.table:
@@ -32,15 +33,24 @@ def register_eval(sub: Any) -> None:
     p = sub.add_parser("eval", help="closed-loop success of RAIN checkpoints on the MuJoCo splits")
     p.add_argument(
         "checkpoints",
-        nargs="+",
+        nargs="*",
         metavar="CHECKPOINT",
         help="trained RAIN directories (rrs train --out)",
     )
+    p.add_argument("--oracle", action="store_true",
+                   help="add an 'oracle' row: ground-truth chunks and completion labels "
+                   "through the same runner (the harness check)")  # fmt: skip
+    p.add_argument("--probe", action="store_true",
+                   help="also the retarget probe: condition on another valid target, measure "
+                   "the plan's end against its interaction point")  # fmt: skip
+    p.add_argument("--no-closed-loop", action="store_true",
+                   help="skip the rollouts (open-loop / probe figures only)")
     p.add_argument(
         "--split",
         nargs="+",
         default=["all"],
-        help="id, object, layout, task, all, or a split JSON file (default: all)",
+        help="id, object, layout, task, all, a split JSON file, or a demo dataset "
+        "directory (its own training episodes) (default: all)",
     )
     p.add_argument("--variants", nargs="+", help="row label per checkpoint (default: dir names)")
     p.add_argument("--render-size", type=int, default=64, help="image size, pixels")
@@ -68,7 +78,8 @@ def cmd_ablate(args: argparse.Namespace) -> Any:
                          seed=args.seed, stage1_steps=args.stage1_steps,
                          stage2_steps=args.stage2_steps, variants=tuple(args.variants),
                          splits=tuple(args.split), max_episodes=args.max_episodes,
-                         open_loop=not args.no_open_loop, resume=args.resume)  # fmt: skip
+                         open_loop=not args.no_open_loop, resume=args.resume,
+                         probe=not args.no_probe, closed_loop=not args.no_closed_loop)  # fmt: skip
     summary = run_ablation(cfg)
     print(summary.to_text())
     return summary
@@ -89,6 +100,9 @@ def register_ablate(sub: Any) -> None:
     p.add_argument("--split", nargs="+", default=["all"])
     p.add_argument("--max-episodes", type=int, help="only the first N episodes of each split")
     p.add_argument("--no-open-loop", action="store_true", help="skip the open-loop errors")
+    p.add_argument("--no-probe", action="store_true", help="skip the retarget probe")
+    p.add_argument("--no-closed-loop", action="store_true",
+                   help="skip the rollouts (open-loop and probe figures only)")
     p.add_argument(
         "--resume", action="store_true", help="skip steps whose output already exists in --out"
     )

@@ -1,0 +1,156 @@
+"""The open-loop probe of what retargeting teaches: condition on a *different* valid target.
+
+On held-out demonstrated frames (a split's episodes, solved by the scripted demonstrator),
+every ``stride``-th frame of a grasp or release subtask is restored and rendered, and the
+policy is queried with the action type and the masks of another target that is valid in
+that state (the hand-state rule of DESIGN.md sec. 3): with an empty hand, grasp of each
+other object; holding an object, release onto each other plate. Measured per query:
+
+- ``new_error_m``: |plan[-1] - p_new|, p_new the interaction point the demonstrator would use
+  for the new target (grasp: the object's (x, y) at the grasp height; release: the plate's
+  (x, y) at the release height of the held object);
+- ``orig_error_m``: |plan[-1] - p_orig|, the current subtask's own interaction point;
+- ``closer``: whether the plan ends closer to the new target than to the original;
+- ``completion``: the Progress Head's completion (retarget labels are 0 at every frame).
+
+A policy that only replays the demonstrated routine keeps aiming at p_orig (closer = 0); one
+that learned target-conditioned interaction from retarget labels aims at p_new.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from examples import scene
+from examples.demonstrator import Demonstrator, DemoStatus
+from examples.evaluation.splits import Split
+from examples.sim import CAMERAS, TabletopSim
+from rrs.errors import ConfigError, RainError
+
+if TYPE_CHECKING:
+    from rain_model.policy import RainPolicy
+
+IMAGE_PREFIX = "observation.images."
+GRASP_Z_MAX, RELEASE_DROP = 0.025, 0.012  # as examples.demonstrator, m
+
+
+@dataclass(frozen=True)
+class ProbeSample:
+    """One retargeted query: the rendered frame, the new target and both interaction points."""
+
+    episode: str
+    action_type: str
+    target: str
+    observation: dict[str, Any]
+    masks: dict[str, NDArray[np.float32]]
+    new_point: NDArray[np.float64]
+    orig_point: NDArray[np.float64]
+
+
+@dataclass(frozen=True)
+class ProbeResult:
+    """Means over a split's probe samples (metres; fractions in [0, 1])."""
+
+    split: str
+    samples: int
+    new_error_m: float
+    orig_error_m: float
+    closer_fraction: float
+    completion: float
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready."""
+        return {"samples": self.samples, "new_error_m": self.new_error_m,
+                "orig_error_m": self.orig_error_m, "closer_fraction": self.closer_fraction,
+                "completion": self.completion}  # fmt: skip
+
+
+def _grasp_point(sim: TabletopSim, obj: str) -> NDArray[np.float64]:
+    p = sim.body_pos(obj)
+    return np.array([p[0], p[1], min(scene.object_spec(obj).half_height, GRASP_Z_MAX)])
+
+
+def _release_point(sim: TabletopSim, obj: str, plate: str) -> NDArray[np.float64]:
+    below = sim.ee_pose()[0][2] - (sim.body_pos(obj)[2] - scene.object_spec(obj).half_height)
+    x, y = sim.body_pos(plate)[:2]
+    return np.array([x, y, 2 * scene.PLATE_HALF_HEIGHT + below + RELEASE_DROP])
+
+
+def _alternatives(sim: TabletopSim, action_type: str, target: str, held: str,
+                  layout_objects: Sequence[str]) -> list[tuple[str, str, NDArray[np.float64]]]:  # fmt: skip
+    if action_type == "grasp":
+        return [("grasp", o, _grasp_point(sim, o)) for o in layout_objects if o != target]
+    if action_type == "release" and held:
+        return [("release", p, _release_point(sim, held, p)) for p in scene.PLATES if p != target]
+    return []
+
+
+def collect_probe_samples(split: Split, *, sim: TabletopSim, views: Sequence[str] = CAMERAS,
+                          render_size: int = 64, stride: int = 8) -> list[ProbeSample]:  # fmt: skip
+    """Demonstrate every episode of ``split``; one sample per frame and alternative target."""
+    if stride < 1:
+        raise ConfigError(f"stride={stride}: must be >= 1")
+    demo = Demonstrator(sim, render_size=None)
+    out: list[ProbeSample] = []
+    for spec in split.episodes:
+        ep = demo.run(spec.task, spec.layout)
+        if ep.status is not DemoStatus.SUCCESS:
+            raise RainError(f"{spec.id}: the demonstrator failed ({ep.reason})")
+        for rec in ep.subtasks:
+            p_orig = demo.robot.fk(ep.frames[rec.interaction_frame].state[:7].astype(float))[0]
+            held = rec.held_object or (rec.spec.obj if rec.spec.action_type == "release" else "")
+            for t in range(rec.start, rec.interaction_frame + 1, stride):
+                sim.set_state(ep.frames[t].sim_state)
+                alts = _alternatives(sim, rec.spec.action_type, rec.spec.target, held,
+                                     list(spec.layout.objects))  # fmt: skip
+                if not alts:
+                    continue
+                obs: dict[str, Any] = {"observation.state": ep.frames[t].state}
+                ids = {}
+                for v in views:
+                    frame = sim.render(v, render_size)
+                    obs[IMAGE_PREFIX + v], ids[v] = frame.rgb, frame.instances
+                for action_type, target, p_new in alts:
+                    tid = scene.INSTANCE_IDS[target]
+                    masks = {v: (m == tid).astype(np.float32) for v, m in ids.items()}
+                    if not any(m.any() for m in masks.values()):
+                        continue  # not visible in any view: not a valid target
+                    out.append(ProbeSample(spec.id, action_type, target, obs, masks, p_new,
+                                           np.asarray(p_orig, float)))  # fmt: skip
+    return out
+
+
+def probe(policy: RainPolicy, split: str, samples: Sequence[ProbeSample], *,
+          seed: int = 0) -> ProbeResult:  # fmt: skip
+    """Query ``policy`` on every probe sample; the means of :class:`ProbeResult`."""
+    if not samples:
+        raise ConfigError(f"split {split!r}: no probe samples")
+    new, orig, comp = [], [], []
+    for s in samples:
+        out = policy.predict(s.observation, s.action_type, s.masks, seed=seed)
+        new.append(float(np.linalg.norm(out.plan[-1] - s.new_point)))
+        orig.append(float(np.linalg.norm(out.plan[-1] - s.orig_point)))
+        comp.append(out.completion)
+    n, o = np.array(new), np.array(orig)
+    return ProbeResult(split, len(samples), float(n.mean()), float(o.mean()),
+                       float((n < o).mean()), float(np.mean(comp)))  # fmt: skip
+
+
+def probe_markdown(results: dict[str, dict[str, dict[str, Any]]]) -> str:
+    """A Markdown table of the probe entries of ``rrs eval`` results (``""`` if none)."""
+    rows = [(v, s, r["probe"]) for v, per in results.items() for s, r in per.items()
+            if "probe" in r]  # fmt: skip
+    if not rows:
+        return ""
+    head = ("Retarget probe (plan end vs the interaction point of another valid target):\n\n"
+            "| variant | split | queries | to new target (cm) | to original (cm) | "
+            "closer to new | completion |\n|---|---|---|---|---|---|---|")  # fmt: skip
+    body = [f"| {v} | {s} | {p['samples']} | {100 * p['new_error_m']:.1f} | "
+            f"{100 * p['orig_error_m']:.1f} | {100 * p['closer_fraction']:.0f} % | "
+            f"{p['completion']:.2f} |" for v, s, p in rows]  # fmt: skip
+    return "\n".join([head, *body])
