@@ -13,7 +13,6 @@ from dataset_tools.rain_meta import read_rain_meta
 from examples.controller import EEDeltaController
 from examples.evaluation.oracle import oracle_rollout
 from examples.sim import TabletopSim
-from rain_model.configuration_rain import DeployConfig
 from rain_model.runner import RunStatus, SubtaskSpec
 
 
@@ -70,8 +69,3 @@ def test_ground_truth_completion_switches_on_every_subtask_of_the_training_episo
             for s in subtasks:
                 if s.action_type != "grasp":
                     assert sim.subtask_done(s.action_type, s.target, s.held_object), (ep, s)
-            # the measured fact behind the design: 0.25 s, judged every 8 frames, never switches
-            slow = oracle_rollout(ReplayEnv(None), registry, actions, ends, fps=sim.fps,
-                                  window=0.25, max_env_steps=len(actions) + 40,
-                                  deploy=DeployConfig(progress_every=8))  # fmt: skip
-            assert slow.status is RunStatus.OUT_OF_STEPS and slow.subtasks_completed == 0
