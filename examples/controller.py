@@ -4,14 +4,16 @@ It keeps a *commanded* TCP pose, initialised from the measured pose when it is r
 and integrates each action into it (``p += a[:3] * pos_scale``,
 ``R = exp(a[3:6] * rot_scale) R``), exactly how :mod:`examples.demonstrator` recorded the
 actions. Before each action the commanded pose is pulled to within ``max_drift`` (2 cm) and
-``max_rot_drift`` (0.2 rad) of the *measured* TCP pose, then the delta is added: LIBERO applies each delta to the measured pose, and
-without a bound a motion blocked by contact (the table, a closed drawer) winds the commanded
-pose up, so that later opposite actions are eaten by the accumulated error (a policy once
-drove the commanded z 15 cm below the table while the TCP sat on it). Free-space tracking
-error is ~2 mm and contact pushes ~1 cm, so the bound leaves recorded replays unchanged. Damped least-squares IK (pinocchio, warm-started) turns the commanded pose into
-joint targets, which are interpolated over the frame's physics steps with a constant
-velocity feed-forward. Replaying a demonstration's actions from its first frame therefore
-repeats the demonstration; replaying a retarget label set executes the synthesised motion.
+``max_rot_drift`` (0.2 rad) of the *measured* TCP pose, then the delta is added. LIBERO
+applies each delta to the measured pose; without a bound a motion blocked by contact (the
+table, a closed drawer) winds the commanded pose up, and later opposite actions are eaten by
+the accumulated error (a policy once drove the commanded z 15 cm below the table while the
+TCP sat on it). Free-space tracking error is ~2 mm and contact pushes ~1 cm, so the bound
+leaves recorded replays unchanged. Damped least-squares IK (pinocchio, warm-started) turns
+the commanded pose into joint targets, which are interpolated over the frame's physics
+steps with a constant velocity feed-forward. Replaying a demonstration's actions from its
+first frame therefore repeats the demonstration; replaying a retarget label set executes
+the synthesised motion.
 """
 
 from __future__ import annotations

@@ -7,7 +7,8 @@ alone (``policy.progress``, no flow sampling) after every ``progress_every`` (1)
 actions. At ``switch_consecutive`` (2) evaluations in a row at or above ``switch_threshold``
 (0.7) it moves to the next subtask of the registry, dropping the rest of the chunk, and
 queries again at once. (Judging only at queries, every 8 frames, never switches on labels
-that are 1 in the last 0.25 s of a subtask: two queries never both fall in the window.) The environment is anything with ``observe``, ``target_masks`` and ``step`` (a MuJoCo
+that are 1 in the last 0.25 s of a subtask: two queries never both fall in the window.)
+The environment is anything with ``observe``, ``target_masks`` and ``step`` (a MuJoCo
 scene, a real robot, or a test double).
 """
 

@@ -107,7 +107,7 @@ class EvalSummary:
                 lines.append(f"    {s:7s} {cl}{ol}")
                 if "probe" in r:
                     pr = r["probe"]
-                    lines.append(f"    {'':7s} probe ({pr['samples']} retargeted queries): plan end "
+                    lines.append(f"            probe ({pr['samples']} queries): plan end "
                                  f"{100 * pr['new_error_m']:.1f} cm from the new target, "
                                  f"{100 * pr['orig_error_m']:.1f} cm from the original; closer "
                                  f"to the new {100 * pr['closer_fraction']:.0f} %, completion "
@@ -148,7 +148,8 @@ def evaluate(req: EvalRequest) -> EvalSummary:
                                     split.episodes[: req.max_episodes])  # fmt: skip
             if req.oracle:
                 summary.results.setdefault("oracle", {})[name] = _closed_loop_entry(
-                    oracle_split(split, window=DEFAULT_COMPLETION_WINDOW, sim=sim))
+                    oracle_split(split, window=DEFAULT_COMPLETION_WINDOW, sim=sim)
+                )
             if not policies:
                 continue
             views = next(iter(policies.values())).config.model.views

@@ -81,8 +81,11 @@ def _release_point(sim: TabletopSim, obj: str, plate: str) -> NDArray[np.float64
     return np.array([x, y, 2 * scene.PLATE_HALF_HEIGHT + below + RELEASE_DROP])
 
 
+Alternative = tuple[str, str, NDArray[np.float64]]  # action type, target, interaction point
+
+
 def _alternatives(sim: TabletopSim, action_type: str, target: str, held: str,
-                  layout_objects: Sequence[str]) -> list[tuple[str, str, NDArray[np.float64]]]:  # fmt: skip
+                  layout_objects: Sequence[str]) -> list[Alternative]:  # fmt: skip
     if action_type == "grasp":
         return [("grasp", o, _grasp_point(sim, o)) for o in layout_objects if o != target]
     if action_type == "release" and held:

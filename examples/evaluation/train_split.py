@@ -33,8 +33,10 @@ def split_from_dataset(root: str | Path, *, episodes: int | None = None) -> Spli
     meta = read_rain_meta(root)
     recorded = meta.extra.get("episodes")
     if not recorded:
-        raise DatasetError(f"{root}: meta/rain has no recorded episode layouts (extra.episodes); "
-                           "only datasets from rrs demo-data can be replayed as a split")  # fmt: skip
+        raise DatasetError(
+            f"{root}: meta/rain has no recorded episode layouts "
+            "(extra.episodes); only rrs demo-data datasets replay as a split"
+        )
     out = []
     for rec in recorded[:episodes] if episodes else recorded:
         i = int(rec["episode"])
@@ -45,8 +47,10 @@ def split_from_dataset(root: str | Path, *, episodes: int | None = None) -> Spli
                                      (s.target if s.action_type == "grasp" else ""))
                          for s in subtasks)  # fmt: skip
         lay = rec["layout"]
-        layout = Layout(objects={k: tuple(float(x) for x in v) for k, v in lay["objects"].items()},
-                        plates={k: tuple(float(x) for x in v) for k, v in lay["plates"].items()})
+        layout = Layout(
+            objects={k: tuple(float(x) for x in v) for k, v in lay["objects"].items()},
+            plates={k: tuple(float(x) for x in v) for k, v in lay["plates"].items()},
+        )
         frames = subtasks[-1].end + 1
         out.append(EpisodeSpec(id=f"train-{i:02d}", kind="train", seed=i, family=rec["family"],
                                instruction=rec["instruction"], registry=registry,

@@ -43,8 +43,11 @@ def register_eval(sub: Any) -> None:
     p.add_argument("--probe", action="store_true",
                    help="also the retarget probe: condition on another valid target, measure "
                    "the plan's end against its interaction point")  # fmt: skip
-    p.add_argument("--no-closed-loop", action="store_true",
-                   help="skip the rollouts (open-loop / probe figures only)")
+    p.add_argument(
+        "--no-closed-loop",
+        action="store_true",
+        help="skip the rollouts (open-loop / probe figures only)",
+    )
     p.add_argument(
         "--split",
         nargs="+",
@@ -101,8 +104,11 @@ def register_ablate(sub: Any) -> None:
     p.add_argument("--max-episodes", type=int, help="only the first N episodes of each split")
     p.add_argument("--no-open-loop", action="store_true", help="skip the open-loop errors")
     p.add_argument("--no-probe", action="store_true", help="skip the retarget probe")
-    p.add_argument("--no-closed-loop", action="store_true",
-                   help="skip the rollouts (open-loop and probe figures only)")
+    p.add_argument(
+        "--no-closed-loop",
+        action="store_true",
+        help="skip the rollouts (open-loop and probe figures only)",
+    )
     p.add_argument(
         "--resume", action="store_true", help="skip steps whose output already exists in --out"
     )

@@ -54,7 +54,7 @@ def test_bad_action_is_rejected(demo_dataset: Path) -> None:
 
 
 def test_a_blocked_downward_command_cannot_wind_the_commanded_pose_up() -> None:
-    """Pressing down on the table for 2 s leaves the commanded z within the bound; up acts at once."""
+    """Pressing on the table for 2 s keeps the commanded z within the bound; up acts at once."""
     from examples.controller import MAX_DRIFT
     from examples.tasks import sample_layout
 
