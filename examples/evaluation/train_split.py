@@ -48,8 +48,8 @@ def split_from_dataset(root: str | Path, *, episodes: int | None = None) -> Spli
                          for s in subtasks)  # fmt: skip
         lay = rec["layout"]
         layout = Layout(
-            objects={k: tuple(float(x) for x in v) for k, v in lay["objects"].items()},
-            plates={k: tuple(float(x) for x in v) for k, v in lay["plates"].items()},
+            objects={k: (float(v[0]), float(v[1]), float(v[2])) for k, v in lay["objects"].items()},
+            plates={k: (float(v[0]), float(v[1])) for k, v in lay["plates"].items()},
         )
         frames = subtasks[-1].end + 1
         out.append(EpisodeSpec(id=f"train-{i:02d}", kind="train", seed=i, family=rec["family"],

@@ -69,3 +69,21 @@ def test_ground_truth_completion_switches_on_every_subtask_of_the_training_episo
             for s in subtasks:
                 if s.action_type != "grasp":
                     assert sim.subtask_done(s.action_type, s.target, s.held_object), (ep, s)
+
+
+@pytest.mark.slow
+def test_a_demo_dataset_is_a_split_of_its_own_episodes(labelled: Path) -> None:
+    from examples.evaluation.splits import load_split
+
+    meta = read_rain_meta(labelled)
+    split = load_split(str(labelled))
+    assert len(split.episodes) == len(meta.extra["episodes"])
+    for i, ep in enumerate(split.episodes):
+        subtasks = meta.episode_subtasks(i)
+        assert [(r.action_type, r.target) for r in ep.registry] == [
+            (s.action_type, s.target) for s in subtasks
+        ]
+        assert [c.action_type for c in ep.success] == [
+            s.action_type for s in subtasks if s.action_type != "grasp"
+        ]
+        assert ep.demo_frames == subtasks[-1].end + 1 and ep.max_env_steps >= ep.demo_frames
