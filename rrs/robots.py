@@ -19,7 +19,6 @@ A URDF written ``example-robot-data:<path>`` is ``<path>`` under the installed
 from __future__ import annotations
 
 import dataclasses
-import importlib.metadata
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -27,47 +26,16 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from rrs.errors import ConfigError, DependencyError, choice_error
+from rrs.errors import ConfigError, choice_error
+from rrs.urdf_paths import ERD_PREFIX, example_robot_data_dir, resolve_urdf
+
+__all__ = ["ERD_PREFIX", "JOINT_UNITS", "PRESETS", "ROBOT_ALIASES", "ROBOT_PRESETS", "RobotSpec",
+           "example_robot_data_dir", "resolve_robot", "resolve_urdf"]  # fmt: skip
 
 #: Units of the arm joints in a dataset. ``range_m100_100`` is lerobot's normalised range
 #: (``MotorNormMode.RANGE_M100_100``); only the robot's calibration file maps it to angles.
 JOINT_UNITS = ("rad", "deg", "range_m100_100")
-ERD_PREFIX = "example-robot-data:"
 _DEFAULT_ACCELERATION = 10.0  # rad/s^2 when neither the URDF nor the spec give one
-
-
-def example_robot_data_dir() -> Path:
-    """The installed ``example-robot-data`` share directory (holds ``robots/``).
-
-    Raises:
-        DependencyError: The package is not installed.
-    """
-    try:
-        dist = importlib.metadata.distribution("example-robot-data")
-    except importlib.metadata.PackageNotFoundError as exc:
-        raise DependencyError(
-            "the preset URDFs come from example-robot-data; run `pip install example-robot-data`"
-        ) from exc
-    tail = "robots/panda_description/urdf/panda.urdf"
-    for file in dist.files or ():
-        if str(file).endswith(tail):
-            return Path(str(dist.locate_file(file))).resolve().parents[3]
-    raise DependencyError(f"example-robot-data is installed but has no {tail}")
-
-
-def resolve_urdf(spec: str) -> Path:
-    """The file of a URDF reference (a path, or ``example-robot-data:<path under robots/>``).
-
-    Raises:
-        ConfigError: The file does not exist.
-    """
-    if spec.startswith(ERD_PREFIX):
-        path = example_robot_data_dir() / "robots" / spec[len(ERD_PREFIX) :]
-    else:
-        path = Path(spec).expanduser()
-    if not path.is_file():
-        raise ConfigError(f"URDF {spec!r} not found (looked at {path})")
-    return path
 
 
 @dataclass(frozen=True)
