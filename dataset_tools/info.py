@@ -50,12 +50,16 @@ class DatasetInfo:
         ]
         for k, f in self.features.items():
             logical = f" (logical {f['logical_shape']})" if "logical_shape" in f else ""
-            lines.append(f"    {k:<36} {f['dtype']:<8} {f['shape']}{logical}")
+            names = f" {' '.join(f['names'])}" if f.get("names") else ""
+            lines.append(f"    {k:<36} {f['dtype']:<8} {f['shape']}{logical}{names}")
         lines.append(f"  labels: {', '.join(self.labels) if self.labels else 'none'}")
         if self.rain:
-            lines.append(f"  meta/rain: action space {self.rain['action_space']}, "
-                         f"{self.rain['subtasks']} subtask rows, files: "
-                         f"{', '.join(self.rain['files'])}")  # fmt: skip
+            robot = self.rain.get("robot") or "none"
+            units = f" ({self.rain['joint_units']})" if self.rain.get("joint_units") else ""
+            r = self.rain
+            files = ", ".join(r["files"])
+            lines.append(f"  meta/rain: robot {robot}{units}, action space {r['action_space']}, "
+                         f"{r['subtasks']} subtask rows, files: {files}")  # fmt: skip
         if self.rrs is not None:
             r = self.rrs
             lines.append(f"  RRS acceptance: {r['frames_valid']:.0f}/{r['frames']:.0f} frames "
@@ -105,6 +109,11 @@ def dataset_info(root: str | Path) -> DatasetInfo:
     meta = read_rain_meta(root) if has_rain_meta(root) else None
     for key, ft in info.get("features", {}).items():
         entry = {"dtype": ft["dtype"], "shape": list(ft["shape"])}
+        names = ft.get("names")
+        if isinstance(names, dict):  # lerobot's older {"motors": [...]}
+            names = next(iter(names.values()), None)
+        if isinstance(names, list) and ft["dtype"] not in ("image", "video") and len(names) <= 16:
+            entry["names"] = [str(n) for n in names]
         if meta is not None and key in meta.shapes:
             entry["logical_shape"] = meta.shapes[key]
         out.features[key] = entry
@@ -113,6 +122,8 @@ def dataset_info(root: str | Path) -> DatasetInfo:
         rain_dir = root / RAIN_DIR
         out.rain = {
             "action_space": meta.action_space.kind,
+            "robot": str(meta.robot.get("name", "")),
+            "joint_units": str(meta.robot.get("joint_units", "")),
             "subtasks": len(meta.subtasks),
             "files": sorted(str(p.relative_to(rain_dir)) for p in rain_dir.iterdir()),
         }
