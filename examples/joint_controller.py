@@ -26,13 +26,15 @@ class JointStepReport:
     """What one controller step did.
 
     Attributes:
-        tracking_error: Largest |q* - q| over the arm joints after the step, rad.
-        position_error: Distance between FK of the targets and the measured TCP, m (0.0
+        joint_error: Largest |q* - q| over the arm joints after the step, rad.
+        tracking_error: Distance between FK of the targets and the measured TCP, m (0.0
             without kinematics).
+        ik_converged: Always True: joint targets need no IK.
     """
 
+    joint_error: float
     tracking_error: float
-    position_error: float
+    ik_converged: bool = True
 
 
 def gripper_command(value: float, space: ActionSpace) -> float:
@@ -63,8 +65,13 @@ class JointPositionController:
         self.reset()
 
     def reset(self) -> None:
-        """Start interpolating from the simulator's current (measured) joints."""
-        self._q = self.sim.arm_q
+        """Start interpolating from the simulator's current joint targets: its
+        ``arm_command`` (the servo targets a restored state holds, for arms whose follower
+        lags its commands), else the measured joints."""
+        measured = self.sim.arm_q
+        cmd = getattr(self.sim, "arm_command", None)
+        ok = cmd is not None and np.all(np.isfinite(cmd)) and np.abs(cmd - measured).max() < 0.3
+        self._q = np.array(cmd, dtype=float) if ok else measured
 
     def step(self, action: NDArray[np.float64]) -> JointStepReport:
         """Apply one action (n + 1,) for one dataset frame (``sim.substeps`` physics steps)."""
@@ -87,6 +94,26 @@ class JointPositionController:
         if self.robot is not None:
             pos_err = float(np.linalg.norm(self.robot.fk(target)[0] - self.sim.ee_pose()[0]))
         return JointStepReport(err, pos_err)
+
+    def lift(self, height: float, steps: int, *, gripper: float) -> list[JointStepReport]:
+        """Raise the EE ``height`` (m) straight up in ``steps`` frames, orientation kept,
+        gripper command ``gripper`` (dataset units); needs ``robot`` for the IK.
+
+        Raises:
+            ConfigError: No kinematics were given.
+        """
+        from rrs.ik import solve_ik
+
+        if self.robot is None:
+            raise ConfigError("JointPositionController.lift needs the robot's kinematics")
+        q = self._q.copy()
+        pos, quat = self.robot.fk(q)
+        out = []
+        for k in range(1, steps + 1):
+            res = solve_ik(self.robot, pos + [0.0, 0.0, height * k / steps], quat, q)
+            q = res.q
+            out.append(self.step(np.append(q / self.unit, gripper)))
+        return out
 
     def run(self, actions: NDArray[np.float64]) -> list[JointStepReport]:
         """Apply a sequence of actions (T, n + 1); returns one report per action."""

@@ -64,6 +64,11 @@ class ReplaySimulator(Protocol):
         """Execute actions (T, A) in the dataset's convention; one report per action."""
         ...
 
+    def lift(self) -> None:
+        """Raise the closed hand (:data:`LIFT_STEPS` x :data:`LIFT_STEP`), the check that
+        follows a grasp, in the simulator's own controller (EE-delta: :func:`lift_actions`)."""
+        ...
+
     def subtask_done(self, action_type: str, target: str, obj: str = "") -> bool:
         """Whether the subtask ``action_type`` on ``target`` (holding ``obj``) happened."""
         ...
@@ -137,7 +142,7 @@ def replay_actions(
         state: ``label.sim_state`` of the start frame (S,).
         actions: Actions in the dataset convention (T, A).
         judge: The subtask to judge.
-        space: The dataset's action space (the lift after a grasp is written in it).
+        space: The dataset's action space.
         label: Name for the outcome.
         method: Approach method for the outcome.
     """
@@ -149,7 +154,7 @@ def replay_actions(
     sim.set_state(st)
     reports = sim.execute(np.asarray(actions, dtype=np.float64))
     if judge.action_type == "grasp":
-        sim.execute(lift_actions(space))
+        sim.lift()
     done = sim.subtask_done(judge.action_type, judge.target, judge.held_object)
     return ReplayOutcome(
         label,
