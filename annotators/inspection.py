@@ -33,6 +33,7 @@ from annotators.video import write_mp4
 from dataset_tools import schema
 from dataset_tools.lerobot_io import open_dataset
 from dataset_tools.rain_meta import RainMeta, read_rain_meta
+from dataset_tools.segmentation import read_segmentation, segmentation_views
 from rrs.errors import ConfigError, DatasetError
 
 Labels = dict[str, NDArray[Any]]
@@ -130,9 +131,14 @@ def _load(ds: Any, episode: int) -> tuple[Labels, int, int]:
         raise DatasetError(f"{ds.root}: label features {missing} are missing; run rrs annotate")
     row = ds.meta.episodes[episode]
     a, b = int(row["dataset_from_index"]), int(row["dataset_to_index"])
-    cols = [k for k in ds.meta.features if k in _NEEDED or k.startswith(schema.SEGMENTATION_PREFIX)]
+    cols = [k for k in ds.meta.features if k in _NEEDED]
     table = ds.hf_dataset.select_columns(cols).with_format("numpy")[a:b]
-    return {k: np.asarray(v) for k, v in table.items()}, a, b
+    labels = {k: np.asarray(v) for k, v in table.items()}
+    for view in segmentation_views(ds.meta.features):
+        labels[f"{schema.SEGMENTATION_PREFIX}{view}"] = read_segmentation(
+            ds.root, view, start=a, stop=b
+        )
+    return labels, a, b
 
 
 def _frame(
@@ -151,7 +157,7 @@ def _frame(
         img = frames[t]
         seg = labels.get(f"{schema.SEGMENTATION_PREFIX}{view}")
         if seg is not None and target > 0:
-            img = tint_mask(img, seg[t][..., 0] == target)
+            img = tint_mask(img, seg[t] == target)
         img = upscale(img, cfg.scale)
         if view in meta.cameras:
             img = draw_overlays(

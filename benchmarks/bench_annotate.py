@@ -25,15 +25,13 @@ import yaml
 
 from annotators.annotate import AnnotateConfig, annotate
 from annotators.mask_stage import MaskMode
-from dataset_tools.lerobot_io import from_rgb_ids, open_dataset
+from dataset_tools.lerobot_io import open_dataset
 from dataset_tools.rain_meta import read_rain_meta
+from dataset_tools.segmentation import read_segmentation
 
 
 def _ids(root: Path, view: str) -> np.ndarray:
-    ds = open_dataset(root)
-    col = f"label.segmentation.{view}"
-    table = ds.hf_dataset.select_columns([col]).with_format("numpy")[:]
-    return np.stack([from_rgb_ids(m.transpose(2, 0, 1)) for m in table[col]])
+    return read_segmentation(root, view)
 
 
 def _seeds(root: Path, views: tuple[str, ...]) -> list[dict[str, object]]:

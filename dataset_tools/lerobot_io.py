@@ -8,8 +8,11 @@ which needs no system FFmpeg.
 
 Facts about lerobot 0.4.4 this module works around:
 
-- image features must have 3 channels: single-channel maps (segmentation) are stored
-  with the value replicated in all three channels (see :func:`to_rgb_ids`);
+- lerobot computes per-dimension statistics (with 5,000-bin histograms) of every numeric
+  feature at ``save_episode``: for a flat H*W segmentation map that is minutes and
+  gigabytes, and meaningless for ids. :class:`DatasetWriter` therefore writes per-pixel id
+  maps (``id_maps``) after ``finalize()`` with ``add_features`` and per-id statistics
+  (:mod:`dataset_tools.label_columns`);
 - ``LeRobotDatasetMetadata.create`` refuses an existing root, and a missing local file
   makes lerobot try the Hugging Face hub, so we check the files first.
 """
@@ -27,6 +30,8 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from dataset_tools.label_columns import add_label_columns
+from dataset_tools.schema import LabelFeature
 from rrs._optional import require
 from rrs.errors import ConfigError, DatasetError
 
@@ -51,19 +56,6 @@ def check_output_path(out: str | Path, *, overwrite: bool) -> Path:
     return out
 
 
-def to_rgb_ids(ids: NDArray[np.uint8]) -> NDArray[np.uint8]:
-    """(H, W) instance ids -> (H, W, 3) with the id in every channel (lossless PNG)."""
-    return np.repeat(np.asarray(ids, dtype=np.uint8)[..., None], 3, axis=-1)
-
-
-def from_rgb_ids(image: Any) -> NDArray[np.uint8]:
-    """Inverse of :func:`to_rgb_ids` for what lerobot returns: (3, H, W) floats in [0, 1]."""
-    arr = np.asarray(image)
-    if arr.dtype != np.uint8:
-        arr = np.rint(arr.astype(np.float64) * 255.0).astype(np.uint8)
-    return arr[0] if arr.shape[0] == 3 else arr[..., 0]
-
-
 class DatasetWriter:
     """Context manager that writes a new LeRobot dataset atomically.
 
@@ -82,17 +74,24 @@ class DatasetWriter:
         repo_id: Dataset identifier stored in the metadata.
         robot_type: Robot name stored in the metadata.
         overwrite: Replace an existing ``out``.
+        id_maps: Per-pixel label features (``schema.segmentation_feature``) not in
+            ``features``; every frame carries them as (H, W) arrays. They are held in
+            memory and added after ``finalize()`` (flat uint8 columns, per-id statistics).
     """
 
     def __init__(self, out: str | Path, *, fps: int, features: dict[str, dict[str, Any]],
                  repo_id: str = "rain/dataset", robot_type: str | None = None,
-                 overwrite: bool = False) -> None:  # fmt: skip
+                 overwrite: bool = False,
+                 id_maps: tuple[LabelFeature, ...] = ()) -> None:  # fmt: skip
         self.out = check_output_path(out, overwrite=overwrite)
         self.root = self.out.with_name(f".{self.out.name}.tmp-{os.getpid()}")
         self._args = dict(repo_id=repo_id, fps=fps, features=features, robot_type=robot_type)
         self.episodes = 0
         self.frames = 0
         self._ds: Any = None
+        self._id_maps = id_maps
+        self._held: dict[str, list[NDArray[Any]]] = {f.name: [] for f in id_maps}
+        self._spans: list[tuple[int, int, int]] = []
 
     def __enter__(self) -> DatasetWriter:
         lerobot_dataset = require("lerobot.datasets.lerobot_dataset")
@@ -111,11 +110,21 @@ class DatasetWriter:
         """Add one episode: ``frames`` (iterated once) are feature dicts without ``task``."""
         count = 0
         for frame in frames:
-            self._ds.add_frame({**frame, "task": task})
+            row = dict(frame)
+            for f in self._id_maps:
+                ids = np.asarray(row.pop(f.name, None))
+                if ids.shape != f.shape:
+                    raise DatasetError(
+                        f"episode {self.episodes} frame {count}: {f.name} has shape "
+                        f"{ids.shape}, expected {f.shape}"
+                    )
+                self._held[f.name].append(ids)
+            self._ds.add_frame({**row, "task": task})
             count += 1
         if count == 0:
             raise DatasetError("refusing to write an empty episode")
         self._ds.save_episode()
+        self._spans.append((self.episodes, self.frames, self.frames + count))
         self.episodes += 1
         self.frames += count
 
@@ -132,7 +141,28 @@ class DatasetWriter:
         if self.episodes == 0:
             raise DatasetError(f"no episode was written; {self.out} was not created")
         shutil.rmtree(self.root / "images", ignore_errors=True)  # lerobot's frame scratch
+        if self._id_maps:
+            self._add_id_maps()
         replace_dir(self.root, self.out)
+
+    def _add_id_maps(self) -> None:
+        """Rewrite ``root`` with the held per-pixel maps added (and ``meta/rain`` kept)."""
+        final = self.root.with_name(self.root.name + "-maps")
+        shutil.rmtree(final, ignore_errors=True)
+        try:
+            labels = {k: np.stack(v) for k, v in self._held.items()}
+            self._held.clear()
+            add_label_columns(open_dataset(self.root), final, features=self._id_maps,
+                              labels=labels, episodes=self._spans)  # fmt: skip
+            if (self.root / "meta" / "rain").is_dir():
+                shutil.copytree(self.root / "meta" / "rain", final / "meta" / "rain")
+            shutil.rmtree(final / "images", ignore_errors=True)
+        except BaseException:
+            shutil.rmtree(final, ignore_errors=True)
+            shutil.rmtree(self.root, ignore_errors=True)
+            raise
+        shutil.rmtree(self.root)
+        os.replace(final, self.root)
 
 
 @contextlib.contextmanager

@@ -1,5 +1,7 @@
 """Per-frame mask statistics from the segmentation maps: pixel counts per instance id.
 
+The maps come from :func:`dataset_tools.segmentation.read_segmentation` ((T, H, W) uint8).
+
 A target mask is ``map == target_id`` (DESIGN.md section 4); the candidate rules need its
 pixel count over all views and the fraction of it inside the current object's mask. With
 instance-id maps every pixel has one id, so two different instances never share a pixel:
@@ -8,43 +10,31 @@ the overlap fraction is 1 for the current object itself and 0 for every other in
 
 from __future__ import annotations
 
-import io
 from collections.abc import Sequence
 
 import numpy as np
 from numpy.typing import NDArray
 
-from rrs._optional import require
 from rrs.errors import DatasetError
 
 IDS = 256  # uint8 instance ids
 
 
-def decode_ids(png: bytes, *, where: str = "") -> NDArray[np.uint8]:
-    """(H, W) instance ids of a PNG stored lerobot-style (id in every channel)."""
-    image = require("PIL.Image")
-    try:
-        arr = np.asarray(image.open(io.BytesIO(png)))
-    except (OSError, ValueError) as exc:
-        raise DatasetError(f"{where}: segmentation PNG cannot be decoded: {exc}") from exc
-    return arr[..., 0] if arr.ndim == 3 else arr
-
-
-def pixel_counts(views: Sequence[Sequence[bytes]], *, where: str = "") -> NDArray[np.int64]:
+def pixel_counts(views: Sequence[NDArray[np.uint8]], *, where: str = "") -> NDArray[np.int64]:
     """Pixel count per id (T, 256), summed over views; zeros when there is no view.
 
     Args:
-        views: Per view, per frame, the PNG bytes.
+        views: Per view, the (T, H, W) uint8 instance-id maps.
         where: Prefix of error messages (episode).
     """
-    frames = len(views[0]) if views else 0
+    frames = len(views[0]) if len(views) else 0
     out = np.zeros((frames, IDS), dtype=np.int64)
-    for v, pngs in enumerate(views):
-        if len(pngs) != frames:
-            raise DatasetError(f"{where}: view {v} has {len(pngs)} frames, expected {frames}")
-        for t, png in enumerate(pngs):
-            ids = decode_ids(png, where=f"{where} frame {t}")
-            out[t] += np.bincount(ids.ravel(), minlength=IDS)
+    for v, maps in enumerate(views):
+        if len(maps) != frames:
+            raise DatasetError(f"{where}: view {v} has {len(maps)} frames, expected {frames}")
+        flat = np.asarray(maps, dtype=np.uint8).reshape(frames, -1).astype(np.int64)
+        flat += np.arange(frames)[:, None] * IDS
+        out += np.bincount(flat.ravel(), minlength=frames * IDS).reshape(frames, IDS)
     return out
 
 

@@ -3,8 +3,13 @@
 This module is the single source of label feature names. lerobot 0.4.4's edit tools break
 on 2-D features, so every multi-dimensional label is stored flat (one vector per frame) and
 its logical shape is recorded in ``meta/rain/info.json`` under ``shapes``
-(:func:`logical_shapes`). Segmentation maps are lerobot ``image`` features: the logical shape
-is (H, W, 1) uint8; the stored image replicates the id in three channels.
+(:func:`logical_shapes`). Segmentation maps are flat ``uint8`` vectors of H*W instance ids
+(row-major, 0 background) with logical shape (H, W), never lerobot ``image`` features:
+lerobot policies take every image feature as a camera input. Read them with
+:func:`dataset_tools.segmentation.read_segmentation`.
+
+Empty retarget slots hold :data:`EMPTY_SLOT` (-1, or -1.0) in every field, with
+``label.rrs.valid`` 0; validity is read only from ``label.rrs.valid``.
 
 Example::
 
@@ -36,6 +41,7 @@ PLAN = "label.plan"
 ACTION_CHUNK = "label.action_chunk"
 ACTION_CHUNK_PAD = "label.action_chunk_pad"
 SEGMENTATION_PREFIX = "label.segmentation."
+OBJECT_MASKS_PREFIX = "label.object_masks."
 SIM_STATE = "label.sim_state"
 RRS_PREFIX = "label.rrs."
 IMAGE_PREFIX = "observation.images."
@@ -62,6 +68,14 @@ APPROACH_METHOD_CODES: dict[str, int] = {"rrs": 0, "linear": 1}
 PLAN_POINTS = 8
 CHUNK_SIZE = 16
 
+#: The value of every field of an empty retarget slot (ints -1, floats -1.0); finite.
+EMPTY_SLOT = -1
+
+#: Instance ids a segmentation map can hold (uint8: 0 background, 1..255 objects).
+SEGMENTATION_IDS = 256
+#: Objects a ``label.object_masks.<view>`` map can hold (uint16: bit id-1 for object id).
+OBJECT_MASK_BITS = 16
+
 
 @dataclass(frozen=True)
 class LabelFeature:
@@ -69,7 +83,7 @@ class LabelFeature:
 
     Attributes:
         name: Feature key (``label.*``).
-        dtype: lerobot dtype: ``float32``, ``int64`` or ``image``.
+        dtype: lerobot dtype: ``float32``, ``int64``, ``uint8`` (segmentation) or ``uint16``.
         shape: Logical per-frame shape before flattening, e.g. (8, 3).
         doc: What the feature holds, with units.
     """
@@ -85,16 +99,18 @@ class LabelFeature:
         return int(np.prod(self.shape))
 
     @property
-    def is_image(self) -> bool:
-        """Whether the feature is stored as a lossless PNG image."""
-        return self.dtype == "image"
+    def is_id_map(self) -> bool:
+        """Whether the feature is a per-pixel map (segmentation or object masks)."""
+        return is_id_map(self.name)
 
     def lerobot_info(self) -> dict[str, Any]:
-        """The lerobot feature entry: flat vectors, or (H, W, 3) for an id image."""
-        if self.is_image:
-            h, w = self.shape[:2]
-            return {"dtype": "image", "shape": (h, w, 3), "names": ["height", "width", "channels"]}
+        """The lerobot feature entry: always a flat vector of ``size`` values."""
         return {"dtype": self.dtype, "shape": (self.size,), "names": None}
+
+
+def is_id_map(name: str) -> bool:
+    """Whether ``name`` is a per-pixel map: ``label.segmentation.*`` or ``label.object_masks.*``."""
+    return name.startswith((SEGMENTATION_PREFIX, OBJECT_MASKS_PREFIX))
 
 
 def _f(name: str, dtype: str, shape: tuple[int, ...], doc: str) -> LabelFeature:
@@ -129,12 +145,29 @@ def frame_label_features(
 
 
 def segmentation_feature(view: str, height: int, width: int) -> LabelFeature:
-    """``label.segmentation.<view>``: instance ids per pixel, 0 background."""
+    """``label.segmentation.<view>``: instance ids per pixel (H, W) uint8, 0 background.
+
+    Stored flat (H*W values per frame, row-major) in the data parquet files.
+    """
+    if height < 1 or width < 1:
+        raise DatasetError(f"segmentation of {view!r}: bad size {height} x {width}")
     return _f(
         f"{SEGMENTATION_PREFIX}{view}",
-        "image",
-        (height, width, 1),
-        "instance id per pixel (uint8, lossless PNG), 0 background",
+        "uint8",
+        (height, width),
+        "instance id per pixel (uint8, row-major H*W), 0 background",
+    )
+
+
+def object_masks_feature(view: str, height: int, width: int) -> LabelFeature:
+    """``label.object_masks.<view>``: (H, W) uint16, bit (id - 1) set where object id covers."""
+    if height < 1 or width < 1:
+        raise DatasetError(f"object masks of {view!r}: bad size {height} x {width}")
+    return _f(
+        f"{OBJECT_MASKS_PREFIX}{view}",
+        "uint16",
+        (height, width),
+        "bit (id-1) set where object id covers the pixel (amodal, may overlap)",
     )
 
 
@@ -152,13 +185,17 @@ def rrs_label_features(
     k = slots
     r = RRS_PREFIX
     return (
-        _f(r + "valid", "float32", (k,), "1 where slot k holds a label set"),
+        _f(r + "valid", "float32", (k,), "1 where slot k holds a label set, else 0"),
         _f(r + "action_type", "int64", (k,), "action type index of the reference subtask"),
         _f(r + "target_id", "int64", (k,), "instance id of the retarget target"),
         _f(r + "reference_subtask", "int64", (k,), "episode-local index of the reference"),
         _f(r + "action_chunk", "float32", (k, chunk, action_dim), "synthesised action chunk"),
-        _f(r + "action_chunk_pad", "float32", (k, chunk),
-           "1 where the retarget chunk runs past its synthesised trajectory"),  # fmt: skip
+        _f(
+            r + "action_chunk_pad",
+            "float32",
+            (k, chunk),
+            "1 where the retarget chunk runs past its synthesised trajectory",
+        ),  # fmt: skip
         _f(r + "plan", "float32", (k, plan, 3), "synthesised plan waypoints (m)"),
         _f(r + "distance", "float32", (k,), "S_dist to the reference interaction pose"),
         _f(r + "alignment", "float32", (k,), "S_align to the reference interaction pose"),
@@ -182,7 +219,12 @@ def flatten(values: NDArray[Any], feature: LabelFeature) -> NDArray[Any]:
         raise DatasetError(
             f"{feature.name}: values of shape {arr.shape[1:]} per frame, expected {feature.shape}"
         )
-    flat = arr.reshape(len(arr), feature.size).astype(np.dtype(feature.dtype))
+    dtype = np.dtype(feature.dtype)
+    if dtype.kind == "u" and arr.size and (arr.min() < 0 or arr.max() > np.iinfo(dtype).max):
+        raise DatasetError(
+            f"{feature.name}: values {arr.min()}..{arr.max()} do not fit {feature.dtype}"
+        )
+    flat = arr.reshape(len(arr), feature.size).astype(dtype)
     return flat[:, 0] if feature.size == 1 else flat
 
 

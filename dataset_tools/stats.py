@@ -11,6 +11,14 @@ writes them to both places lerobot keeps them:
 
 Image features get per-channel statistics of shape (3, 1, 1) scaled to [0, 1] from a
 sample of frames, as lerobot computes them when it records a dataset.
+
+Per-pixel id maps are categorical, so per-pixel statistics of the stored bytes would mean
+nothing (and lerobot's would be H*W long). :func:`id_map_stats` instead treats each frame as
+the vector of **coverage fractions per id** (``label.segmentation.*``: 256 ids, the fraction
+of the frame's pixels holding id i; ``label.object_masks.*``: 16 objects, the fraction with
+bit id-1 set) and gives min, max, mean, std, count and the quantile keys over frames, the
+keys lerobot aggregates, so ``merge_datasets`` and ``delete_episodes`` keep working: mean
+coverage is exact under lerobot's count-weighted aggregation.
 """
 
 from __future__ import annotations
@@ -21,6 +29,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from dataset_tools import schema
 from rrs._optional import require
 from rrs.errors import DatasetError
 
@@ -54,6 +63,54 @@ def image_stats(images: NDArray[np.uint8]) -> Stats:
     )
     raw = cs.get_feature_stats(sampled, axis=(0, 2, 3), keepdims=True)
     return {k: v if k == "count" else np.squeeze(v / 255.0, axis=0) for k, v in raw.items()}
+
+
+def coverage(maps: NDArray[Any], *, bitmask: bool = False) -> NDArray[np.float64]:
+    """(T, I) fraction of each frame's pixels per id (or per mask bit).
+
+    Args:
+        maps: (T, H, W) uint8 instance ids, or uint16 object bit masks with ``bitmask``.
+        bitmask: Count bit b (object id b+1) instead of the id value.
+    """
+    arr = np.asarray(maps)
+    if arr.ndim != 3 or len(arr) == 0 or arr.dtype.kind != "u":
+        raise DatasetError(
+            f"id-map stats need (T, H, W) unsigned maps, got {arr.dtype} {arr.shape}"
+        )
+    flat = arr.reshape(len(arr), -1)
+    if bitmask:
+        cols = [((flat >> b) & 1).mean(axis=1) for b in range(schema.OBJECT_MASK_BITS)]
+        return np.stack(cols, axis=1).astype(np.float64)
+    if arr.dtype != np.uint8:
+        raise DatasetError(f"segmentation stats need uint8 ids, got {arr.dtype}")
+    offset = np.arange(len(flat))[:, None] * schema.SEGMENTATION_IDS
+    counts = np.bincount((flat + offset).ravel(), minlength=len(flat) * schema.SEGMENTATION_IDS)
+    return counts.reshape(len(flat), schema.SEGMENTATION_IDS) / flat.shape[1]
+
+
+def id_map_stats(maps: NDArray[Any], *, bitmask: bool = False) -> Stats:
+    """Per-id coverage statistics of one episode's maps, in lerobot's stats layout.
+
+    Args:
+        maps: (T, H, W) uint8 ids, or uint16 bit masks with ``bitmask``.
+        bitmask: Object bit masks (16 entries) instead of instance ids (256 entries).
+
+    Returns:
+        ``min``, ``max``, ``mean``, ``std`` and lerobot's quantile keys (``q01`` ..), each
+        (I,) float64 coverage fractions in [0, 1]; ``count`` (1,) frames.
+    """
+    cs = require("lerobot.datasets.compute_stats")
+    cov = coverage(maps, bitmask=bitmask)
+    out: Stats = {
+        "min": cov.min(axis=0),
+        "max": cov.max(axis=0),
+        "mean": cov.mean(axis=0),
+        "std": cov.std(axis=0),
+        "count": np.array([len(cov)]),
+    }
+    for q in cs.DEFAULT_QUANTILES:
+        out[f"q{int(q * 100):02d}"] = np.quantile(cov, q, axis=0)
+    return out
 
 
 def aggregate(per_episode: list[dict[str, Stats]]) -> dict[str, Stats]:

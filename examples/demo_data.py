@@ -16,7 +16,8 @@ from typing import Any
 import numpy as np
 from tqdm import tqdm
 
-from dataset_tools.lerobot_io import DatasetWriter, check_output_path, to_rgb_ids
+from dataset_tools import schema
+from dataset_tools.lerobot_io import DatasetWriter, check_output_path
 from dataset_tools.rain_meta import RAIN_DIR, ActionSpace, RainMeta, Subtask, write_rain_meta
 from examples import scene
 from examples.cameras import camera_calibration
@@ -120,9 +121,11 @@ def action_space(cfg: DemoDataConfig) -> ActionSpace:
     return PANDA_JOINT_SPACE if cfg.action_space == "joint" else ActionSpace()
 
 
-def features(resolution: int, state_size: int, *, joint: bool = False,
-             segmentation: bool = True) -> dict[str, dict[str, Any]]:  # fmt: skip
-    """The demo dataset's lerobot features (joint-absolute actions when ``joint``)."""
+def features(resolution: int, state_size: int, *, joint: bool = False) -> dict[str, dict[str, Any]]:
+    """The demo dataset's lerobot features (joint-absolute actions when ``joint``).
+
+    Segmentation maps are :func:`segmentation_features`, given to the writer separately.
+    """
     img = {"shape": (resolution, resolution, 3), "names": ["height", "width", "channels"]}
     feats: dict[str, dict[str, Any]] = {}
     for cam in CAMERAS:
@@ -134,10 +137,13 @@ def features(resolution: int, state_size: int, *, joint: bool = False,
         {"dtype": "float32", "shape": (7,),
          "names": ["dx", "dy", "dz", "drx", "dry", "drz", "gripper"]}
     )  # fmt: skip
-    for cam in CAMERAS if segmentation else ():
-        feats[f"label.segmentation.{cam}"] = {"dtype": "image", **img}
     feats["label.sim_state"] = {"dtype": "float64", "shape": (state_size,), "names": None}
     return feats
+
+
+def segmentation_features(resolution: int) -> tuple[schema.LabelFeature, ...]:
+    """``label.segmentation.<camera>`` of every camera: flat uint8 instance ids."""
+    return tuple(schema.segmentation_feature(c, resolution, resolution) for c in CAMERAS)
 
 
 def _frames(ep: Episode, segmentation: bool = True) -> list[dict[str, Any]]:
@@ -148,7 +154,7 @@ def _frames(ep: Episode, segmentation: bool = True) -> list[dict[str, Any]]:
         for cam in CAMERAS:
             row[f"observation.images.{cam}"] = f.rgb[cam]
             if segmentation:
-                row[f"label.segmentation.{cam}"] = to_rgb_ids(f.instances[cam])
+                row[f"label.segmentation.{cam}"] = f.instances[cam]  # (H, W) uint8 ids
         rows.append(row)
     return rows
 
@@ -167,12 +173,12 @@ def _meta(sim: TabletopSim, episodes: list[Episode], cfg: DemoDataConfig) -> Rai
         objects={} if real else {v: k for k, v in scene.INSTANCE_IDS.items()},
         action_space=action_space(cfg),
         robot=PANDA.to_dict(),
-        shapes={} if real else {f"label.segmentation.{c}": [res, res, 1] for c in CAMERAS},
+        shapes={} if real else schema.logical_shapes(segmentation_features(res)),
         cameras={} if real else camera_calibration(sim, res),
         extra={
             "source": "simulation",
             **({} if real else {
-                "segmentation_storage": "instance id replicated in the 3 image channels"}),
+                "segmentation_storage": "flat uint8 instance ids (H*W, row-major) in data/"}),
             "sim_state_spec": str(STATE_SPEC).split(".")[-1],
             "generator": {"seed": cfg.seed, "resolution": res, "families": list(cfg.families),
                           "robot": cfg.robot, "action_space": cfg.action_space,
@@ -194,13 +200,14 @@ def generate(cfg: DemoDataConfig) -> DemoDataSummary:
     with TabletopSim() as sim:
         demo = Demonstrator(sim, render_size=cfg.resolution, action_space=action_space(cfg))
         state_size, seg = len(sim.get_state()), not cfg.like_recording
-        feats = features(cfg.resolution, state_size, joint=cfg.action_space == "joint",
-                         segmentation=seg)  # fmt: skip
+        feats = features(cfg.resolution, state_size, joint=cfg.action_space == "joint")
         written: list[Episode] = []
         bar = tqdm(total=cfg.episodes, desc="demo episodes", unit="ep", disable=not cfg.progress)
         with DatasetWriter(out, fps=sim.fps, features=feats,
                            repo_id=f"rain/{out.name}", robot_type="franka_panda",
-                           overwrite=cfg.overwrite) as writer:  # fmt: skip
+                           overwrite=cfg.overwrite,
+                           id_maps=segmentation_features(cfg.resolution) if seg else (),
+                           ) as writer:  # fmt: skip
             for i in range(cfg.episodes):
                 fam = cfg.families[i % len(cfg.families)]
                 for attempt in range(cfg.max_attempts):

@@ -19,6 +19,7 @@ import torch.nn.functional as F
 from torch import Tensor
 
 from dataset_tools.rain_meta import RainMeta, read_rain_meta
+from dataset_tools.segmentation import id_maps, map_shape, segmentation_views
 from rain_model.data_stats import dataset_norm_stats
 from rain_model.normalize import NormStats
 from rrs._optional import require
@@ -120,6 +121,9 @@ class RainDataset(torch.utils.data.Dataset):
         self.chunk_size = int(features["label.action_chunk"]["shape"][0]) // self.action_dim
         self.plan_size = int(features["label.plan"]["shape"][0]) // 3
         self._check_shapes(features)
+        self.seg_shapes = {
+            v: map_shape(self.root, SEG_PREFIX + v) for v in segmentation_views(features)
+        }
         cols = self.lerobot.hf_dataset.select_columns(
             ["episode_index", "frame_index", "label.subtask"]
         ).with_format("numpy")
@@ -139,8 +143,6 @@ class RainDataset(torch.utils.data.Dataset):
                     f"{self.root}: meta/rain shapes[{key!r}]={shape} but the "
                     f"feature holds {expected[key]}"
                 )
-            # Images keep their own layout: lerobot 0.4.4 stores single-channel maps
-            # (segmentation, logical H x W x 1) with the value in all three channels.
             flat = key in features and features[key]["dtype"] not in ("image", "video")
             if flat and int(np.prod(shape)) != int(np.prod(features[key]["shape"])):
                 raise DatasetError(
@@ -240,6 +242,6 @@ class RainDataset(torch.utils.data.Dataset):
         size = (self.image_size, self.image_size)
         if seg is None or target_id <= 0:
             return torch.zeros(size)
-        ids = seg[0] if seg.dtype == torch.uint8 else torch.round(seg[0].float() * 255)
-        mask = (ids.long() == target_id).float()[None, None]
+        ids = id_maps(seg.reshape(1, -1).numpy(), self.seg_shapes[view], name=SEG_PREFIX + view)
+        mask = torch.from_numpy(ids[0] == target_id).float()[None, None]
         return F.interpolate(mask, size=size, mode="area")[0, 0]

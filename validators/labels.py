@@ -4,7 +4,7 @@
 - ``labels.ranges``: completion in {0, 1}; S_dist, S_align in [0, 1]; hand state in
   {0, 1}; action types in the vocabulary; target ids among the objects; unit quaternions;
   pad flags in {0, 1}; in the label sets: valid in {0, 1}, and for valid slots the same
-  ranges plus a known approach method;
+  ranges plus a known approach method; every field of an empty slot holds ``EMPTY_SLOT``;
 - ``labels.completion``: y_t never decreases within a subtask;
 - ``labels.plan_endpoints``: the last plan waypoint is the subtask's interaction point
   (the reference's for a label set);
@@ -84,8 +84,11 @@ def _rrs_ranges(c: dict[str, NDArray[Any]], n_types: int, ids: NDArray[Any]) -> 
         bad.append("label.rrs.target_id of a valid slot is not an object id")
     if np.any(~np.isin(c[schema.RRS_METHOD][on], list(schema.APPROACH_METHOD_CODES.values()))):
         bad.append("label.rrs.approach_method unknown in valid slots")
-    if np.any(c[schema.RRS_CHUNK][~on] != 0) or np.any(c[schema.RRS_PLAN][~on] != 0):
-        bad.append("empty slots hold non-zero chunks or plans")
+    for k in c:
+        if k.startswith(schema.RRS_PREFIX) and k != schema.RRS_VALID and c[k].shape[:2] == on.shape:
+            n = int(np.sum(c[k][~on] != schema.EMPTY_SLOT))
+            if n:
+                bad.append(f"{k}: {n} values of empty slots are not {schema.EMPTY_SLOT}")
     return bad
 
 

@@ -20,6 +20,7 @@ from dataset_tools import schema
 from dataset_tools.candidate_report import REPORT_FILE, SUMMARY_FILE, read_report
 from dataset_tools.columns import lerobot_info, read_columns
 from dataset_tools.rain_meta import RAIN_DIR, RainMeta, Subtask, read_rain_meta
+from dataset_tools.segmentation import read_segmentation, segmentation_views
 
 
 @dataclass
@@ -32,7 +33,7 @@ class DatasetView:
         meta: ``meta/rain``.
         columns: Numeric columns (rows, ...); ``label.rrs.*`` and plans/chunks reshaped to
             their logical shapes.
-        segmentation: View -> PNG bytes per row.
+        segmentation: View -> (rows, H, W) uint8 instance ids.
         report: Candidate report rows as a dict of lists (None without one).
         report_doc: ``rrs_report.json`` (None without one).
         spans: Episode -> (first row, stop row).
@@ -42,7 +43,7 @@ class DatasetView:
     info: dict[str, Any]
     meta: RainMeta
     columns: dict[str, NDArray[Any]]
-    segmentation: dict[str, list[bytes]]
+    segmentation: dict[str, NDArray[np.uint8]]
     report: dict[str, list[Any]] | None
     report_doc: dict[str, Any] | None
     spans: dict[int, tuple[int, int]] = field(default_factory=dict)
@@ -70,6 +71,7 @@ def _numeric_keys(info: dict[str, Any]) -> list[str]:
         if f["dtype"] not in ("video", "image", "string")
         and (k in keep or k.startswith(schema.PREFIX))
         and k != schema.SIM_STATE
+        and not schema.is_id_map(k)
     ]
 
 
@@ -77,21 +79,16 @@ def load_view(root: str | Path) -> DatasetView:
     """Read a dataset for validation (raises :class:`~rrs.errors.DatasetError` naming files)."""
     root = Path(root)
     info, meta = lerobot_info(root), read_rain_meta(root)
-    images = [
-        k
-        for k, f in info["features"].items()
-        if f["dtype"] == "image" and k.startswith(schema.SEGMENTATION_PREFIX)
-    ]
-    cols = read_columns(root, _numeric_keys(info), images)
+    cols = read_columns(root, _numeric_keys(info), [])
     for name, shape in meta.shapes.items():
-        if name in cols and not name.startswith(schema.SEGMENTATION_PREFIX):
+        if name in cols and not schema.is_id_map(name):
             size = int(np.prod(shape))
             arr = cols[name]
             if arr.size != len(arr) * size:
                 continue  # the schema check reports the mismatch
             scalar = list(shape) == [1] and not name.startswith(schema.RRS_PREFIX)
             cols[name] = arr.reshape(-1) if scalar else arr.reshape(len(arr), *shape)
-    seg = {k[len(schema.SEGMENTATION_PREFIX) :]: cols.pop(k) for k in images}
+    seg = {v: read_segmentation(root, v) for v in segmentation_views(info["features"])}
     ep = cols["episode_index"].reshape(-1)
     starts = np.flatnonzero(np.r_[True, ep[1:] != ep[:-1]])
     stops = np.r_[starts[1:], len(ep)]

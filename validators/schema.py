@@ -7,7 +7,8 @@
   stored size, label parameters (H, N, alpha; K with label sets), the candidate report;
 - ``schema.subtasks``: each episode's subtask rows tile its frames, start <= interaction
   <= end, action types in the vocabulary, target ids among the objects;
-- ``schema.stats``: ``meta/stats.json`` has statistics for every label feature;
+- ``schema.stats``: ``meta/stats.json`` has statistics for every label feature (per-id
+  coverage for segmentation maps, never per pixel);
 - ``schema.lerobot``: lerobot 0.4.4 opens the dataset and reads a frame.
 """
 
@@ -44,6 +45,9 @@ def check_features(view: DatasetView) -> CheckResult:
             bad.append(f"{f.name} missing")
         elif got["dtype"] != f.dtype or int(np.prod(got["shape"])) != f.size:
             bad.append(f"{f.name}: {got['dtype']} {got['shape']}, expected {f.dtype} ({f.size},)")
+    for k, got in have.items():
+        if schema.is_id_map(k) and got["dtype"] not in ("uint8", "uint16"):
+            bad.append(f"{k}: {got['dtype']}, expected a flat uint8/uint16 id map (not an image)")
     views = [k for k in have if k.startswith(schema.IMAGE_PREFIX)]
     if not views:
         bad.append("no camera observation.images.<view>")
@@ -54,7 +58,7 @@ def check_meta_rain(view: DatasetView) -> CheckResult:
     """Logical shapes, label parameters and the report in ``meta/rain``."""
     bad = []
     for k, f in view.info["features"].items():
-        if not k.startswith(schema.PREFIX) or f["dtype"] == "image" or k == schema.SIM_STATE:
+        if not k.startswith(schema.PREFIX) or k == schema.SIM_STATE:
             continue
         shape = view.meta.shapes.get(k)
         if shape is None:
@@ -101,6 +105,12 @@ def check_stats(view: DatasetView) -> CheckResult:
     stats = json.loads(path.read_text()) if path.is_file() else {}
     names = [k for k in view.info["features"] if k.startswith(schema.PREFIX)]
     bad = [f"{k} has no statistics" for k in names if k not in stats]
+    for k in names:
+        size = {"uint8": schema.SEGMENTATION_IDS, "uint16": schema.OBJECT_MASK_BITS}
+        want = size.get(view.info["features"][k]["dtype"]) if schema.is_id_map(k) else None
+        got = len(stats.get(k, {}).get("mean", [])) if want else want
+        if want and got != want:
+            bad.append(f"{k}: {got} statistics per key, expected {want} per-id coverages")
     return tally("schema.stats", bad, len(names), what="label features")
 
 

@@ -3,8 +3,8 @@
 The contract's features (:func:`dataset_tools.schema.rrs_label_features`); among them
 ``label.rrs.action_chunk_pad`` (K, H) is 1 where a retarget chunk runs past the end of its
 synthesised trajectory (the reference subtask's end) and repeats the last action, like
-``label.action_chunk_pad`` at an episode's end. Empty slots hold ``valid = 0``, target id 0,
--1 in the other integer fields and zeros in the float fields.
+``label.action_chunk_pad`` at an episode's end. Empty slots hold ``valid = 0`` and
+:data:`dataset_tools.schema.EMPTY_SLOT` (-1, or -1.0) in every other field.
 """
 
 from __future__ import annotations
@@ -27,15 +27,6 @@ METHOD = schema.RRS_METHOD
 #: ``label.rrs.approach_method`` codes.
 METHOD_CODES: dict[str, int] = schema.APPROACH_METHOD_CODES
 
-#: Value of each integer field in an empty slot.
-EMPTY_INT: dict[str, int] = {
-    ACTION_TYPE: -1,
-    TARGET_ID: 0,
-    REFERENCE: -1,
-    JUNCTION_FRAME: -1,
-    METHOD: -1,
-}
-
 
 def augment_features(
     action_dim: int, slots: int, *, chunk: int = schema.CHUNK_SIZE, plan: int = schema.PLAN_POINTS
@@ -52,9 +43,9 @@ def augment_features(
 
 
 def empty_slots(frames: int, features: tuple[LabelFeature, ...]) -> dict[str, NDArray[Any]]:
-    """Arrays (frames, *shape) for ``features`` filled with the empty-slot values."""
+    """Arrays (frames, *shape) for ``features``: ``valid`` 0, every other field -1."""
     out: dict[str, NDArray[Any]] = {}
     for f in features:
-        fill = EMPTY_INT.get(f.name, 0)
+        fill = 0 if f.name == VALID else schema.EMPTY_SLOT
         out[f.name] = np.full((frames, *f.shape), fill, dtype=np.dtype(f.dtype))
     return out

@@ -2,8 +2,9 @@
 
 Only the columns augment needs are read from ``data/*/*.parquet`` through the contract
 layer's column reader (:mod:`dataset_tools.columns`; videos are never decoded):
-``label.ee_pose``, ``label.hand_state``, ``label.subtask``, ``action`` and the
-``label.segmentation.<view>`` PNGs (decoded later, in the workers). Every failure is a
+``label.ee_pose``, ``label.hand_state``, ``label.subtask``, ``action``, and the
+``label.segmentation.<view>`` id maps through the contract's
+:func:`~dataset_tools.segmentation.read_segmentation`. Every failure is a
 :class:`~rrs.errors.DatasetError` naming the file, feature or episode.
 """
 
@@ -19,6 +20,7 @@ from numpy.typing import NDArray
 from dataset_tools import schema
 from dataset_tools.columns import lerobot_info, read_columns
 from dataset_tools.rain_meta import RainMeta, Subtask
+from dataset_tools.segmentation import read_segmentation
 from rrs._optional import require
 from rrs.errors import DatasetError
 
@@ -38,7 +40,7 @@ class EpisodeData:
         hand: Hand state (T,): 0 empty, 1 holding.
         subtask: ``label.subtask`` (T,).
         subtasks: Its rows of the subtask table, by index.
-        segmentation: Per view, per frame, the PNG bytes of the instance-id map.
+        segmentation: Per view, the (T, H, W) uint8 instance-id maps.
     """
 
     episode: int
@@ -48,7 +50,7 @@ class EpisodeData:
     hand: NDArray[np.int64]
     subtask: NDArray[np.int64]
     subtasks: tuple[Subtask, ...]
-    segmentation: tuple[tuple[bytes, ...], ...]
+    segmentation: tuple[NDArray[np.uint8], ...]
 
     @property
     def length(self) -> int:
@@ -85,8 +87,8 @@ def check_videos(root: Path, info: dict[str, Any]) -> None:
 def load_episodes(root: Path, meta: RainMeta, views: list[str]) -> list[EpisodeData]:
     """Every episode's inputs, in episode order."""
     numeric = ["episode_index", schema.EE_POSE, schema.ACTION, schema.HAND_STATE, schema.SUBTASK]
-    images = [f"{schema.SEGMENTATION_PREFIX}{v}" for v in views]
-    cols = read_columns(root, numeric, images)
+    cols = read_columns(root, numeric, [])
+    maps = [read_segmentation(root, v) for v in views]
     ep_col = cols["episode_index"].reshape(-1)
     starts = np.flatnonzero(np.r_[True, ep_col[1:] != ep_col[:-1]])
     stops = np.r_[starts[1:], len(ep_col)]
@@ -111,7 +113,7 @@ def load_episodes(root: Path, meta: RainMeta, views: list[str]) -> list[EpisodeD
                 hand=cols[schema.HAND_STATE][a:b].reshape(-1).astype(np.int64),
                 subtask=cols[schema.SUBTASK][a:b].reshape(-1).astype(np.int64),
                 subtasks=rows,
-                segmentation=tuple(tuple(cols[k][a:b]) for k in images),
+                segmentation=tuple(m[a:b] for m in maps),
             )
         )
     if len({e.episode for e in out}) != len(out):

@@ -27,7 +27,6 @@ from annotators.drawing import (
 from annotators.frames import episode_frames
 from dataset_tools import schema
 from dataset_tools.lerobot_io import open_dataset
-from dataset_tools.mask_stats import decode_ids
 from rrs.actions import integrate_ee_delta
 from rrs.augment import features as F
 from rrs.errors import ConfigError, DatasetError
@@ -51,7 +50,7 @@ class InspectSetsSummary:
 
 def _image(
     view_rgb: NDArray[np.uint8],
-    seg: bytes | None,
+    seg: NDArray[np.uint8] | None,
     target: int,
     calib: dict | None,
     overlays: list,
@@ -60,7 +59,7 @@ def _image(
 ) -> NDArray[np.uint8]:
     img = view_rgb
     if seg is not None and target > 0:
-        img = tint_mask(img, decode_ids(seg) == target)
+        img = tint_mask(img, seg == target)
     img = upscale(img, scale)
     if calib is not None:
         img = draw_overlays(img, overlays, calib, (ee[:3], ee[3:]), scale=scale)
@@ -106,7 +105,7 @@ def inspect_label_sets(
             seg = view.segmentation.get(v)
             img = _image(
                 rgb,
-                seg[s.row] if seg else None,
+                seg[s.row] if seg is not None else None,
                 ref.target_id,
                 view.meta.cameras.get(v),
                 overlays,

@@ -20,13 +20,13 @@ from typing import Any
 import numpy as np
 from tqdm import tqdm
 
-from dataset_tools import schema
 from dataset_tools.candidate_report import CandidateRows
 from dataset_tools.columns import lerobot_info
 from dataset_tools.engine import run_ordered
 from dataset_tools.label_output import write_with_labels
 from dataset_tools.lerobot_io import check_output_path
 from dataset_tools.rain_meta import read_rain_meta
+from dataset_tools.segmentation import segmentation_views
 from rrs.augment import features as F
 from rrs.augment.config import AugmentConfig
 from rrs.augment.episode import EpisodeResult, augment_episode
@@ -75,11 +75,7 @@ def augment(cfg: AugmentConfig, *, merge: list[Path] | None = None) -> AugmentSu
         )
     t1 = time.perf_counter()
     info, meta = lerobot_info(src), read_rain_meta(src)
-    views = [
-        k[len(schema.SEGMENTATION_PREFIX) :]
-        for k in info["features"]
-        if k.startswith(schema.SEGMENTATION_PREFIX)
-    ]
+    views = segmentation_views(info["features"])
     if not views:
         raise DatasetError(
             f"{src}: no label.segmentation.<view> feature; the candidate "

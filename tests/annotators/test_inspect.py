@@ -14,8 +14,9 @@ from PIL import Image
 from annotators.drawing import GOAL_COLOR, JUNCTION_COLOR, draw_overlays, retarget_overlays, upscale
 from annotators.inspection import InspectConfig, inspect_episode
 from dataset_tools.cameras import project
-from dataset_tools.lerobot_io import from_rgb_ids, open_dataset
+from dataset_tools.lerobot_io import open_dataset
 from dataset_tools.rain_meta import read_rain_meta
+from dataset_tools.segmentation import read_segmentation
 from rrs.cli import main
 
 SCALE = 4
@@ -35,7 +36,7 @@ def test_frame_png_tints_the_target_and_marks_the_projected_goal(
     assert png.shape == (HEADER + VIEW_CAPTION + 64 * SCALE, 2 * 64 * SCALE, 3)
     ds = open_dataset(annotated.out)
     row = ds.hf_dataset.with_format("numpy")[0]
-    ids = from_rgb_ids(row["label.segmentation.agentview"].transpose(2, 0, 1))
+    ids = read_segmentation(annotated.out, "agentview", start=0, stop=1)[0]
     target = ids == int(row["label.target_id"])
     assert target.sum() > 5
     tile = png[HEADER + VIEW_CAPTION :, : 64 * SCALE].astype(int)

@@ -10,8 +10,9 @@ from scipy.spatial.transform import Rotation
 from annotators.chunks import action_chunks
 from annotators.plan import plan_waypoints
 from annotators.progress import completion, s_align, s_dist
-from dataset_tools.lerobot_io import from_rgb_ids, open_dataset
+from dataset_tools.lerobot_io import open_dataset
 from dataset_tools.rain_meta import read_rain_meta
+from dataset_tools.segmentation import read_segmentation
 
 
 def _episode(labels: dict[str, np.ndarray], key: str, e: int) -> np.ndarray:
@@ -133,10 +134,8 @@ def test_target_masks_are_non_empty_wherever_the_target_is_visible(
     np.testing.assert_array_equal(labels["label.target_id"], gt_target)
     ds = open_dataset(annotated.out)
     for view in ("agentview", "wrist"):
-        seg = ds.hf_dataset.select_columns([f"label.segmentation.{view}"]).with_format("numpy")[:]
-        ids = np.stack(
-            [from_rgb_ids(m.transpose(2, 0, 1)) for m in seg[f"label.segmentation.{view}"]]
-        )
+        ids = read_segmentation(annotated.out, view)
+        assert len(ids) == ds.num_frames
         visible = (ids == gt_target[:, None, None]).any(axis=(1, 2))
         mask = ids == labels["label.target_id"][:, None, None]
         assert np.all(mask.any(axis=(1, 2))[visible])

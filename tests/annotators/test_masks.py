@@ -15,8 +15,9 @@ from annotators.mask_stage import track_view
 from annotators.masks import OpenCVTracker, compose_ids, load_tracker
 from annotators.seeds import BoxSeed
 from annotators.source import SourceDataset
-from dataset_tools.lerobot_io import from_rgb_ids, open_dataset
+from dataset_tools.lerobot_io import open_dataset
 from dataset_tools.rain_meta import RAIN_DIR
+from dataset_tools.segmentation import read_segmentation
 from rrs.errors import ConfigError
 
 
@@ -94,15 +95,8 @@ def test_annotate_tracks_seeded_targets_when_segmentation_is_withheld(
     segs = ["label.segmentation.agentview", "label.segmentation.wrist"]
     remove_feature(open_dataset(demo_dataset), segs, output_dir=bare, repo_id="test/no_seg")
     shutil.copytree(demo_dataset / RAIN_DIR, bare / RAIN_DIR)
-    truth_ds = open_dataset(demo_dataset)
-    seg = truth_ds.hf_dataset.select_columns(["label.segmentation.agentview"]).with_format("numpy")
     span = SourceDataset(demo_dataset).episodes[0]
-    truth = np.stack(
-        [
-            from_rgb_ids(m.transpose(2, 0, 1))
-            for m in seg[span.start : span.stop]["label.segmentation.agentview"]
-        ]
-    )
+    truth = read_segmentation(demo_dataset, "agentview", start=span.start, stop=span.stop)
     boxes = [
         {
             "episode": 0,
@@ -131,11 +125,10 @@ def test_annotate_tracks_seeded_targets_when_segmentation_is_withheld(
         "label.segmentation.agentview" in ds.meta.features
         and "label.segmentation.wrist" not in ds.meta.features
     )
-    got = ds.hf_dataset.select_columns(["label.segmentation.agentview"]).with_format("numpy")[:]
-    ids = np.stack(
-        [from_rgb_ids(m.transpose(2, 0, 1)) for m in got["label.segmentation.agentview"]]
-    )
+    ids = read_segmentation(out, "agentview")
     assert ids[span.stop :].max() == 0  # episodes without seeds: background only
     for oid in (1, 5):
         assert iou(ids[span.start : span.stop] == oid, truth == oid).mean() >= 0.6
-    assert ds.meta.stats["label.segmentation.agentview"]["mean"].shape == (3, 1, 1)
+    cover = ds.meta.stats["label.segmentation.agentview"]["mean"]  # per-id coverage
+    assert cover.shape == (256,)
+    np.testing.assert_allclose(cover[5], (ids == 5).mean(), rtol=1e-9)

@@ -27,9 +27,8 @@ def test_frame_labels_are_the_design_table() -> None:
         "names": None,
     }
     seg = schema.segmentation_feature("wrist", 48, 64)
-    assert seg.lerobot_info()["shape"] == (48, 64, 3) and schema.logical_shapes((seg,)) == {
-        "label.segmentation.wrist": [48, 64, 1]
-    }
+    assert seg.lerobot_info() == {"dtype": "uint8", "shape": (48 * 64,), "names": None}
+    assert schema.logical_shapes((seg,)) == {"label.segmentation.wrist": [48, 64]}
     rrs = {f.name for f in schema.rrs_label_features(7, 4)}
     assert {"label.rrs.valid", "label.rrs.plan", "label.rrs.action_chunk"} <= rrs
 

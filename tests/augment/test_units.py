@@ -2,13 +2,11 @@
 
 from __future__ import annotations
 
-import io
 import json
 from pathlib import Path
 
 import numpy as np
 import pytest
-from PIL import Image
 
 from dataset_tools.candidate_report import CandidateRows, read_report
 from dataset_tools.mask_stats import overlap_fractions, pixel_counts
@@ -20,18 +18,12 @@ from rrs.candidate_types import CandidateDecision, HandState, RejectReason
 from rrs.errors import ConfigError
 
 
-def _png(ids: np.ndarray) -> bytes:
-    buf = io.BytesIO()
-    Image.fromarray(np.repeat(ids[..., None], 3, axis=-1)).save(buf, format="PNG")
-    return buf.getvalue()
-
-
 def test_pixel_counts_sum_over_views() -> None:
     a = np.zeros((4, 5), np.uint8)
     a[0, :3] = 7
     b = np.full((4, 5), 7, np.uint8)
     b[1, 1] = 2
-    counts = pixel_counts([[_png(a)], [_png(b)]])
+    counts = pixel_counts([a[None], b[None]])
     assert counts.shape == (1, 256)
     assert counts[0, 7] == 3 + 19 and counts[0, 2] == 1 and counts[0].sum() == 40
     assert overlap_fractions(counts[0], 7) == {7: 1.0}  # instance maps never share pixels

@@ -20,8 +20,8 @@ def test_info_of_the_demo_dataset(demo_dataset: Path) -> None:
     info = dataset_info(demo_dataset)
     ds = open_dataset(demo_dataset)
     assert (info.episodes, info.frames, info.fps, info.tasks) == (3, ds.num_frames, 20, 3)
-    assert info.features["label.segmentation.wrist"]["logical_shape"] == [64, 64, 1]
-    assert info.features["label.segmentation.wrist"]["shape"] == [64, 64, 3]
+    assert info.features["label.segmentation.wrist"]["logical_shape"] == [64, 64]
+    assert info.features["label.segmentation.wrist"]["shape"] == [64 * 64]
     assert info.labels == ["label.segmentation.agentview", "label.segmentation.wrist",
                            "label.sim_state"]  # fmt: skip
     assert info.rain["subtasks"] == len(read_rain_meta(demo_dataset).subtasks)

@@ -10,8 +10,9 @@ import pyarrow.parquet as pq
 from scipy.spatial.transform import Rotation
 
 from dataset_tools.cameras import project
-from dataset_tools.lerobot_io import from_rgb_ids, open_dataset
+from dataset_tools.lerobot_io import open_dataset
 from dataset_tools.rain_meta import read_rain_meta
+from dataset_tools.segmentation import read_segmentation
 from examples import scene
 from examples.demo_data import DemoDataConfig, generate
 from examples.sim import CAMERAS, TabletopSim
@@ -32,7 +33,8 @@ def test_loads_with_lerobot_and_matches_the_contract(demo_dataset: Path) -> None
     feats = ds.meta.features
     for cam in CAMERAS:
         assert feats[f"observation.images.{cam}"]["dtype"] == "video"
-        assert feats[f"label.segmentation.{cam}"]["dtype"] == "image"
+        assert feats[f"label.segmentation.{cam}"]["dtype"] == "uint8"  # not an image feature
+        assert tuple(feats[f"label.segmentation.{cam}"]["shape"]) == (64 * 64,)
     assert tuple(feats["observation.state"]["shape"]) == (8,)
     assert tuple(feats["action"]["shape"]) == (7,)
     assert feats["label.sim_state"]["dtype"] == "float64"
@@ -49,7 +51,7 @@ def test_rain_metadata(demo_dataset: Path) -> None:
     assert meta.objects[scene.INSTANCE_IDS["red_cube"]] == "red_cube"
     assert meta.action_space.kind == "ee_delta" and meta.action_space.pos_scale == 0.05
     assert meta.action_space.rot_scale == 0.5 and meta.action_space.gripper_closed == 1.0
-    assert meta.shapes["label.segmentation.agentview"] == [64, 64, 1]
+    assert meta.shapes["label.segmentation.agentview"] == [64, 64]
     lengths = _table(demo_dataset).groupby("episode_index").size()
     for ep, n in lengths.items():
         subs = meta.episode_subtasks(int(ep))
@@ -73,7 +75,7 @@ def test_segmentation_ids_match_objects(demo_dataset: Path) -> None:
     layouts = [e["layout"] for e in meta.extra["episodes"]]
     hits = 0
     for start, layout in zip(starts, layouts, strict=True):
-        ids = from_rgb_ids(ds[start]["label.segmentation.agentview"].numpy())
+        ids = read_segmentation(demo_dataset, "agentview", start=start, stop=start + 1)[0]
         for name, (x, y, _) in layout["objects"].items():
             z = scene.object_spec(name).half_height
             uv, front = project(np.array([[x, y, z]]), calib)
@@ -92,7 +94,8 @@ def test_sim_state_restores_the_recorded_frame(demo_dataset: Path) -> None:
         sim.set_state(np.asarray(row["label.sim_state"], dtype=np.float64))
         assert np.allclose(sim.robot_state(), row["observation.state"], atol=1e-6)
         ds = open_dataset(demo_dataset)
-        stored = from_rgb_ids(ds[120]["label.segmentation.wrist"].numpy())
+        stored = read_segmentation(demo_dataset, "wrist", start=120, stop=121)[0]
+        assert np.array_equal(ds[120]["label.segmentation.wrist"].numpy().reshape(64, 64), stored)
         assert np.array_equal(sim.render("wrist", 64).instances, stored)
 
 
@@ -142,6 +145,7 @@ def test_same_seed_same_dataset(tmp_path: Path) -> None:
     assert seg[0].equals(seg[1])
     for name in ("subtasks.json", "info.json"):
         assert (cfgs[0].out / "meta/rain" / name).read_bytes() == (
-            cfgs[1].out / "meta/rain" / name).read_bytes()
+            cfgs[1].out / "meta/rain" / name
+        ).read_bytes()
     info = json.loads((cfgs[0].out / "meta/rain/info.json").read_text())
     assert info["extra"]["generator"]["seed"] == 7

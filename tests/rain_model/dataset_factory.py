@@ -11,9 +11,10 @@ from __future__ import annotations
 from pathlib import Path
 
 import numpy as np
-from PIL import Image
 
+from dataset_tools.lerobot_io import DatasetWriter
 from dataset_tools.rain_meta import RainMeta, Subtask, write_rain_meta
+from dataset_tools.schema import logical_shapes, segmentation_feature
 
 H, N, A, S, K = 16, 8, 7, 8, 2
 SIZE = 32
@@ -31,11 +32,6 @@ def _features(with_rrs: bool) -> dict:
         "observation.images.wrist": {
             "dtype": "image",
             "shape": (SIZE, SIZE, 3),
-            "names": ["height", "width", "channel"],
-        },
-        "label.segmentation.agentview": {
-            "dtype": "image",
-            "shape": (SIZE, SIZE, 1),
             "names": ["height", "width", "channel"],
         },
         "observation.state": {"dtype": "float32", "shape": (S,), "names": None},
@@ -63,7 +59,7 @@ def _features(with_rrs: bool) -> dict:
     return f
 
 
-def _scene(rng: np.random.Generator, ee_px: tuple[int, int]) -> tuple[np.ndarray, Image.Image]:
+def _scene(rng: np.random.Generator, ee_px: tuple[int, int]) -> tuple[np.ndarray, np.ndarray]:
     rgb = (rng.random((SIZE, SIZE, 3)) * 40).astype(np.uint8)
     seg = np.zeros((SIZE, SIZE), np.uint8)
     for oid, (r, c) in CENTRES.items():
@@ -71,7 +67,7 @@ def _scene(rng: np.random.Generator, ee_px: tuple[int, int]) -> tuple[np.ndarray
         rgb[r - 3 : r + 3, c - 3 : c + 3] = (80 * oid) % 256
     r, c = ee_px
     rgb[max(r - 1, 0) : r + 2, max(c - 1, 0) : c + 2] = 255
-    return rgb, Image.fromarray(seg, mode="L")
+    return rgb, seg
 
 
 def _target_xyz(oid: int) -> np.ndarray:
@@ -88,104 +84,106 @@ def make_rain_dataset(
     seed: int = 0,
 ) -> Path:
     """Write the dataset at ``root`` (must not exist) and return ``root``."""
-    from lerobot.datasets.lerobot_dataset import LeRobotDataset
-
     rng = np.random.default_rng(seed)
-    ds = LeRobotDataset.create(
-        "local/rain_test", fps=20, features=_features(with_rrs), root=root, use_videos=False
-    )
-    plan_ = [(0, 1), (1, 2)]  # (action type index, target id) per subtask: grasp cube, release
-    subtasks, T = [], 2 * frames_per_subtask
-    for ep in range(episodes):
-        start = np.array([0.2, 0.2, 0.3], np.float32) + 0.05 * ep
-        ee = [start]
-        for i, (_, oid) in enumerate(plan_):
-            goal = _target_xyz(oid)
-            for j in range(1, frames_per_subtask + 1):
-                ee.append(ee[-1] + (goal - ee[-1]) * j / frames_per_subtask)
-            subtasks.append(
-                Subtask(
-                    episode=ep,
-                    index=i,
-                    start=i * frames_per_subtask,
-                    end=(i + 1) * frames_per_subtask - 1,
-                    interaction_frame=(i + 1) * frames_per_subtask - 1,
-                    action_type=("grasp", "release")[i],
-                    target=OBJECTS[oid],
-                    target_id=oid,
-                    held_object="" if i == 0 else "cube",
+    seg_feature = segmentation_feature("agentview", SIZE, SIZE)
+    with DatasetWriter(root, fps=20, features=_features(with_rrs), repo_id="local/rain_test",
+                       id_maps=(seg_feature,)) as ds:  # fmt: skip
+        plan_ = [(0, 1), (1, 2)]  # (action type index, target id) per subtask: grasp cube, release
+        subtasks, T = [], 2 * frames_per_subtask
+        for ep in range(episodes):
+            start = np.array([0.2, 0.2, 0.3], np.float32) + 0.05 * ep
+            ee = [start]
+            for i, (_, oid) in enumerate(plan_):
+                goal = _target_xyz(oid)
+                for j in range(1, frames_per_subtask + 1):
+                    ee.append(ee[-1] + (goal - ee[-1]) * j / frames_per_subtask)
+                subtasks.append(
+                    Subtask(
+                        episode=ep,
+                        index=i,
+                        start=i * frames_per_subtask,
+                        end=(i + 1) * frames_per_subtask - 1,
+                        interaction_frame=(i + 1) * frames_per_subtask - 1,
+                        action_type=("grasp", "release")[i],
+                        target=OBJECTS[oid],
+                        target_id=oid,
+                        held_object="" if i == 0 else "cube",
+                    )
                 )
-            )
-        ee_arr = np.stack(ee[1 : T + 1])
-        actions = np.zeros((T, A), np.float32)
-        actions[:-1, :3] = np.diff(ee_arr, axis=0) / 0.05
-        actions[:, 6] = np.where(np.arange(T) >= frames_per_subtask, 1.0, -1.0)
-        for t in range(T):
-            i = t // frames_per_subtask
-            at, oid = plan_[i]
-            goal = _target_xyz(oid)
-            idx = np.minimum(np.arange(t, t + H), T - 1)
-            k = (t % frames_per_subtask) + 1
-            plan = np.stack([ee_arr[t] + (goal - ee_arr[t]) * (n + 1) / N for n in range(N)])
-            d = float(np.linalg.norm(goal - ee_arr[t]))
-            ee_px = (
-                int(np.clip(ee_arr[t][1] * SIZE, 0, SIZE - 1)),
-                int(np.clip(ee_arr[t][0] * SIZE, 0, SIZE - 1)),
-            )
-            rgb, seg = _scene(rng, ee_px)
-            wrist, _ = _scene(rng, (SIZE // 2, SIZE // 2))
-            state = np.concatenate([ee_arr[t], [0, 0, 0, 1], [actions[t, 6]]]).astype(np.float32)
-            frame = {
-                "observation.images.agentview": rgb,
-                "observation.images.wrist": wrist,
-                "label.segmentation.agentview": seg,
-                "observation.state": state,
-                "action": actions[t],
-                "label.subtask": np.array([i]),
-                "label.action_type": np.array([at]),
-                "label.target_id": np.array([oid]),
-                "label.completion": np.array([float(k > frames_per_subtask - 2)], np.float32),
-                "label.distance": np.array([np.exp(-10 * d)], np.float32),
-                "label.alignment": np.array([0.5 + 0.5 * k / frames_per_subtask], np.float32),
-                "label.plan": plan.astype(np.float32).ravel(),
-                "label.action_chunk": actions[idx].ravel(),
-                "label.action_chunk_pad": (np.arange(t, t + H) >= T).astype(np.float32),
-                "task": "put the cube on the plate",
-            }
-            if with_rrs:
-                rgoal = _target_xyz(3)
-                rplan = np.stack([ee_arr[t] + (rgoal - ee_arr[t]) * (n + 1) / N for n in range(N)])
-                rchunk = np.zeros((K, H, A), np.float32)
-                rchunk[0, :, :3] = (rgoal - ee_arr[t]) / H / 0.05
-                frame |= {
-                    "label.rrs.valid": np.array([int(i == 0), 0]),
-                    "label.rrs.action_type": np.array([0, 0]),
-                    "label.rrs.target_id": np.array([3, 0]),
-                    "label.rrs.action_chunk": rchunk.ravel(),
-                    "label.rrs.plan": np.stack([rplan, np.zeros((N, 3))])
-                    .astype(np.float32)
-                    .ravel(),
-                    "label.rrs.distance": np.array(
-                        [np.exp(-10 * np.linalg.norm(rgoal - ee_arr[t])), 0], np.float32
-                    ),
-                    "label.rrs.alignment": np.array([0.6, 0.0], np.float32),
+            ee_arr = np.stack(ee[1 : T + 1])
+            actions = np.zeros((T, A), np.float32)
+            actions[:-1, :3] = np.diff(ee_arr, axis=0) / 0.05
+            actions[:, 6] = np.where(np.arange(T) >= frames_per_subtask, 1.0, -1.0)
+            frames = []
+            for t in range(T):
+                i = t // frames_per_subtask
+                at, oid = plan_[i]
+                goal = _target_xyz(oid)
+                idx = np.minimum(np.arange(t, t + H), T - 1)
+                k = (t % frames_per_subtask) + 1
+                plan = np.stack([ee_arr[t] + (goal - ee_arr[t]) * (n + 1) / N for n in range(N)])
+                d = float(np.linalg.norm(goal - ee_arr[t]))
+                ee_px = (
+                    int(np.clip(ee_arr[t][1] * SIZE, 0, SIZE - 1)),
+                    int(np.clip(ee_arr[t][0] * SIZE, 0, SIZE - 1)),
+                )
+                rgb, seg = _scene(rng, ee_px)
+                wrist, _ = _scene(rng, (SIZE // 2, SIZE // 2))
+                state = np.concatenate([ee_arr[t], [0, 0, 0, 1], [actions[t, 6]]]).astype(
+                    np.float32
+                )
+                frame = {
+                    "observation.images.agentview": rgb,
+                    "observation.images.wrist": wrist,
+                    "label.segmentation.agentview": seg,
+                    "observation.state": state,
+                    "action": actions[t],
+                    "label.subtask": np.array([i]),
+                    "label.action_type": np.array([at]),
+                    "label.target_id": np.array([oid]),
+                    "label.completion": np.array([float(k > frames_per_subtask - 2)], np.float32),
+                    "label.distance": np.array([np.exp(-10 * d)], np.float32),
+                    "label.alignment": np.array([0.5 + 0.5 * k / frames_per_subtask], np.float32),
+                    "label.plan": plan.astype(np.float32).ravel(),
+                    "label.action_chunk": actions[idx].ravel(),
+                    "label.action_chunk_pad": (np.arange(t, t + H) >= T).astype(np.float32),
                 }
-            ds.add_frame(frame)
-        ds.save_episode()
-    ds.finalize()
-    shapes = {
-        "label.plan": [N, 3],
-        "label.action_chunk": [H, A],
-        "label.rrs.action_chunk": [K, H, A],
-        "label.rrs.plan": [K, N, 3],
-    }
-    write_rain_meta(
-        root,
-        RainMeta(
-            objects=dict(OBJECTS),
-            shapes=shapes,
-            subtasks=subtasks,
-            label_params={"H": H, "N": N, "K": K, "alpha": 10.0},
-        ),
-    )
+                if with_rrs:
+                    rgoal = _target_xyz(3)
+                    rplan = np.stack(
+                        [ee_arr[t] + (rgoal - ee_arr[t]) * (n + 1) / N for n in range(N)]
+                    )
+                    rchunk = np.zeros((K, H, A), np.float32)
+                    rchunk[0, :, :3] = (rgoal - ee_arr[t]) / H / 0.05
+                    frame |= {
+                        "label.rrs.valid": np.array([int(i == 0), 0]),
+                        "label.rrs.action_type": np.array([0, 0]),
+                        "label.rrs.target_id": np.array([3, 0]),
+                        "label.rrs.action_chunk": rchunk.ravel(),
+                        "label.rrs.plan": np.stack([rplan, np.zeros((N, 3))])
+                        .astype(np.float32)
+                        .ravel(),
+                        "label.rrs.distance": np.array(
+                            [np.exp(-10 * np.linalg.norm(rgoal - ee_arr[t])), 0], np.float32
+                        ),
+                        "label.rrs.alignment": np.array([0.6, 0.0], np.float32),
+                    }
+                frames.append(frame)
+            ds.add_episode(frames, "put the cube on the plate")
+        shapes = {
+            **logical_shapes((seg_feature,)),
+            "label.plan": [N, 3],
+            "label.action_chunk": [H, A],
+            "label.rrs.action_chunk": [K, H, A],
+            "label.rrs.plan": [K, N, 3],
+        }
+        write_rain_meta(
+            ds.root,
+            RainMeta(
+                objects=dict(OBJECTS),
+                shapes=shapes,
+                subtasks=subtasks,
+                label_params={"H": H, "N": N, "K": K, "alpha": 10.0},
+            ),
+        )
     return root

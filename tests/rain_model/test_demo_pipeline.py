@@ -8,7 +8,8 @@ import numpy as np
 import pytest
 import torch
 
-from dataset_tools.lerobot_io import from_rgb_ids, open_dataset
+from dataset_tools.lerobot_io import open_dataset
+from dataset_tools.segmentation import read_segmentation
 
 
 def test_retarget_samples_carry_the_label_set_of_the_augmented_dataset(augmented: Path) -> None:
@@ -29,7 +30,7 @@ def test_retarget_samples_carry_the_label_set_of_the_augmented_dataset(augmented
     assert int(sample["target_id"]) == int(item["label.rrs.target_id"].reshape(-1)[k])
     assert not torch.allclose(sample["chunk"], item["label.action_chunk"].view(h, a))
     # The mask is the retarget target's region of the stored segmentation.
-    seg = from_rgb_ids(item["label.segmentation.agentview"].numpy())
+    seg = read_segmentation(augmented, "agentview", start=frame, stop=frame + 1)[0]
     if (seg == int(sample["target_id"])).any():
         assert sample["masks"][0].sum() > 0
 
