@@ -48,11 +48,21 @@ def _read(path: Path, columns: list[str]) -> Any:
         raise DatasetError(f"{path}: cannot read columns {columns}: {exc}") from exc
 
 
-def _matrix(col: Any) -> NDArray[Any]:
-    """A fixed-size-list (or scalar) arrow column -> (N, D) or (N,) numpy."""
+def _matrix(col: Any, *, where: str = "") -> NDArray[Any]:
+    """A list (fixed-size or not) or scalar arrow column -> (N, D) or (N,) numpy.
+
+    lerobot writes fixed-size lists, but its ``merge_datasets`` rewrites datasets without
+    image features through pandas, which stores variable-size lists of equal length.
+    """
+    pa = require("pyarrow")
     col = col.combine_chunks()
-    if hasattr(col, "flatten") and hasattr(col.type, "list_size"):
+    if hasattr(col.type, "list_size"):
         return np.asarray(col.flatten()).reshape(len(col), col.type.list_size)
+    if pa.types.is_list(col.type) or pa.types.is_large_list(col.type):
+        sizes = np.unique(np.asarray(col.value_lengths()))
+        if len(sizes) > 1:
+            raise DatasetError(f"{where}: a list column holds vectors of sizes {sizes.tolist()}")
+        return np.asarray(col.flatten()).reshape(len(col), int(sizes[0]) if len(col) else 0)
     return np.asarray(col)
 
 
@@ -69,7 +79,7 @@ def read_columns(root: Path, numeric: list[str], images: list[str]) -> dict[str,
     for path in data_files(root):
         table = _read(path, [*numeric, *images])
         for k in numeric:
-            out[k].append(_matrix(table.column(k)))
+            out[k].append(_matrix(table.column(k), where=f"{path}: {k}"))
         for k in images:
             out[k].extend(table.column(k).combine_chunks().field("bytes").to_pylist())
     return {k: (np.concatenate(v) if k in numeric else v) for k, v in out.items()}
