@@ -28,6 +28,7 @@ from typing import Any
 
 from tqdm import tqdm
 
+from dataset_tools import schema
 from dataset_tools.bag_reader import Bag
 from dataset_tools.lerobot_io import DatasetWriter, check_output_path
 from dataset_tools.mapping import McapMapping
@@ -82,7 +83,7 @@ def features(m: McapMapping, shapes: dict[str, tuple[int, int, int]]) -> dict[st
             "shape": (7,),
             "names": ["x", "y", "z", "qx", "qy", "qz", "qw"],
         }
-    feats["label.stamp_ns"] = {"dtype": "int64", "shape": (1,), "names": None}
+    feats[schema.STAMP_NS] = {"dtype": "int64", "shape": (1,), "names": None}
     return feats
 
 
@@ -109,6 +110,7 @@ def rain_meta(m: McapMapping, plans: Sequence[EpisodePlan]) -> RainMeta:
                                  frame=m.robot.base_frame or "base"),
         robot=robot,
         cameras={c.name: dict(c.calibration) for c in m.cameras if c.calibration},
+        shapes={schema.STAMP_NS: [1]},
         extra={"source": "ros2_mcap", "mapping": m.to_dict(), "episodes": rows,
                "action": "joint-absolute: action k = state of frame k + 1 (last frame: "
                          "its own state)"},

@@ -43,6 +43,7 @@ ACTION_CHUNK_PAD = "label.action_chunk_pad"
 SEGMENTATION_PREFIX = "label.segmentation."
 OBJECT_MASKS_PREFIX = "label.object_masks."
 SIM_STATE = "label.sim_state"
+STAMP_NS = "label.stamp_ns"  # (1,) int64: the frame's time in an imported recording, ns
 RRS_PREFIX = "label.rrs."
 IMAGE_PREFIX = "observation.images."
 STATE = "observation.state"

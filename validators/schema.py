@@ -25,7 +25,15 @@ from validators.loading import DatasetView
 from validators.report import CheckResult, CheckStatus, tally
 
 
+def is_annotated(view: DatasetView) -> bool:
+    """Whether the dataset carries any per-frame label of ``rrs annotate`` (else: a source)."""
+    names = {f.name for f in schema.frame_label_features(1)}
+    return any(k in names for k in view.info["features"])
+
+
 def _expected(view: DatasetView) -> list[schema.LabelFeature]:
+    if not is_annotated(view):  # a source (demo, import, recording): nothing to expect yet
+        return []
     a = int(view.info["features"][schema.ACTION]["shape"][0])
     p = view.meta.label_params
     h, n = int(p.get("H", schema.CHUNK_SIZE)), int(p.get("N", schema.PLAN_POINTS))
@@ -65,7 +73,7 @@ def check_meta_rain(view: DatasetView) -> CheckResult:
             bad.append(f"no logical shape for {k}")
         elif int(np.prod(shape)) != int(np.prod(f["shape"])):
             bad.append(f"{k}: logical {shape} != stored {f['shape']}")
-    need = ["H", "N", "alpha"] + (["K"] if view.has_rrs else [])
+    need = (["H", "N", "alpha"] if is_annotated(view) else []) + (["K"] if view.has_rrs else [])
     bad += [f"label_params.{k} missing" for k in need if k not in view.meta.label_params]
     if view.has_rrs and (view.report is None or view.report_doc is None):
         bad.append("label.rrs.* present but the candidate report is missing from meta/rain")
@@ -79,6 +87,8 @@ def check_subtasks(view: DatasetView) -> CheckResult:
     bad = []
     for ep, (a, b) in view.spans.items():
         rows = view.meta.episode_subtasks(ep)
+        if not rows and not is_annotated(view) and not view.meta.subtasks:
+            continue  # a source without a subtask table: rrs annotate segments it
         if not rows:
             bad.append(f"episode {ep}: no subtasks")
             continue

@@ -33,7 +33,7 @@ from validators.labels import check_labels
 from validators.loading import DatasetView, load_view
 from validators.replay import Judge, ReplayOutcome, SceneOpener, replay_actions, success_table
 from validators.report import CheckResult, CheckStatus, ValidationReport, tally
-from validators.schema import check_schema
+from validators.schema import check_schema, is_annotated
 from validators.trajectory import TrajectoryTolerances
 
 
@@ -216,6 +216,11 @@ def validate(cfg: ValidateConfig) -> ValidationReport:
     if not report.ok:  # the label checks read the stored shapes the schema checks vouch for
         skip = CheckResult("labels", CheckStatus.SKIP, "skipped: the schema checks failed")
         report.extend([skip])
+        report.seconds = time.perf_counter() - t0
+        return report
+    if not is_annotated(view):
+        note = "not annotated (a source dataset): `rrs annotate` adds the labels"
+        report.extend([CheckResult("labels", CheckStatus.SKIP, note)])
         report.seconds = time.perf_counter() - t0
         return report
     report.extend(check_labels(view))

@@ -115,6 +115,18 @@ def test_meta_rain_describes_the_joint_absolute_robot(imported: tuple[Path, Impo
     assert ds.meta.robot_type == "franka_panda"
 
 
+def test_rrs_validate_passes_on_an_imported_dataset(imported: tuple[Path, ImportSummary],
+                                                    capsys: pytest.CaptureFixture[str]
+                                                    ) -> None:  # fmt: skip
+    from rrs.cli import main
+
+    root, _ = imported
+    assert read_rain_meta(root).shapes["label.stamp_ns"] == [1]  # every label has its shape
+    assert main(["validate", str(root)]) == 0
+    out = capsys.readouterr().out
+    assert "schema.meta_rain" in out and "not annotated" in out
+
+
 def test_markers_split_bags_and_tasks_come_from_markers_bags_or_the_mapping(
         tmp_path: Path) -> None:  # fmt: skip
     cam = (SynthCamera(FRONT, 30.0, jitter_s=0.002),)
