@@ -150,7 +150,11 @@ def read_rain_meta(root: str | Path) -> RainMeta:
     d = Path(root) / RAIN_DIR
     info_path = d / "info.json"
     if not info_path.is_file():
-        raise DatasetError(f"{info_path} does not exist: {root} is not a RAIN dataset")
+        raise DatasetError(
+            f"{info_path} does not exist: {root} is not a RAIN dataset (if lerobot's edit "
+            "tools wrote it, `rrs reattach DATASET --source SRC --out OUT` gives it back the "
+            "meta/rain of the dataset it came from)"
+        )
     try:
         info = json.loads(info_path.read_text())
     except json.JSONDecodeError as exc:

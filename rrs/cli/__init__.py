@@ -39,6 +39,7 @@ COMMANDS: tuple[str, ...] = (
     "rrs.cli.datasets:register_merge",
     "rrs.cli.datasets:register_split",
     "rrs.cli.datasets:register_delete_episodes",
+    "rrs.cli.datasets:register_reattach",
 )
 
 

@@ -1,4 +1,4 @@
-"""``rrs import-mcap``, ``rrs info``, ``rrs merge``, ``rrs split``, ``rrs delete-episodes``.
+"""``rrs import-mcap``, ``info``, ``merge``, ``split``, ``delete-episodes``, ``reattach``.
 
 Registrars for :data:`rrs.cli.COMMANDS`; the library functions are imported inside each
 command so that building the parser stays light.
@@ -143,3 +143,31 @@ def register_delete_episodes(sub: Any) -> None:
     add_overwrite_option(p)
     add_json_option(p)
     p.set_defaults(func=cmd_delete_episodes)
+
+
+def cmd_reattach(args: argparse.Namespace) -> Any:
+    """``rrs reattach``: meta/rain of the source(s) onto a dataset lerobot's edit tools wrote."""
+    from dataset_tools.rain_reattach import reattach
+
+    summary = reattach(args.dataset, args.source, out=args.out, overwrite=args.overwrite)
+    print(summary.to_text())
+    return summary
+
+
+def register_reattach(sub: Any) -> None:
+    """Add ``rrs reattach``."""
+    p = sub.add_parser(
+        "reattach",
+        help="give meta/rain back to a dataset lerobot's own edit tools wrote (a copy at --out)",
+    )
+    p.add_argument("dataset", help="the dataset lerobot wrote (delete, split, merge, remove)")
+    p.add_argument(
+        "--source",
+        action="append",
+        required=True,
+        help="the dataset(s) it came from; repeat, in merge order, for a merge",
+    )
+    add_out_option(p)
+    add_overwrite_option(p)
+    add_json_option(p)
+    p.set_defaults(func=cmd_reattach)
