@@ -87,8 +87,14 @@ def _image(t: int) -> np.ndarray:
     return img
 
 
-def write_recording(root: Path) -> Recording:
-    """Write the dataset at ``root`` (must not exist)."""
+def write_recording(root: Path, *, arm_scale: np.ndarray | None = None) -> Recording:
+    """Write the dataset at ``root`` (must not exist).
+
+    Args:
+        root: Dataset root.
+        arm_scale: Per-joint factor the arm joints (degrees) are divided by before writing
+            (e.g. degrees per unit of lerobot's -100..100 range); ``None``: degrees.
+    """
     from lerobot.datasets.lerobot_dataset import LeRobotDataset
 
     names = [*PRESETS["so101"].joint_features, "gripper.pos"]
@@ -103,6 +109,9 @@ def write_recording(root: Path) -> Recording:
     holding = (np.arange(FRAMES) >= 36 + LAG) & (np.arange(FRAMES) < 92 + LAG + 4)
     follower[holding, 5] = np.maximum(follower[holding, 5], CUBE_WIDTH)
     follower[15:, 5] += 0.07  # one encoder step while the arm moves
+    if arm_scale is not None:
+        follower[:, :5] /= arm_scale
+        leader[:, :5] /= arm_scale
     state = follower.astype(np.float32)
     ds = LeRobotDataset.create(repo_id="local/so101_recording", fps=FPS, features=features,
                                root=root, robot_type="so101_follower", use_videos=True,

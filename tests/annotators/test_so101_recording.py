@@ -15,7 +15,7 @@ from so101_recording import BOXES, LAG, REGISTRY, Recording, write_recording
 
 from dataset_tools.lerobot_io import open_dataset
 from rrs.cli import main
-from rrs.robots import PRESETS
+from rrs.robots import PRESETS, resolve_robot
 
 pytestmark = pytest.mark.slow
 
@@ -99,3 +99,32 @@ def test_unmatched_joint_names_are_an_error_listing_both_sides(
     err = capsys.readouterr().err
     assert "panda_joint1" in err and "shoulder_pan.pos" in err and "observation.state" in err
     assert not (tmp_path / "o").exists()
+
+
+def test_normalised_range_with_calibration_gives_the_same_poses(
+    recording: Recording, annotated: Path, tmp_path: Path
+) -> None:
+    """The same motion recorded without use_degrees (-100..100) plus lerobot's calibration."""
+    motors = [*PRESETS["so101"].arm_joints, "gripper"]
+    cal = {m: {"id": i + 1, "drive_mode": int(m == "shoulder_lift"), "homing_offset": 0,
+               "range_min": 900 + 10 * i, "range_max": 3100 - 10 * i}
+           for i, m in enumerate(motors)}  # fmt: skip
+    (tmp_path / "cal.json").write_text(json.dumps(cal))
+    spec = resolve_robot("so101", joint_units="range_m100_100",
+                         calibration=str(tmp_path / "cal.json"))  # fmt: skip
+    deg_per_unit = np.rad2deg(spec.arm_to_rad(np.ones(5)))
+    normalised = write_recording(tmp_path / "normalised", arm_scale=deg_per_unit)
+    assert np.abs(normalised.state[:, :5]).max() <= 100.0
+    out = tmp_path / "labelled"
+    base = ["annotate", str(normalised.root), "--out", str(out), "--robot", "so101",
+            "--joint-units", "range_m100_100", "--quiet"]  # fmt: skip
+    assert main(base) == 2  # refused without the calibration file
+    assert main([*base, "--calibration", str(tmp_path / "cal.json")]) == 0
+    ee = np.asarray(open_dataset(out).hf_dataset.with_format("numpy")["label.ee_pose"])
+    ee_deg = np.asarray(open_dataset(annotated).hf_dataset.with_format("numpy")["label.ee_pose"])
+    np.testing.assert_allclose(ee[:, :3], ee_deg[:, :3], atol=1e-5)
+    rows = json.loads((out / "meta/rain/subtasks.json").read_text())
+    assert [r["interaction_frame"] for r in rows] == [
+        recording.grasp_frame,
+        recording.release_frame,
+    ]
