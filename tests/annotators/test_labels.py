@@ -80,16 +80,17 @@ def test_progress_labels_equal_eq5_on_the_dataset(
             assert dist[s.interaction_frame] == pytest.approx(1.0)
 
 
-def test_completion_is_monotone_with_a_quarter_second_window(
+def test_completion_is_monotone_over_the_recorded_window(
     annotated: Annotated, labels: dict[str, np.ndarray]
 ) -> None:
     meta = read_rain_meta(annotated.out)
+    assert meta.label_params["completion_window"] == pytest.approx(0.45)  # the default
     for e in range(3):
         y = _episode(labels, "label.completion", e)
         for s in meta.episode_subtasks(e):
             ys = y[s.start : s.end + 1]
             assert np.all(np.diff(ys) >= 0)
-            assert ys.sum() == 6  # 0.25 s at 20 Hz: frames end-5 .. end
+            assert ys.sum() == 10  # 0.45 s at 20 Hz: frames end-9 .. end
     np.testing.assert_array_equal(completion(np.arange(10), 9, 20.0, 0.1), [0] * 7 + [1] * 3)
 
 
