@@ -29,6 +29,7 @@ COMMANDS: tuple[str, ...] = (
     "rrs.cli.train:register_train",
     "rrs.cli.annotate:register_annotate",
     "rrs.cli.annotate:register_inspect",
+    "rrs.cli.view:register_view",
     "rrs.cli.augment:register_augment",
     "rrs.cli.augment:register_inspect_rrs",
     "rrs.cli.validate:register_validate",
