@@ -6,6 +6,8 @@
   pad flags in {0, 1}; in the label sets: valid in {0, 1}, and for valid slots the same
   ranges plus a known approach method; every field of an empty slot holds ``EMPTY_SLOT``;
 - ``labels.completion``: y_t never decreases within a subtask;
+- ``labels.subtask_table``: ``label.subtask``, ``label.action_type`` and ``label.target_id``
+  of every frame agree with its row of the subtask table;
 - ``labels.plan_endpoints``: the last plan waypoint is the subtask's interaction point
   (the reference's for a label set);
 - ``labels.masks``: the target mask of every valid label set is non-empty at its frame
@@ -104,6 +106,24 @@ def check_completion(view: DatasetView) -> CheckResult:
     return tally("labels.completion", bad, len(view.spans), what="episodes")
 
 
+def check_subtask_frames(view: DatasetView) -> CheckResult:
+    """The per-frame subtask, action type and target agree with the subtask table."""
+    c, bad = view.columns, []
+    for ep in view.spans:
+        rows = view.episode_rows(ep)
+        for s in view.meta.episode_subtasks(ep):
+            f = np.arange(s.start, s.end + 1)
+            want = (s.index, view.meta.action_types.index(s.action_type)
+                    if s.action_type in view.meta.action_types else -2, s.target_id)  # fmt: skip
+            keys = (schema.SUBTASK, schema.ACTION_TYPE, schema.TARGET_ID)
+            for k, w in zip(keys, want, strict=True):
+                got = np.asarray(c[k][rows]).reshape(-1)[f]
+                if np.any(got != w):
+                    t = int(f[np.flatnonzero(got != w)[0]])
+                    bad.append(f"episode {ep} frame {t}: {k} {got[t - s.start]}, table {w}")
+    return tally("labels.subtask_table", bad, len(view.spans), what="episodes")
+
+
 def check_plan_endpoints(view: DatasetView, *, tol: float = 1e-4) -> CheckResult:
     """The last waypoint is the interaction point (the reference's for label sets)."""
     c, bad, n = view.columns, [], 0
@@ -162,6 +182,7 @@ def check_labels(view: DatasetView) -> list[CheckResult]:
         check_finite(view),
         check_ranges(view),
         check_completion(view),
+        check_subtask_frames(view),
         check_plan_endpoints(view),
         *check_masks(view),
     ]

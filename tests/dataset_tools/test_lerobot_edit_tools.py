@@ -88,6 +88,11 @@ def test_edit_then_reattach_validates_and_trains(
     assert not (edited / RAIN_DIR).exists()  # what lerobot's tools do
     assert main(["validate", str(edited)]) == 2
     assert "rrs reattach" in capsys.readouterr().err
+    if op == "delete_episodes":  # copying meta/rain back by hand: the tables no longer match
+        by_hand = tmp_path / "by_hand"
+        shutil.copytree(edited, by_hand)
+        shutil.copytree(sources[0] / RAIN_DIR, by_hand / RAIN_DIR)
+        assert main(["validate", str(by_hand)]) == 2
     fixed = tmp_path / "fixed"
     argv = ["reattach", str(edited), "--out", str(fixed)]
     assert main(argv + [a for s in sources for a in ("--source", str(s))]) == 0
