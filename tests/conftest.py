@@ -1,4 +1,11 @@
-"""Shared fixtures: small datasets built on disk by the tests themselves."""
+"""Shared fixtures: small datasets built on disk by the tests themselves; the slow tier.
+
+Two tiers (``make test-fast`` runs ``-m "not slow"``, ``make test`` both): a test is *slow*
+when it renders, trains, spawns processes or runs a CLI pipeline. Tests that say so with
+``@pytest.mark.slow``; and every test that uses one of :data:`SLOW_FIXTURES` (directly or
+through another fixture) is marked here, since those fixtures render or train once per
+session: a new test on the demo datasets lands in the slow tier by itself.
+"""
 
 from __future__ import annotations
 
@@ -9,6 +16,16 @@ import pytest
 
 # Offscreen rendering on CPU-only machines (CI has no display and no GPU).
 os.environ.setdefault("MUJOCO_GL", "egl")
+
+#: Session fixtures that render MuJoCo scenes or train a model: their users are slow.
+SLOW_FIXTURES = frozenset({"demo_dataset", "checkpoint"})
+
+
+def pytest_collection_modifyitems(items: list[pytest.Item]) -> None:
+    """Mark ``slow`` every test that uses a fixture of :data:`SLOW_FIXTURES`."""
+    for item in items:
+        if SLOW_FIXTURES & set(getattr(item, "fixturenames", ())):
+            item.add_marker(pytest.mark.slow)
 
 
 @pytest.fixture(scope="session")

@@ -135,10 +135,14 @@ def test_target_masks_are_non_empty_wherever_the_target_is_visible(
     np.testing.assert_array_equal(labels["label.target_id"], gt_target)
     ds = open_dataset(annotated.out)
     for view in ("agentview", "wrist"):
+        # visibility from the simulator's own segmentation of the source, the mask from
+        # what annotate wrote and the target it labelled: the two must agree pixel for pixel
+        truth = read_segmentation(annotated.src, view)
         ids = read_segmentation(annotated.out, view)
         assert len(ids) == ds.num_frames
-        visible = (ids == gt_target[:, None, None]).any(axis=(1, 2))
+        visible = (truth == gt_target[:, None, None]).any(axis=(1, 2))
         mask = ids == labels["label.target_id"][:, None, None]
         assert np.all(mask.any(axis=(1, 2))[visible])
+        np.testing.assert_array_equal(mask, truth == gt_target[:, None, None])
         if view == "agentview":
             assert visible.mean() > 0.95  # the fixed camera sees the target almost always

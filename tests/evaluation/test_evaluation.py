@@ -11,7 +11,7 @@ from PIL import Image
 
 from examples import scene
 from examples.demonstrator import Demonstrator
-from examples.evaluation.closed_loop import evaluate_split, run_episode
+from examples.evaluation.closed_loop import EpisodeResult, SplitResult, evaluate_split, run_episode
 from examples.evaluation.env import EpisodeEnded, SimEnv
 from examples.evaluation.open_loop import collect_samples, open_loop_errors
 from examples.evaluation.splits import Split, load_split
@@ -63,14 +63,27 @@ def test_closed_loop_rollouts_are_seeded_and_respect_the_budget(checkpoint, sim)
     res = evaluate_split(policy, split, sim=sim, render_size=32)
     assert len(res.episodes) == 2
     for r in res.episodes:
-        assert r.outcome in set(Outcome)
+        # 5 training steps on a random encoder do not solve a place task in 24 actions: a
+        # SUCCESS here would be the judge's error
+        assert r.outcome in (Outcome.TIMEOUT, Outcome.STOPPED) and not r.success
         if r.outcome is Outcome.TIMEOUT:
             assert r.env_steps == 24
         assert r.env_steps <= 24 + 10 and r.policy_queries >= 1
         assert r.env_steps <= 8 * r.policy_queries + 10  # 8 actions per chunk (+ settle)
-    assert res.success_rate == sum(r.success for r in res.episodes) / 2
+    assert res.success_rate == 0.0 and sum(res.outcomes().values()) == 2
     again = run_episode(policy, SimEnv(sim, render_size=32), split.episodes[0])
     assert again == res.episodes[0]  # the episode seed fixes the flow noise
+
+
+def test_success_rate_counts_only_successes():
+    def ep(i: int, outcome: Outcome) -> EpisodeResult:
+        return EpisodeResult(f"e{i}", "id", outcome, 10, 2, 0)
+
+    kinds = (Outcome.SUCCESS, Outcome.WHOLE_TASK, Outcome.SUCCESS, Outcome.STOPPED, Outcome.TIMEOUT)
+    res = SplitResult("id", tuple(ep(i, o) for i, o in enumerate(kinds)))
+    assert res.success_rate == pytest.approx(2 / 5)  # WHOLE_TASK reached the goal, not a success
+    assert res.outcomes() == {"success": 2, "whole_task": 1, "stopped": 1, "timeout": 1}
+    assert SplitResult("id", ()).success_rate == 0.0
 
 
 def test_open_loop_errors_against_the_demonstration(sim):

@@ -31,6 +31,7 @@ def test_every_split_round_trips_and_has_fixed_unique_seeds():
             assert e.max_env_steps >= e.demo_frames
 
 
+@pytest.mark.slow
 def test_every_episode_is_solved_by_the_scripted_demonstrator(sim):
     """All 24 episodes, physics only (~0.5 s each): the splits are fair."""
     demo = Demonstrator(sim, render_size=None)

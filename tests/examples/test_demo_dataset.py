@@ -7,6 +7,7 @@ from pathlib import Path
 
 import numpy as np
 import pyarrow.parquet as pq
+import pytest
 from scipy.spatial.transform import Rotation
 
 from dataset_tools.cameras import project
@@ -129,6 +130,7 @@ def _labels(root: Path) -> dict[str, np.ndarray]:
     return {k: np.stack(t[k].values) for k in ("observation.state", "action", "label.sim_state")}
 
 
+@pytest.mark.slow
 def test_same_seed_same_dataset(tmp_path: Path) -> None:
     cfgs = [
         DemoDataConfig(out=tmp_path / n, episodes=1, seed=7, resolution=32,

@@ -2,19 +2,23 @@
 
 Each episode has two subtasks (grasp the cube, then release onto the plate); each frame has an
 ``agentview`` camera with an instance-segmentation map and a ``wrist`` camera without one. The
-labels follow the data contract (flattened, with logical shapes in ``meta/rain/``) and carry
-K = 2 retarget slots, slot 0 valid during the first subtask.
+label features, their dtypes, storage and logical shapes come from the product's schema
+(:mod:`dataset_tools.schema`), so the fixture cannot disagree with it; K = 2 retarget slots,
+slot 0 valid during the first subtask, slot 1 empty (the product's empty-slot values).
 """
 
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
+from dataset_tools import schema
 from dataset_tools.lerobot_io import DatasetWriter
 from dataset_tools.rain_meta import RainMeta, Subtask, write_rain_meta
-from dataset_tools.schema import logical_shapes, segmentation_feature
+from dataset_tools.schema import LabelFeature
+from rrs.augment.features import empty_slots
 
 H, N, A, S, K = 16, 8, 7, 8, 2
 SIZE = 32
@@ -22,41 +26,27 @@ OBJECTS = {1: "cube", 2: "plate", 3: "bowl"}
 CENTRES = {1: (8, 8), 2: (22, 20), 3: (8, 24)}  # pixel (row, col) of each object
 
 
-def _features(with_rrs: bool) -> dict:
-    f: dict = {
-        "observation.images.agentview": {
-            "dtype": "image",
-            "shape": (SIZE, SIZE, 3),
-            "names": ["height", "width", "channel"],
-        },
-        "observation.images.wrist": {
-            "dtype": "image",
-            "shape": (SIZE, SIZE, 3),
-            "names": ["height", "width", "channel"],
-        },
-        "observation.state": {"dtype": "float32", "shape": (S,), "names": None},
-        "action": {"dtype": "float32", "shape": (A,), "names": None},
-        "label.subtask": {"dtype": "int64", "shape": (1,), "names": None},
-        "label.action_type": {"dtype": "int64", "shape": (1,), "names": None},
-        "label.target_id": {"dtype": "int64", "shape": (1,), "names": None},
-        "label.completion": {"dtype": "float32", "shape": (1,), "names": None},
-        "label.distance": {"dtype": "float32", "shape": (1,), "names": None},
-        "label.alignment": {"dtype": "float32", "shape": (1,), "names": None},
-        "label.plan": {"dtype": "float32", "shape": (N * 3,), "names": None},
-        "label.action_chunk": {"dtype": "float32", "shape": (H * A,), "names": None},
-        "label.action_chunk_pad": {"dtype": "float32", "shape": (H,), "names": None},
+def label_features(with_rrs: bool) -> tuple[LabelFeature, ...]:
+    """The product's per-frame label features for this dataset (:mod:`dataset_tools.schema`)."""
+    feats = schema.frame_label_features(A, chunk=H, plan=N)
+    return feats + (schema.rrs_label_features(A, K, chunk=H, plan=N) if with_rrs else ())
+
+
+def _features(labels: tuple[LabelFeature, ...]) -> dict[str, dict[str, Any]]:
+    image = {"dtype": "image", "shape": (SIZE, SIZE, 3), "names": ["height", "width", "channel"]}
+    return {
+        schema.IMAGE_PREFIX + "agentview": image,
+        schema.IMAGE_PREFIX + "wrist": image,
+        schema.STATE: {"dtype": "float32", "shape": (S,), "names": None},
+        schema.ACTION: {"dtype": "float32", "shape": (A,), "names": None},
+        **{f.name: f.lerobot_info() for f in labels},
     }
-    if with_rrs:
-        f |= {
-            "label.rrs.valid": {"dtype": "int64", "shape": (K,), "names": None},
-            "label.rrs.action_type": {"dtype": "int64", "shape": (K,), "names": None},
-            "label.rrs.target_id": {"dtype": "int64", "shape": (K,), "names": None},
-            "label.rrs.action_chunk": {"dtype": "float32", "shape": (K * H * A,), "names": None},
-            "label.rrs.plan": {"dtype": "float32", "shape": (K * N * 3,), "names": None},
-            "label.rrs.distance": {"dtype": "float32", "shape": (K,), "names": None},
-            "label.rrs.alignment": {"dtype": "float32", "shape": (K,), "names": None},
-        }
-    return f
+
+
+def _stored(feature: LabelFeature, value: Any) -> Any:
+    """One frame's logical value as the product stores it (a flat vector)."""
+    flat = schema.flatten(np.asarray(value)[None], feature)
+    return flat[0] if flat.ndim == 2 else flat
 
 
 def _scene(rng: np.random.Generator, ee_px: tuple[int, int]) -> tuple[np.ndarray, np.ndarray]:
@@ -85,8 +75,11 @@ def make_rain_dataset(
 ) -> Path:
     """Write the dataset at ``root`` (must not exist) and return ``root``."""
     rng = np.random.default_rng(seed)
-    seg_feature = segmentation_feature("agentview", SIZE, SIZE)
-    with DatasetWriter(root, fps=20, features=_features(with_rrs), repo_id="local/rain_test",
+    seg_feature = schema.segmentation_feature("agentview", SIZE, SIZE)
+    labels = label_features(with_rrs)
+    by_name = {f.name: f for f in labels}
+    rrs_feats = tuple(f for f in labels if f.name.startswith(schema.RRS_PREFIX))
+    with DatasetWriter(root, fps=20, features=_features(labels), repo_id="local/rain_test",
                        id_maps=(seg_feature,)) as ds:  # fmt: skip
         plan_ = [(0, 1), (1, 2)]  # (action type index, target id) per subtask: grasp cube, release
         subtasks, T = [], 2 * frames_per_subtask
@@ -132,51 +125,51 @@ def make_rain_dataset(
                 state = np.concatenate([ee_arr[t], [0, 0, 0, 1], [actions[t, 6]]]).astype(
                     np.float32
                 )
-                frame = {
-                    "observation.images.agentview": rgb,
-                    "observation.images.wrist": wrist,
-                    "label.segmentation.agentview": seg,
-                    "observation.state": state,
-                    "action": actions[t],
-                    "label.subtask": np.array([i]),
-                    "label.action_type": np.array([at]),
-                    "label.target_id": np.array([oid]),
-                    "label.completion": np.array([float(k > frames_per_subtask - 2)], np.float32),
-                    "label.distance": np.array([np.exp(-10 * d)], np.float32),
-                    "label.alignment": np.array([0.5 + 0.5 * k / frames_per_subtask], np.float32),
-                    "label.plan": plan.astype(np.float32).ravel(),
-                    "label.action_chunk": actions[idx].ravel(),
-                    "label.action_chunk_pad": (np.arange(t, t + H) >= T).astype(np.float32),
+                values: dict[str, Any] = {
+                    schema.EE_POSE: np.concatenate([ee_arr[t], [0, 0, 0, 1]]),
+                    schema.SUBTASK: i,
+                    schema.ACTION_TYPE: at,
+                    schema.TARGET_ID: oid,
+                    schema.HAND_STATE: i,  # empty while grasping, holding the cube to release
+                    schema.COMPLETION: float(k > frames_per_subtask - 2),
+                    schema.DISTANCE: np.exp(-10 * d),
+                    schema.ALIGNMENT: 0.5 + 0.5 * k / frames_per_subtask,
+                    schema.PLAN: plan,
+                    schema.ACTION_CHUNK: actions[idx],
+                    schema.ACTION_CHUNK_PAD: (np.arange(t, t + H) >= T),
                 }
                 if with_rrs:
-                    rgoal = _target_xyz(3)
-                    rplan = np.stack(
-                        [ee_arr[t] + (rgoal - ee_arr[t]) * (n + 1) / N for n in range(N)]
-                    )
-                    rchunk = np.zeros((K, H, A), np.float32)
-                    rchunk[0, :, :3] = (rgoal - ee_arr[t]) / H / 0.05
-                    frame |= {
-                        "label.rrs.valid": np.array([int(i == 0), 0]),
-                        "label.rrs.action_type": np.array([0, 0]),
-                        "label.rrs.target_id": np.array([3, 0]),
-                        "label.rrs.action_chunk": rchunk.ravel(),
-                        "label.rrs.plan": np.stack([rplan, np.zeros((N, 3))])
-                        .astype(np.float32)
-                        .ravel(),
-                        "label.rrs.distance": np.array(
-                            [np.exp(-10 * np.linalg.norm(rgoal - ee_arr[t])), 0], np.float32
-                        ),
-                        "label.rrs.alignment": np.array([0.6, 0.0], np.float32),
-                    }
+                    slots = {name: v[0] for name, v in empty_slots(1, rrs_feats).items()}
+                    slots[schema.RRS_VALID][0] = float(i == 0)
+                    if i == 0:
+                        rgoal = _target_xyz(3)
+                        rplan = [ee_arr[t] + (rgoal - ee_arr[t]) * (n + 1) / N for n in range(N)]
+                        slots[schema.RRS_ACTION_TYPE][0] = 0
+                        slots[schema.RRS_TARGET_ID][0] = 3
+                        slots[schema.RRS_REFERENCE][0] = 0
+                        slots[schema.RRS_CHUNK][0] = 0.0
+                        slots[schema.RRS_CHUNK][0, :, :3] = (rgoal - ee_arr[t]) / H / 0.05
+                        slots[schema.RRS_CHUNK_PAD][0] = 0.0
+                        slots[schema.RRS_JUNCTION_FRAME][0] = 0
+                        slots[schema.RRS_JUNCTION_SCORE][0] = 0.5
+                        slots[schema.RRS_METHOD][0] = schema.APPROACH_METHOD_CODES["rrs"]
+                        slots[schema.RRS_PLAN][0] = np.stack(rplan)
+                        slots[schema.RRS_DISTANCE][0] = np.exp(
+                            -10 * np.linalg.norm(rgoal - ee_arr[t])
+                        )
+                        slots[schema.RRS_ALIGNMENT][0] = 0.6
+                    values |= slots
+                frame = {
+                    schema.IMAGE_PREFIX + "agentview": rgb,
+                    schema.IMAGE_PREFIX + "wrist": wrist,
+                    seg_feature.name: seg,
+                    schema.STATE: state,
+                    schema.ACTION: actions[t],
+                    **{name: _stored(by_name[name], v) for name, v in values.items()},
+                }
                 frames.append(frame)
             ds.add_episode(frames, "put the cube on the plate")
-        shapes = {
-            **logical_shapes((seg_feature,)),
-            "label.plan": [N, 3],
-            "label.action_chunk": [H, A],
-            "label.rrs.action_chunk": [K, H, A],
-            "label.rrs.plan": [K, N, 3],
-        }
+        shapes = schema.logical_shapes((seg_feature, *labels))
         write_rain_meta(
             ds.root,
             RainMeta(

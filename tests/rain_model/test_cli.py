@@ -48,6 +48,7 @@ def test_options_become_config_overrides():
     assert request_from_args(parser.parse_args(["ds", "--out", "o2"])).output_dir == "o2"
 
 
+@pytest.mark.slow
 def test_main_trains_and_writes_a_summary(small_dataset, tmp_path, capsys):
     out, summary = tmp_path / "run", tmp_path / "summary.json"
     argv = [

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import socket
 
+import pytest
 import torch
 import torch.multiprocessing as mp
 from ddp_worker import ddp_config, train_rank
@@ -21,6 +22,7 @@ def _free_port() -> int:
         return s.getsockname()[1]
 
 
+@pytest.mark.slow
 def test_two_process_gloo_ddp_keeps_ranks_identical(small_dataset, tmp_path):
     out, res = tmp_path / "run", tmp_path / "ranks"
     res.mkdir()

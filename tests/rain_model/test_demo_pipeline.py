@@ -56,4 +56,8 @@ def test_rain_tiny_trains_on_the_augmented_demo_and_predicts(augmented: Path,
         obs[f"observation.images.{view}"] = item[f"observation.images.{view}"].numpy()
     out = policy.predict(obs, "grasp", seed=0)
     assert out.chunk.shape == (16, 7) and out.plan.shape == (8, 3)
-    assert np.all(np.isfinite(out.chunk)) and 0.0 <= out.completion <= 1.0
+    assert np.all(np.isfinite(out.chunk))
+    # the Progress Head has no flow noise (the seed does not move it) but is conditioned on
+    # the action type: another type, another completion
+    assert policy.predict(obs, "grasp", seed=1).completion == out.completion
+    assert policy.predict(obs, "release", seed=0).completion != out.completion

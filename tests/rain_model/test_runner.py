@@ -127,11 +127,17 @@ def test_runner_drives_a_real_policy(rain_dataset):
         }
     )
     env = RecordingEnv()
-    result = SubtaskRunner(RainPolicy(RainModel(cfg.model), cfg), REGISTRY).run(
-        env, max_env_steps=12
-    )
+    policy = RainPolicy(RainModel(cfg.model), cfg)
+    result = SubtaskRunner(policy, REGISTRY).run(env, max_env_steps=12)
     assert result.env_steps == 12 and all(a.shape == (7,) for a in env.actions)
-    assert all(0.0 <= c <= 1.0 for c in result.completions)
+    # every completion the runner records is the Progress Head's for what it was shown: the
+    # fixed observation with the current subtask's action type and target masks
+    own = {
+        s.action_type: policy.predict(env.observe(), s.action_type, env.target_masks(s)).completion
+        for s in REGISTRY
+    }
+    assert result.completions and result.completions[0] == pytest.approx(own["grasp"], abs=1e-6)
+    assert all(min(abs(c - v) for v in own.values()) < 1e-6 for c in result.completions)
 
 
 def test_registry_from_dataset_metadata(rain_dataset):

@@ -36,6 +36,7 @@ def test_lr_schedule_warms_up_then_decays():
     assert lr_factor(110, 10, 110) == pytest.approx(0.0)
 
 
+@pytest.mark.slow
 def test_rain_tiny_overfits_a_handful_of_samples(small_dataset, tmp_path):
     """8 frames: stage-1 and stage-2 losses each fall at least 3x (seen: ~5x and ~11x)."""
     cfg = _cfg(stage1_steps=300, stage2_steps=120, warmup_steps=20)
@@ -61,6 +62,7 @@ def test_rain_tiny_overfits_a_handful_of_samples(small_dataset, tmp_path):
     assert all(switch_ok)
 
 
+@pytest.mark.slow
 def test_two_step_train_resume_and_predict_round_trip(small_dataset, tmp_path):
     cfg = _cfg(stage1_steps=3, stage2_steps=2, warmup_steps=2)
     whole = fit(small_dataset, cfg, output_dir=tmp_path / "whole", progress=False)
@@ -98,6 +100,7 @@ def test_two_step_train_resume_and_predict_round_trip(small_dataset, tmp_path):
     assert not np.array_equal(loaded.predict(obs, at, masks, seed=12).chunk, out.chunk)
 
 
+@pytest.mark.slow
 def test_checkpoint_reloads_to_identical_outputs(small_dataset, tmp_path):
     result = fit(
         small_dataset,
@@ -120,6 +123,7 @@ def test_checkpoint_reloads_to_identical_outputs(small_dataset, tmp_path):
     )
 
 
+@pytest.mark.slow
 def test_retarget_training_and_policy_input_errors(rain_dataset, tmp_path):
     result = fit(
         rain_dataset,

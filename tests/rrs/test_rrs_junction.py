@@ -56,9 +56,16 @@ def test_scores_constraints_and_argmax(seed, m, offset, d_max, theta, cut) -> No
         np.testing.assert_allclose(res.point, r[ks])
     else:
         assert res.index == -1 and not res.admissible.any() and res.reason
-    # admissible is exactly the constraint set
+    # admissible is exactly the constraint set, in both directions: every k inside the window,
+    # within d_max and aligned is admissible, and no other k is
     window = (k >= 1) & (k < min(i_int, m - 1)) & (d <= d_max)
-    assert not np.any(res.admissible & ~window)
+    cos_vt = np.full(m, -2.0)
+    for j in range(1, m - 1):
+        t = (r[j + 1] - r[j - 1]) / np.linalg.norm(r[j + 1] - r[j - 1])
+        cos_vt[j] = (r[j] - x0) @ t / d[j]
+    want = window & (cos_vt > np.cos(theta))
+    edge = (np.abs(cos_vt - np.cos(theta)) < 1e-9) | (np.abs(d - d_max) < 1e-12)  # rounding
+    np.testing.assert_array_equal(res.admissible[~edge], want[~edge])
 
 
 def test_far_start_is_rejected_with_distance_reason() -> None:
