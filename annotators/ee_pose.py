@@ -23,6 +23,7 @@ from scipy.spatial.transform import Rotation
 
 from rrs.errors import ConfigError, DatasetError, choice_error
 from rrs.joint_names import JointColumns, match_joints
+from rrs.orientation import continuous_quaternions
 from rrs.robot import RobotModel
 from rrs.robots import PRESETS, ROBOT_ALIASES, RobotSpec, resolve_robot
 
@@ -59,15 +60,6 @@ def dataset_robot(
         return RobotSpec.from_dict(recorded)
     name = ROBOT_ALIASES.get(robot_type or "", robot_type or "")
     return resolve_robot(name) if name in PRESETS else None
-
-
-def continuous_quaternions(quat: NDArray[np.float64]) -> NDArray[np.float64]:
-    """Flip signs of (T, 4) quaternions so consecutive ones lie in the same hemisphere."""
-    out = np.array(quat, dtype=np.float64)
-    for t in range(1, len(out)):
-        if float(out[t] @ out[t - 1]) < 0.0:
-            out[t] = -out[t]
-    return out
 
 
 class EEPoser:

@@ -15,7 +15,8 @@ from __future__ import annotations
 
 import numpy as np
 from numpy.typing import NDArray
-from scipy.spatial.transform import Rotation
+
+from rrs.orientation import slerp_pairs
 
 NS = 1_000_000_000
 
@@ -112,7 +113,5 @@ def interpolate_pose(stamps: NDArray[np.int64], poses: NDArray[np.float64],
     if stamps.size == 0:
         return np.zeros((np.size(query), 7)), ok
     left, right, w, _ = _bracket(stamps, np.asarray(query, np.int64), max_gap_ns)
-    r0 = Rotation.from_quat(poses[left, 3:])
-    rel = (r0.inv() * Rotation.from_quat(poses[right, 3:])).as_rotvec()
-    quat = (r0 * Rotation.from_rotvec(w[:, None] * rel)).as_quat(canonical=True)
+    quat = slerp_pairs(poses[left, 3:], poses[right, 3:], w)
     return np.concatenate([pos, quat], axis=1), ok

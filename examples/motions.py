@@ -11,10 +11,11 @@ from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import NDArray
-from scipy.spatial.transform import Rotation, Slerp
+from scipy.spatial.transform import Rotation
 
 from rrs.errors import RainError
 from rrs.ik import IKConfig, solve_ik_path
+from rrs.orientation import angle_between, slerp
 from rrs.robot import RobotModel
 from rrs.timing import JointLimitsVA, time_joint_path
 
@@ -93,14 +94,14 @@ class MotionPlanner:
         """
         p0, quat0 = self.robot.fk(q0)
         dist = float(np.linalg.norm(np.asarray(target_pos) - p0))
-        angle = (Rotation.from_quat(target_quat) * Rotation.from_quat(quat0).inv()).magnitude()
+        angle = float(angle_between(quat0, target_quat))
         if dist < 1e-6 and angle < 1e-6:
             return JointMotion.hold(np.asarray(q0, dtype=float), 1)
         n = max(2, int(np.ceil(max(dist / self.step, angle / 0.1))) + 1)
-        u = np.linspace(0.0, 1.0, n)
+        u = np.asarray(np.linspace(0.0, 1.0, n), dtype=np.float64)
         pos = p0 + u[:, None] * (np.asarray(target_pos) - p0)
-        rots = Slerp([0.0, 1.0], Rotation.from_quat([quat0, target_quat]))(u)
-        ik = solve_ik_path(self.robot, pos, rots.as_quat(), q0,
+        quats = slerp(quat0, target_quat, u)
+        ik = solve_ik_path(self.robot, pos, quats, q0,
                            config=IKConfig(max_iterations=300),
                            postures=np.tile(self.posture, (n, 1)))  # fmt: skip
         if not ik.all_converged:

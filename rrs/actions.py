@@ -17,6 +17,7 @@ from numpy.typing import NDArray
 from scipy.spatial.transform import Rotation
 
 from rrs.errors import ConfigError
+from rrs.orientation import relative_rotvec
 
 
 class ActionSpaceLike(Protocol):
@@ -71,22 +72,6 @@ def gripper_command(holding: bool, space: ActionSpaceLike) -> float:
     return float(space.gripper_closed if holding else space.gripper_open)
 
 
-def _relative_rotvec(qa: NDArray[np.float64], qb: NDArray[np.float64]) -> NDArray[np.float64]:
-    """Axis-angle (n, 3) of R_b R_a^T from quaternions (n, 4) (x, y, z, w); angle <= pi."""
-    qa = qa / np.linalg.norm(qa, axis=1, keepdims=True)
-    qb = qb / np.linalg.norm(qb, axis=1, keepdims=True)
-    va, wa = -qa[:, :3], qa[:, 3:]  # conjugate of a
-    vb, wb = qb[:, :3], qb[:, 3:]
-    w = wb * wa - np.sum(vb * va, axis=1, keepdims=True)
-    v = wb * va + wa * vb + np.cross(vb, va)
-    v = np.where(w < 0, -v, v)
-    w = np.abs(w)
-    sin = np.linalg.norm(v, axis=1, keepdims=True)
-    angle = 2.0 * np.arctan2(sin, w)
-    scale = np.where(sin > 1e-12, angle / np.maximum(sin, 1e-300), 2.0 / np.maximum(w, 1e-300))
-    return np.asarray(v * scale)
-
-
 def saturation_of(actions: NDArray[np.float64], *, limit: float = 1.0) -> Saturation:
     """Saturation report of EE-delta actions (T, 7): arm components beyond ``limit``."""
     arm = np.abs(np.asarray(actions, dtype=float)[:, :6])
@@ -117,7 +102,7 @@ def ee_delta_actions(
         raise ConfigError(f"positions (T+1, 3) and quats (T+1, 4) expected: {p.shape}, {q.shape}")
     if not (space.pos_scale > 0 and space.rot_scale > 0):
         raise ConfigError(f"action scales must be positive: {space}")
-    drot = _relative_rotvec(q[:-1], q[1:])
+    drot = relative_rotvec(q[:-1], q[1:])
     out = np.empty((len(p) - 1, 7))
     out[:, :3] = np.diff(p, axis=0) / space.pos_scale
     out[:, 3:6] = drot / space.rot_scale

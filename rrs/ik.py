@@ -28,6 +28,7 @@ from numpy.typing import NDArray
 from rrs._optional import require
 from rrs.errors import ConfigError
 from rrs.ik_priority import priority_step
+from rrs.orientation import quat_matrix
 from rrs.robot import RobotModel
 
 #: Rotation (rad) a nullspace step must still achieve for the orientation to count as
@@ -132,16 +133,6 @@ def _pinv(jac: NDArray[np.float64]) -> NDArray[np.float64]:
     return np.asarray(pinv)
 
 
-def _quat_matrix(quat: NDArray[np.float64]) -> NDArray[np.float64]:
-    """Rotation matrix (3, 3) of a quaternion (x, y, z, w) (normalised here)."""
-    x, y, z, w = np.asarray(quat, dtype=float).reshape(4) / np.linalg.norm(quat)
-    return np.array([
-        [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
-        [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
-        [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)],
-    ])  # fmt: skip
-
-
 def solve_ik(
     robot: RobotModel,
     position: NDArray[np.float64],
@@ -168,7 +159,7 @@ def solve_ik(
     q = np.clip(np.asarray(q_init, dtype=float), lim.lower, lim.upper)
     posture = q.copy() if q_posture is None else np.asarray(q_posture, dtype=float)
     p_target = np.asarray(position, dtype=float).reshape(3)
-    r_target = _quat_matrix(quat)
+    r_target = quat_matrix(quat)
     weights = np.array([1.0, 1.0, 1.0] + [config.rotation_weight] * 3)
     eye = np.eye(robot.nq)
     reduced = robot.nq < 6

@@ -1,14 +1,17 @@
-"""Orientation along the approach: slerp from the current to the junction orientation.
+"""The project's one orientation toolkit: scipy ``Rotation``/``Slerp`` on (x, y, z, w) quaternions.
 
-Quaternions are (x, y, z, w), as scipy's ``Rotation.as_quat()``. The slerp takes the
-shorter arc (q and -q are the same orientation).
+Quaternions are (x, y, z, w), as scipy's ``Rotation.as_quat()``; q and -q are the same
+orientation, and every interpolation here takes the shorter arc. Everything that
+interpolates or compares orientations (the approach of a retarget, EE-delta actions, IK
+targets, ROS pose synchronisation, the scripted demonstrations) goes through these functions
+rather than quaternion arithmetic of its own.
 """
 
 from __future__ import annotations
 
 import numpy as np
 from numpy.typing import NDArray
-from scipy.spatial.transform import Rotation
+from scipy.spatial.transform import Rotation, Slerp
 
 from rrs.errors import ConfigError
 
@@ -25,25 +28,56 @@ def slerp(
 
     Returns:
         Unit quaternions, shape (n, 4), (x, y, z, w); the first equals ``quat_start`` and
-        the last ``quat_end`` (up to sign normalisation) when fractions span [0, 1].
+        the last ``quat_end`` (up to sign) when fractions span [0, 1].
     """
     q0, q1 = np.asarray(quat_start, dtype=float), np.asarray(quat_end, dtype=float)
     if q0.shape != (4,) or q1.shape != (4,):
         raise ConfigError(f"quaternions must have shape (4,), got {q0.shape} and {q1.shape}")
-    q0, q1 = q0 / np.linalg.norm(q0), q1 / np.linalg.norm(q1)
-    f = np.clip(np.asarray(fractions, dtype=float), 0.0, 1.0)[:, None]
-    dot = float(q0 @ q1)
-    if dot < 0.0:  # q and -q are one orientation: take the shorter arc
-        q1, dot = -q1, -dot
-    theta = float(np.arccos(min(dot, 1.0)))
-    if theta < 1e-8:
-        out = (1.0 - f) * q0 + f * q1
-    else:
-        out = (np.sin((1.0 - f) * theta) * q0 + np.sin(f * theta) * q1) / np.sin(theta)
-    return np.asarray(out / np.linalg.norm(out, axis=1, keepdims=True))
+    f = np.clip(np.asarray(fractions, dtype=float), 0.0, 1.0)
+    return np.asarray(Slerp([0.0, 1.0], Rotation.from_quat([q0, q1]))(f).as_quat())
+
+
+def slerp_pairs(
+    quat_a: NDArray[np.float64], quat_b: NDArray[np.float64], weights: NDArray[np.float64]
+) -> NDArray[np.float64]:
+    """Row-wise slerp: row i goes ``weights[i]`` of the way from ``quat_a[i]`` to ``quat_b[i]``.
+
+    Args:
+        quat_a: Orientations at weight 0, shape (n, 4), (x, y, z, w).
+        quat_b: Orientations at weight 1, shape (n, 4).
+        weights: Fractions, shape (n,), in [0, 1].
+
+    Returns:
+        Unit quaternions (n, 4) with w >= 0.
+    """
+    ra = Rotation.from_quat(quat_a)
+    rel = (ra.inv() * Rotation.from_quat(quat_b)).as_rotvec()
+    w = np.asarray(weights, dtype=float).reshape(-1, 1)
+    return np.asarray((ra * Rotation.from_rotvec(w * rel)).as_quat(canonical=True))
+
+
+def relative_rotvec(
+    quat_a: NDArray[np.float64], quat_b: NDArray[np.float64]
+) -> NDArray[np.float64]:
+    """Axis-angle of ``R_b R_a^T``, rad, shape (n, 3) for (n, 4) inputs; angle <= pi."""
+    return np.asarray((Rotation.from_quat(quat_b) * Rotation.from_quat(quat_a).inv()).as_rotvec())
+
+
+def quat_matrix(quat: NDArray[np.float64]) -> NDArray[np.float64]:
+    """Rotation matrix (3, 3) of a quaternion (4,) (x, y, z, w), normalised first."""
+    return np.asarray(Rotation.from_quat(np.asarray(quat, dtype=float).reshape(4)).as_matrix())
 
 
 def angle_between(quat_a: NDArray[np.float64], quat_b: NDArray[np.float64]) -> NDArray[np.float64]:
     """Rotation angle between orientations, rad, shape (n,) for (n, 4) inputs (or scalar)."""
     ra, rb = Rotation.from_quat(quat_a), Rotation.from_quat(quat_b)
     return np.asarray((rb * ra.inv()).magnitude())
+
+
+def continuous_quaternions(quat: NDArray[np.float64]) -> NDArray[np.float64]:
+    """Flip signs of (T, 4) quaternions so consecutive ones lie in the same hemisphere."""
+    out = np.array(quat, dtype=np.float64)
+    for t in range(1, len(out)):
+        if float(out[t] @ out[t - 1]) < 0.0:
+            out[t] = -out[t]
+    return out
