@@ -23,7 +23,7 @@ from rrs.augment import features as F
 from rrs.augment.frame_candidates import frame_decisions, interaction_points
 from rrs.augment.inputs import EpisodeData
 from rrs.augment.label_set import LabelSet, approach_state, build_label_set, reference_of
-from rrs.augment.settings import AugmentSettings
+from rrs.augment.run_settings import AugmentSettings
 from rrs.candidate_types import CandidateDecision
 from rrs.errors import ConfigError
 from rrs.retarget import retarget_ee

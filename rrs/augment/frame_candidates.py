@@ -15,7 +15,7 @@ from numpy.typing import NDArray
 
 from dataset_tools.mask_stats import overlap_fractions
 from rrs.augment.inputs import EpisodeData
-from rrs.augment.settings import AugmentSettings
+from rrs.augment.run_settings import AugmentSettings
 from rrs.candidate_types import CandidateDecision, HandState, SubtaskLike
 from rrs.candidates import current_subtask, evaluate_candidates
 

@@ -26,7 +26,7 @@ from dataset_tools.rain_meta import Subtask
 from rrs.actions import gripper_command
 from rrs.augment.features import METHOD_CODES
 from rrs.augment.inputs import EpisodeData
-from rrs.augment.settings import AugmentSettings
+from rrs.augment.run_settings import AugmentSettings
 from rrs.candidate_types import HandState
 from rrs.retarget_types import ApproachState, Reference, RetargetResult
 

@@ -31,10 +31,9 @@ from rrs.augment import features as F
 from rrs.augment.config import AugmentConfig
 from rrs.augment.episode import EpisodeResult, augment_episode
 from rrs.augment.inputs import REQUIRED_LABELS, EpisodeData, check_videos, has_labels, load_episodes
-from rrs.augment.meta_out import augmented_meta, report_writer, settings_record
-from rrs.augment.settings import AugmentSettings
+from rrs.augment.report_files import augmented_meta, report_writer, settings_record
+from rrs.augment.run_settings import AugmentSettings, build_settings
 from rrs.augment.shards import Block, read_shards, source_fingerprint, write_shard
-from rrs.augment.source import build_settings
 from rrs.augment.summary import AugmentSummary
 from rrs.errors import DatasetError
 

@@ -13,7 +13,7 @@ from dataset_tools.lerobot_io import open_dataset
 from dataset_tools.rain_meta import read_rain_meta
 from rrs.actions import integrate_ee_delta
 from rrs.augment import features as F
-from rrs.augment.meta_out import report_totals
+from rrs.augment.report_files import report_totals
 from validators.loading import DatasetView, load_view
 from validators.report import CheckStatus
 from validators.validate import ValidateConfig, validate

@@ -1,21 +1,32 @@
-"""What every episode worker needs to know: one picklable, frozen settings object.
+"""The resolved settings of one augment run: what every episode worker needs to know.
 
-Built once in the main process (limits and workspace from *all* episodes of the source,
-so every worker count and every shard uses the same numbers) and sent to the workers.
+:class:`AugmentSettings` is one picklable, frozen object, built once in the main process by
+:func:`build_settings` from the user's :class:`~rrs.augment.config.AugmentConfig` and *all*
+episodes of the source (the timing limits are a high percentile of every episode's speeds
+and accelerations: a single demo's are often too tight; the workspace is the demos' box),
+so every worker count and every shard uses the same numbers.
 """
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from numpy.typing import NDArray
 
+from dataset_tools import schema
 from dataset_tools.rain_meta import ActionSpace
 from rrs.candidate_types import CandidateRules
 from rrs.errors import ConfigError, DatasetError
-from rrs.retarget_types import RetargetConfig
+from rrs.limits import cartesian_limits_from_demos
+from rrs.retarget_types import RETARGET_PRESETS, RetargetConfig
 from validators.trajectory import TrajectoryTolerances
+
+if TYPE_CHECKING:  # config imports Workspace from here
+    from rrs.augment.config import AugmentConfig
+    from rrs.augment.inputs import EpisodeData
 
 
 @dataclass(frozen=True)
@@ -90,3 +101,39 @@ class AugmentSettings:
     def object_id(self, name: str) -> int:
         """Instance id of an object name (0 when unknown or empty)."""
         return int(self.objects.get(name, 0))
+
+
+def build_settings(
+    cfg: AugmentConfig, meta: Any, episodes: list[EpisodeData], fps: float
+) -> AugmentSettings:
+    """Settings from the config and every episode of the source."""
+    ee = [e.ee[:, :3] for e in episodes]
+    limits = cfg.limits or cartesian_limits_from_demos(ee, fps, percentile=cfg.percentile)
+    workspace = cfg.workspace or Workspace.from_positions(np.concatenate(ee), cfg.workspace_margin)
+    params = meta.label_params
+    retarget = dataclasses.replace(RETARGET_PRESETS[cfg.method], limits=limits)
+    checks = TrajectoryTolerances(
+        speed=limits.speed,
+        acceleration=limits.acceleration,
+        fps=fps,
+        workspace_lo=np.asarray(workspace.lo),
+        workspace_hi=np.asarray(workspace.hi),
+        theta_max=retarget.theta_max,
+        tangent=float(np.radians(cfg.tangent_deg)),
+        min_distance=cfg.rules.min_distance,
+    )
+    return AugmentSettings(
+        slots=cfg.max_candidates,
+        seed=cfg.seed,
+        retarget=retarget,
+        rules=cfg.rules,
+        space=meta.action_space,
+        action_types=tuple(meta.action_types),
+        objects={name: oid for oid, name in meta.objects.items()},
+        fps=fps,
+        chunk=int(params.get("H", schema.CHUNK_SIZE)),
+        plan=int(params.get("N", schema.PLAN_POINTS)),
+        alpha=float(params.get("alpha", 10.0)),
+        workspace=workspace,
+        checks=checks,
+    )
