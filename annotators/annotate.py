@@ -1,4 +1,4 @@
-"""``rrs annotate``: a LeRobot dataset -> a labelled RAIN dataset (DESIGN.md sections 3, 4, 7).
+"""``rrs annotate``: a LeRobot dataset -> a labelled RAIN dataset (docs/method.md).
 
 Per episode: EE poses (:mod:`annotators.ee_pose`), gripper events and arm holds, subtasks
 and hand state (:mod:`annotators.subtasks`, named by the task registry when one is given),

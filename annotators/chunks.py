@@ -1,7 +1,7 @@
 """Action chunks: the next H actions of each frame, padded at the episode end.
 
 ``A_t = (a_t, ..., a_{t+H-1})``; indices past the episode's last frame repeat the last
-action and carry pad flag 1 (DESIGN.md section 7).
+action and carry pad flag 1 (docs/data-contract.md, conventions).
 """
 
 from __future__ import annotations

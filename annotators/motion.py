@@ -4,7 +4,7 @@ A frame is *still* when its commanded arm motion is below a tolerance: for EE-de
 actions the norm of the six arm components (action units), for joint-absolute actions the
 norm of the change of the joint targets from the previous frame (rad). Demonstrations hold
 the arm still while the gripper acts and after an articulated interaction; a subtask ends
-with the last frame of that hold (DESIGN.md section 7: a subtask ends with the end of its
+with the last frame of that hold (docs/data-contract.md: a subtask ends with the end of its
 interaction).
 """
 

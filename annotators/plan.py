@@ -1,6 +1,6 @@
 """Plan waypoints: N points of the future EE path toward the interaction point.
 
-For frame t of a subtask with interaction frame i (DESIGN.md section 7), waypoint k
+For frame t of a subtask with interaction frame i (docs/data-contract.md, conventions), waypoint k
 (k = 1..N) is the EE position at time ``t + (i - t) k / N``, linearly interpolated between
 frames: evenly spaced in time from t (exclusive) to i (inclusive), so the last one is
 exactly the interaction point p_g. For t >= i every waypoint is p_g.

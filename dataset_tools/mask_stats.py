@@ -2,7 +2,7 @@
 
 The maps come from :func:`dataset_tools.segmentation.read_segmentation` ((T, H, W) uint8).
 
-A target mask is ``map == target_id`` (DESIGN.md section 4); the candidate rules need its
+A target mask is ``map == target_id`` (docs/data-contract.md); the candidate rules need its
 pixel count over all views and the fraction of it inside the current object's mask. With
 instance-id maps every pixel has one id, so two different instances never share a pixel:
 the overlap fraction is 1 for the current object itself and 0 for every other instance.

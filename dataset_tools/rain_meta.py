@@ -1,4 +1,4 @@
-"""The toolkit's own metadata under ``meta/rain/`` (versioned; DESIGN.md section 4).
+"""The toolkit's own metadata under ``meta/rain/`` (versioned; docs/data-contract.md).
 
 Layout of ``<dataset root>/meta/rain/``:
 

@@ -1,4 +1,4 @@
-"""The RAIN label-feature schema: names, dtypes, logical shapes and flattening (DESIGN.md sec. 4).
+"""The RAIN label-feature schema: names, dtypes, logical shapes, flattening.
 
 This module is the single source of label feature names. lerobot 0.4.4's edit tools break
 on 2-D features, so every multi-dimensional label is stored flat (one vector per frame) and

@@ -141,7 +141,7 @@ class ModelConfig:
 
 @dataclass(frozen=True)
 class TrainConfig:
-    """Optimisation, loss weights and batching (paper defaults, DESIGN.md section 3).
+    """Optimisation, loss weights and batching (paper defaults, docs/method.md).
 
     Attributes:
         lr: AdamW base learning rate.

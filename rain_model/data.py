@@ -1,4 +1,6 @@
-"""Dataset adapter: RAIN training samples from a labelled LeRobot v3 dataset (DESIGN.md sec. 4).
+"""Dataset adapter: RAIN training samples from a labelled LeRobot v3 dataset.
+
+The features it reads are those of docs/data-contract.md.
 
 A sample holds, per view, the RGB image and the target mask ``label.segmentation.<view> ==
 target_id`` (all zeros for a view without segmentation), the state, the action type, the

@@ -1,4 +1,4 @@
-"""Action conversion in the dataset's convention (DESIGN.md section 7).
+"""Action conversion in the dataset's convention (docs/data-contract.md, conventions).
 
 EE-delta (LIBERO): ``a_k = (dp / pos_scale, drot / rot_scale, gripper)`` with
 ``dp = p_{k+1} - p_k`` and ``drot`` the axis-angle of ``R_{k+1} R_k^T``, both in the base

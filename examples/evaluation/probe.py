@@ -3,7 +3,7 @@
 On held-out demonstrated frames (a split's episodes, solved by the scripted demonstrator),
 every ``stride``-th frame of a grasp or release subtask is restored and rendered, and the
 policy is queried with the action type and the masks of another target that is valid in
-that state (the hand-state rule of DESIGN.md sec. 3): with an empty hand, grasp of each
+that state (the hand-state rule of docs/method.md): with an empty hand, grasp of each
 other object; holding an object, release onto each other plate. Measured per query:
 
 - ``new_error_m``: |plan[-1] - p_new|, p_new the interaction point the demonstrator would use

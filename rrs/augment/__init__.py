@@ -1,4 +1,4 @@
-"""The dataset-level RRS pipeline behind ``rrs augment`` (DESIGN.md sections 3, 4, 6).
+"""The dataset-level RRS pipeline behind ``rrs augment`` (docs/method.md, docs/data-contract.md).
 
 For every frame of a labelled LeRobot dataset: the candidate rules on the episode's
 subtask table (:mod:`rrs.augment.frame_candidates`), then junction, approach, TOPP-RA

@@ -1,4 +1,4 @@
-"""One retarget label set at frame t from a synthesised trajectory (DESIGN.md section 7).
+"""One retarget label set at frame t from a synthesised trajectory (docs/method.md).
 
 The reference is the subtask's recorded span ``start..end`` (EE poses and actions); the
 approach starts at the EE pose at t with the gripper command of the hand state. From the
