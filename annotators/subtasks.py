@@ -4,9 +4,9 @@ A close that ends with an object held is a grasp; the next open is a release (th
 interaction frames are the event frames). Each subtask ends with the last frame of the arm's
 hold that follows its interaction and the next one starts on the frame after
 (docs/data-contract.md). A task registry supplies the ordered subtasks with their targets
-and the rules for boundaries gripper events cannot see (:mod:`annotators.registry`); without one, every
-grasp and release event becomes a subtask with an unnamed target. Frames after the last
-subtask's end are attached to it (counted as ``trailing``).
+and the rules for boundaries gripper events cannot see (:mod:`annotators.registry`); without
+one, every grasp and release event becomes a subtask with an unnamed target. Frames after
+the last subtask's end are attached to it (counted as ``trailing``).
 
 Hand state is 1 from a grasp's interaction frame up to (excluding) the next release's.
 """

@@ -7,9 +7,10 @@ the change of the *commanded* EE pose from frame k to k + 1 in LIBERO's conventi
 integrating the actions reproduces the commanded path and the measured EE follows it
 within the controller's tracking error.
 
-Subtask boundaries follow the conventions of docs/data-contract.md: a subtask spans
-from the end of the previous one to the end of its interaction; the interaction frame
-is where the gripper command closes (grasp) or opens (release), or the drawer reaches its closed position.
+Subtask boundaries follow the conventions of docs/data-contract.md: a subtask spans from the
+end of the previous one to the end of its interaction; the interaction frame is where the
+gripper command closes (grasp) or opens (release), or the drawer reaches its closed
+position.
 """
 
 from __future__ import annotations
