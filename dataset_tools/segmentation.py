@@ -1,6 +1,6 @@
 """The one reader of per-pixel label maps: ``label.segmentation.<view>`` -> (T, H, W) uint8.
 
-Segmentation maps are stored flat in the data parquet files (DESIGN.md section 4): one
+Segmentation maps are stored flat in the data parquet files (docs/data-contract.md): one
 ``uint8`` vector of H*W instance ids per frame, row-major, 0 background; the logical shape
 (H, W) is recorded in ``meta/rain`` ``shapes``. A target mask is ``maps == target_id``.
 Optional per-object masks ``label.object_masks.<view>`` (``uint16``, bit id-1 set where
