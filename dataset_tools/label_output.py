@@ -3,8 +3,8 @@
 The one writer behind ``rrs annotate`` (per-frame labels) and ``rrs augment``
 (``label.rrs.*``).
 
-:func:`dataset_tools.label_columns.add_label_columns` does the copy (lerobot's
-``add_features``, videos never re-encoded) and writes the statistics of what it adds.
+:func:`dataset_tools.label_columns.add_label_columns` does the copy (pyarrow, one data
+file at a time; videos never re-encoded) and writes the statistics of what it adds.
 ``meta/rain/`` of SRC (scene, assets, cameras) is copied, its ``info.json``/``subtasks.json``
 replaced, and an optional callback adds further files (the candidate report of ``augment``).
 
@@ -22,7 +22,7 @@ from typing import Any
 from numpy.typing import NDArray
 
 from dataset_tools.label_columns import add_label_columns
-from dataset_tools.lerobot_io import atomic_output_dir, open_dataset
+from dataset_tools.lerobot_io import atomic_output_dir
 from dataset_tools.rain_meta import RAIN_DIR, RainMeta, write_rain_meta
 from dataset_tools.schema import LabelFeature
 
@@ -54,13 +54,10 @@ def write_with_labels(
     Returns:
         The absolute path of DST.
     """
-    lerobot = open_dataset(source) if isinstance(source, (str, Path)) else source
-    src = Path(lerobot.root)
+    src = Path(source) if isinstance(source, (str, Path)) else Path(source.root)
     with atomic_output_dir(out, overwrite=overwrite, create=False) as tmp:
-        add_label_columns(lerobot, tmp, features=features, labels=labels, episodes=episodes)
-        if (src / RAIN_DIR).is_dir():
-            shutil.copytree(src / RAIN_DIR, tmp / RAIN_DIR, dirs_exist_ok=True)
-        write_rain_meta(tmp, meta)
+        add_label_columns(src, tmp, features=features, labels=labels, episodes=episodes)
+        write_rain_meta(tmp, meta)  # SRC's meta/rain (scene, assets, cameras) came with the copy
         if extra is not None:
             extra(tmp / RAIN_DIR)
         shutil.rmtree(tmp / "images", ignore_errors=True)

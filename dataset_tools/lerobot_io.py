@@ -152,10 +152,8 @@ class DatasetWriter:
         try:
             labels = {k: np.stack(v) for k, v in self._held.items()}
             self._held.clear()
-            add_label_columns(open_dataset(self.root), final, features=self._id_maps,
+            add_label_columns(self.root, final, features=self._id_maps,
                               labels=labels, episodes=self._spans)  # fmt: skip
-            if (self.root / "meta" / "rain").is_dir():
-                shutil.copytree(self.root / "meta" / "rain", final / "meta" / "rain")
             shutil.rmtree(final / "images", ignore_errors=True)
         except BaseException:
             shutil.rmtree(final, ignore_errors=True)
