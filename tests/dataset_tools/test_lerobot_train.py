@@ -69,23 +69,23 @@ def _train(root: Path, kind: str, out: Path) -> dict[str, Any]:
 
 
 @pytest.mark.slow
+@pytest.mark.timeout(1800)  # the first case to ask for a dataset fixture builds it (minutes)
 @pytest.mark.parametrize("kind", ["act", "diffusion"])
-@pytest.mark.parametrize("which", ["demo_dataset", "augmented"])
+@pytest.mark.parametrize("which", ["demo_dataset", "augmented", "imported"])
 def test_stock_lerobot_train_runs_with_observation_inputs_only(
     kind: str, which: str, request: pytest.FixtureRequest, tmp_path: Path,
     monkeypatch: pytest.MonkeyPatch,
 ) -> None:  # fmt: skip
-    root: Path = request.getfixturevalue(which)
+    value = request.getfixturevalue(which)
+    root: Path = value[0] if which == "imported" else value  # (root, import summary)
     monkeypatch.setenv("HF_HUB_OFFLINE", "1")
     monkeypatch.setenv("HF_DATASETS_OFFLINE", "1")
     saved = _train(root, kind, tmp_path / "run")
     features = json.loads((root / "meta" / "info.json").read_text())["features"]
     observed = {k for k in features if k.startswith("observation.")}
     assert set(saved["input_features"]) == observed
-    assert observed >= {
-        "observation.images.agentview",
-        "observation.images.wrist",
-        "observation.state",
-    }
+    assert "observation.state" in observed and sum(k.startswith("observation.images.")
+                                                   for k in observed) == 2  # fmt: skip
     assert set(saved["output_features"]) == {"action"}
-    assert any(k.startswith("label.segmentation.") for k in features)  # present, not an input
+    labels = [k for k in features if k.startswith("label.")]
+    assert labels and not set(labels) & set(saved["input_features"])  # present, never inputs
