@@ -6,6 +6,10 @@ like any dataset) up to each size. Every measurement runs in a fresh interpreter
 data segment capped (``--cap-gib``, default 16 GiB), so a run that would exhaust the machine
 fails with a MemoryError instead of waking the OOM killer.
 
+``write`` / ``write-lerobot`` time the write stage alone (annotate's label features,
+replaced by random values of the same shapes) with this toolkit's pyarrow writer and with
+lerobot's ``remove_feature`` + ``add_features``, the path it replaced.
+
 Printed per stage, engine and size: frames, wall time, frames/s, and peak resident memory
 of the driver and of the largest worker (local worker processes, or Ray workers sampled
 every 50 ms).
@@ -55,7 +59,9 @@ def child(stage: str, src: Path, out: Path, engine: str, cap_gib: float) -> dict
     if engine == "ray":
         sampler.start()
     t0 = time.perf_counter()
-    if stage == "augment":
+    if stage in ("write", "write-lerobot"):
+        frames = _write(src, out, lerobot=stage == "write-lerobot")
+    elif stage == "augment":
         from rrs.augment import AugmentConfig, augment
 
         s = augment(AugmentConfig(src=src, out=out, engine=engine, workers=2, progress=False))
@@ -77,6 +83,39 @@ def child(stage: str, src: Path, out: Path, engine: str, cap_gib: float) -> dict
     }
 
 
+def _write(src: Path, out: Path, *, lerobot: bool) -> int:
+    """The write stage alone: annotate's label features, replaced with random values."""
+    import numpy as np
+
+    from dataset_tools import schema
+    from dataset_tools.columns import lerobot_info
+    from dataset_tools.parquet_labels import write_label_columns
+
+    n = int(lerobot_info(src)["total_frames"])
+    feats = schema.frame_label_features(7)
+    rng = np.random.default_rng(0)
+    cols = {f.name: rng.normal(size=(n, f.size)).astype(f.dtype).squeeze() for f in feats}
+    infos = {f.name: f.lerobot_info() for f in feats}
+    if not lerobot:
+        write_label_columns(src, out, infos=infos, columns=cols)
+        return n
+    from lerobot.datasets import dataset_tools as tools
+
+    from dataset_tools.lerobot_io import open_dataset
+
+    stage = out.with_name(out.name + "-stage")
+    tools.remove_feature(open_dataset(src), list(cols), output_dir=stage)
+    objects = {}
+    for k, v in cols.items():
+        col = v if v.ndim == 1 else np.empty(n, dtype=object)
+        if v.ndim > 1:
+            col[:] = list(v)
+        objects[k] = (col, infos[k])
+    tools.add_features(open_dataset(stage), objects, output_dir=out)
+    subprocess.run(["rm", "-rf", str(stage)], check=False)
+    return n
+
+
 def measure(stage: str, src: Path, work: Path, engine: str, cap_gib: float) -> str:
     out = work / f"out_{stage}_{src.name}_{engine}"
     cmd = [sys.executable, __file__, "--child", stage, str(src), str(out), engine, str(cap_gib)]
@@ -95,9 +134,16 @@ def measure(stage: str, src: Path, work: Path, engine: str, cap_gib: float) -> s
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--work", type=Path, default=None, help="scratch directory (default: temp)")
-    ap.add_argument("--sizes", type=int, nargs="+", default=[30_000, 100_000, 300_000])
-    ap.add_argument("--annotate-sizes", type=int, nargs="+", default=[30_000, 100_000])
+    ap.add_argument("--sizes", type=int, nargs="*", default=[30_000, 100_000, 300_000])
+    ap.add_argument("--annotate-sizes", type=int, nargs="*", default=[30_000, 100_000])
     ap.add_argument("--ray-size", type=int, default=30_000, help="size also run on Ray")
+    ap.add_argument(
+        "--write-sizes",
+        type=int,
+        nargs="+",
+        default=[30_000, 100_000],
+        help="sizes of the write-stage comparison (pyarrow vs lerobot add_features)",
+    )
     ap.add_argument("--cap-gib", type=float, default=16.0, help="data-segment cap per run")
     ap.add_argument("--child", nargs=5, help=argparse.SUPPRESS)
     args = ap.parse_args()
@@ -115,6 +161,7 @@ def main() -> None:
           f" {'driver MiB':>10} {'worker MiB':>10}")  # fmt: skip
     runs = [("augment", labelled, n) for n in args.sizes]
     runs += [("annotate", demo, n) for n in args.annotate_sizes]
+    runs += [(w, labelled, n) for n in args.write_sizes for w in ("write", "write-lerobot")]
     for stage, base, n in runs:
         copies = max(1, round(n / EPISODE_FRAMES))
         src = replicate(base, work / f"{base.name}_x{copies}", copies)
