@@ -13,14 +13,17 @@ from examples.sim import CAMERAS, TabletopSim
 _MJ_TO_CV = np.diag([1.0, -1.0, -1.0])
 
 
-def camera_calibration(sim: TabletopSim, resolution: int) -> dict[str, dict[str, Any]]:
-    """Intrinsics and extrinsics of every camera for square ``resolution`` images."""
+def camera_calibration(sim: TabletopSim, resolution: int,
+                       cameras: tuple[str, ...] = CAMERAS,
+                       ee_body: str = scene.EE_BODY) -> dict[str, dict[str, Any]]:  # fmt: skip
+    """Intrinsics and extrinsics of ``cameras`` for square ``resolution`` images; a camera
+    on the arm is given relative to ``ee_body`` (the EE frame)."""
     m, d = sim.model, sim.data
     tcp = np.eye(4)
-    tcp[:3, :3] = d.xmat[m.body(scene.EE_BODY).id].reshape(3, 3)
-    tcp[:3, 3] = d.xpos[m.body(scene.EE_BODY).id]
+    tcp[:3, :3] = d.xmat[m.body(ee_body).id].reshape(3, 3)
+    tcp[:3, 3] = d.xpos[m.body(ee_body).id]
     out: dict[str, dict[str, Any]] = {}
-    for cam in CAMERAS:
+    for cam in cameras:
         cid = m.camera(cam).id
         f = 0.5 * resolution / np.tan(np.deg2rad(m.cam_fovy[cid]) / 2)
         t_world_cam = np.eye(4)
@@ -30,6 +33,6 @@ def camera_calibration(sim: TabletopSim, resolution: int) -> dict[str, dict[str,
         t = np.linalg.inv(tcp) @ t_world_cam if mounted else t_world_cam
         out[cam] = {"width": resolution, "height": resolution, "fx": f, "fy": f,
                     "cx": resolution / 2, "cy": resolution / 2,
-                    "mount": scene.EE_BODY if mounted else "base",
+                    "mount": ee_body if mounted else "base",
                     "T_mount_cam": np.round(t, 9).tolist()}  # fmt: skip
     return out

@@ -1,5 +1,9 @@
 """``rrs demo-data``: record scripted demonstrations of the tabletop into a LeRobot v3 dataset.
 
+The arm is a :class:`examples.demo_rig.Rig`: the Franka Panda (default; EE-delta or
+joint-absolute actions) or the SO-101 (joint-absolute actions as ``lerobot-record``
+writes them).
+
 Episode ``i`` is of family ``families[i % len(families)]``; its task and layout come from
 ``SeedSequence([seed, i, attempt])``, so the dataset depends only on the seed and a failed
 attempt (judged by the simulator, discarded and counted) never shifts later episodes.
@@ -18,25 +22,17 @@ from tqdm import tqdm
 
 from dataset_tools import schema
 from dataset_tools.lerobot_io import DatasetWriter, check_output_path
-from dataset_tools.rain_meta import RAIN_DIR, ActionSpace, RainMeta, Subtask, write_rain_meta
+from dataset_tools.rain_meta import RAIN_DIR, RainMeta, Subtask, write_rain_meta
 from examples import scene
 from examples.cameras import camera_calibration
-from examples.demonstrator import Demonstrator, DemoStatus, Episode
-from examples.sim import CAMERAS, STATE_SPEC, TabletopSim
-from examples.tasks import FAMILIES, make_task, sample_layout
+from examples.demo_rig import RIGS, Rig, get_rig
+from examples.demonstrator import DemoStatus, Episode
+from examples.sim import STATE_SPEC
+from examples.tasks import make_task
 from rrs.errors import ConfigError, RainError, choice_error
-from rrs.robots import PRESETS
 
-ROBOTS: tuple[str, ...] = ("panda",)
+ROBOTS: tuple[str, ...] = tuple(RIGS)
 ACTION_SPACES: tuple[str, ...] = ("ee_delta", "joint")
-PANDA = PRESETS["panda"]
-#: Joint-absolute Panda actions: 7 joint targets (rad) + commanded finger width (m).
-PANDA_JOINT_SPACE = ActionSpace(kind="joint_absolute", pos_scale=1.0, rot_scale=1.0,
-                                gripper_open=PANDA.gripper_open,
-                                gripper_closed=PANDA.gripper_closed)  # fmt: skip
-#: Component names of ``observation.state`` and joint-absolute ``action`` (the ``panda``
-#: robot preset's joint and gripper features).
-PANDA_JOINT_NAMES: tuple[str, ...] = (*PANDA.joint_features, PANDA.gripper_feature)
 
 
 @dataclass(frozen=True)
@@ -48,13 +44,14 @@ class DemoDataConfig:
         episodes: Number of successful episodes to write.
         seed: Seed of every task and layout draw.
         resolution: Square image size, pixels.
-        families: Task families, used round-robin.
+        families: Task families, used round-robin (empty: every family of the robot's scene).
         max_attempts: Attempts per episode before giving up.
         overwrite: Replace an existing ``out``.
         progress: Show a progress bar.
         robot: The arm (:data:`ROBOTS`).
         action_space: ``"ee_delta"`` (LIBERO convention) or ``"joint"`` (joint-absolute
-            targets, state and action both named :data:`PANDA_JOINT_NAMES`).
+            targets; state and action both named after the robot preset's joint and gripper
+            features); ``None``: the robot's default (Panda EE-delta, SO-101 joint).
         like_recording: Write what a real recording has: no simulator segmentation, no
             subtask table, objects or cameras in ``meta/rain``; ``label.sim_state``, the
             scene and the action space stay so that physics replay works.
@@ -64,18 +61,18 @@ class DemoDataConfig:
     episodes: int = 10
     seed: int = 0
     resolution: int = 128
-    families: tuple[str, ...] = FAMILIES
+    families: tuple[str, ...] = ()
     max_attempts: int = 5
     overwrite: bool = False
     progress: bool = True
     robot: str = "panda"
-    action_space: str = "ee_delta"
+    action_space: str | None = None
     like_recording: bool = False
 
     def __post_init__(self) -> None:
         if self.robot not in ROBOTS:
             raise choice_error("robot", self.robot, ROBOTS)
-        if self.action_space not in ACTION_SPACES:
+        if self.action_space is not None and self.action_space not in ACTION_SPACES:
             raise choice_error("action_space", self.action_space, ACTION_SPACES)
         if self.episodes < 1:
             raise ConfigError(f"episodes={self.episodes}: must be at least 1")
@@ -83,9 +80,18 @@ class DemoDataConfig:
             raise ConfigError(f"resolution={self.resolution}: must be in 16..640 pixels")
         if self.max_attempts < 1:
             raise ConfigError(f"max_attempts={self.max_attempts}: must be at least 1")
+        rig = get_rig(self.robot)
         for fam in self.families:
-            if fam not in FAMILIES:
-                raise choice_error("family", fam, FAMILIES)
+            if fam not in rig.families:
+                raise choice_error(f"family (--robot {self.robot})", fam, rig.families)
+        rig.action_space(self.kind)  # refuses EE-delta for a joint-only arm
+
+    @property
+    def kind(self) -> str:
+        """The recorded action space: ``"ee_delta"`` or ``"joint"``."""
+        if self.action_space is not None:
+            return self.action_space
+        return "ee_delta" if get_rig(self.robot).ee_delta else "joint"
 
 
 @dataclass
@@ -93,6 +99,7 @@ class DemoDataSummary:
     """What ``rrs demo-data`` did."""
 
     out: str
+    fps: int = 20
     episodes: int = 0
     frames: int = 0
     attempts: int = 0
@@ -105,7 +112,7 @@ class DemoDataSummary:
         sec = self.seconds
         lines = [
             f"demo dataset: {self.out}",
-            f"  episodes written : {self.episodes} ({self.frames} frames at 20 Hz)",
+            f"  episodes written : {self.episodes} ({self.frames} frames at {self.fps} Hz)",
             f"  attempts         : {self.attempts} ({self.attempts - self.episodes} discarded"
             + (f": {self.discarded}" if self.discarded else "") + ")",
             f"  per family       : {self.per_family}",
@@ -116,24 +123,22 @@ class DemoDataSummary:
         return "\n".join(lines)
 
 
-def action_space(cfg: DemoDataConfig) -> ActionSpace:
-    """The recorded action convention of ``cfg``."""
-    return PANDA_JOINT_SPACE if cfg.action_space == "joint" else ActionSpace()
-
-
-def features(resolution: int, state_size: int, *, joint: bool = False) -> dict[str, dict[str, Any]]:
+def features(rig: Rig, resolution: int, state_size: int, *,
+             joint: bool = False) -> dict[str, dict[str, Any]]:  # fmt: skip
     """The demo dataset's lerobot features (joint-absolute actions when ``joint``).
 
+    Joint-absolute state and action are both named :attr:`Rig.joint_names` (for the
+    SO-101 exactly what ``lerobot-record`` writes: ``shoulder_pan.pos`` ... ``gripper.pos``).
     Segmentation maps are :func:`segmentation_features`, given to the writer separately.
     """
     img = {"shape": (resolution, resolution, 3), "names": ["height", "width", "channels"]}
     feats: dict[str, dict[str, Any]] = {}
-    for cam in CAMERAS:
+    for cam in rig.cameras:
         feats[f"observation.images.{cam}"] = {"dtype": "video", **img}
-    feats["observation.state"] = {"dtype": "float32", "shape": (8,),
-                                  "names": list(PANDA_JOINT_NAMES)}  # fmt: skip
+    names = rig.joint_names
+    feats["observation.state"] = {"dtype": "float32", "shape": (len(names),), "names": names}
     feats["action"] = (
-        {"dtype": "float32", "shape": (8,), "names": list(PANDA_JOINT_NAMES)} if joint else
+        {"dtype": "float32", "shape": (len(names),), "names": list(names)} if joint else
         {"dtype": "float32", "shape": (7,),
          "names": ["dx", "dy", "dz", "drx", "dry", "drz", "gripper"]}
     )  # fmt: skip
@@ -141,17 +146,17 @@ def features(resolution: int, state_size: int, *, joint: bool = False) -> dict[s
     return feats
 
 
-def segmentation_features(resolution: int) -> tuple[schema.LabelFeature, ...]:
+def segmentation_features(rig: Rig, resolution: int) -> tuple[schema.LabelFeature, ...]:
     """``label.segmentation.<camera>`` of every camera: flat uint8 instance ids."""
-    return tuple(schema.segmentation_feature(c, resolution, resolution) for c in CAMERAS)
+    return tuple(schema.segmentation_feature(c, resolution, resolution) for c in rig.cameras)
 
 
-def _frames(ep: Episode, segmentation: bool = True) -> list[dict[str, Any]]:
+def _frames(ep: Episode, cameras: tuple[str, ...], segmentation: bool) -> list[dict[str, Any]]:
     rows = []
     for f, action in zip(ep.frames, ep.actions, strict=True):
         row: dict[str, Any] = {"observation.state": f.state, "action": action,
                                "label.sim_state": f.sim_state}  # fmt: skip
-        for cam in CAMERAS:
+        for cam in cameras:
             row[f"observation.images.{cam}"] = f.rgb[cam]
             if segmentation:
                 row[f"label.segmentation.{cam}"] = f.instances[cam]  # (H, W) uint8 ids
@@ -159,7 +164,7 @@ def _frames(ep: Episode, segmentation: bool = True) -> list[dict[str, Any]]:
     return rows
 
 
-def _meta(sim: TabletopSim, episodes: list[Episode], cfg: DemoDataConfig) -> RainMeta:
+def _meta(sim: Any, rig: Rig, episodes: list[Episode], cfg: DemoDataConfig) -> RainMeta:
     subtasks = [
         Subtask(episode=i, index=j, start=s.start, end=s.end,
                 interaction_frame=s.interaction_frame, action_type=s.spec.action_type,
@@ -171,17 +176,18 @@ def _meta(sim: TabletopSim, episodes: list[Episode], cfg: DemoDataConfig) -> Rai
     res, real = cfg.resolution, cfg.like_recording
     return RainMeta(
         objects={} if real else {v: k for k, v in scene.INSTANCE_IDS.items()},
-        action_space=action_space(cfg),
-        robot=PANDA.to_dict(),
-        shapes={} if real else schema.logical_shapes(segmentation_features(res)),
-        cameras={} if real else camera_calibration(sim, res),
+        action_space=rig.action_space(cfg.kind),
+        robot=rig.robot.to_dict(),
+        shapes={} if real else schema.logical_shapes(segmentation_features(rig, res)),
+        cameras={} if real else camera_calibration(sim, res, rig.cameras, rig.ee_body),
         extra={
             "source": "simulation",
             **({} if real else {
                 "segmentation_storage": "flat uint8 instance ids (H*W, row-major) in data/"}),
             "sim_state_spec": str(STATE_SPEC).split(".")[-1],
-            "generator": {"seed": cfg.seed, "resolution": res, "families": list(cfg.families),
-                          "robot": cfg.robot, "action_space": cfg.action_space,
+            "generator": {"seed": cfg.seed, "resolution": res,
+                          "families": list(cfg.families or rig.families),
+                          "robot": cfg.robot, "action_space": cfg.kind,
                           "like_recording": real},
             "episodes": [{"episode": i, "family": ep.task.family,
                           "instruction": ep.task.instruction, "layout": asdict(ep.layout)}
@@ -195,24 +201,26 @@ def generate(cfg: DemoDataConfig) -> DemoDataSummary:
     """Record ``cfg.episodes`` successful demonstrations into ``cfg.out``."""
     out = check_output_path(cfg.out, overwrite=cfg.overwrite)
     t0 = time.perf_counter()
-    summary = DemoDataSummary(out=str(out))
+    rig = get_rig(cfg.robot)
+    families = cfg.families or rig.families
     discarded: Counter[str] = Counter()
-    with TabletopSim() as sim:
-        demo = Demonstrator(sim, render_size=cfg.resolution, action_space=action_space(cfg))
+    with rig.new_sim() as sim:
+        summary = DemoDataSummary(out=str(out), fps=sim.fps)
+        demo = rig.new_demonstrator(sim, cfg.resolution, rig.action_space(cfg.kind))
         state_size, seg = len(sim.get_state()), not cfg.like_recording
-        feats = features(cfg.resolution, state_size, joint=cfg.action_space == "joint")
+        feats = features(rig, cfg.resolution, state_size, joint=cfg.kind == "joint")
         written: list[Episode] = []
         bar = tqdm(total=cfg.episodes, desc="demo episodes", unit="ep", disable=not cfg.progress)
         with DatasetWriter(out, fps=sim.fps, features=feats,
-                           repo_id=f"rain/{out.name}", robot_type="franka_panda",
+                           repo_id=f"rain/{out.name}", robot_type=rig.robot_type,
                            overwrite=cfg.overwrite,
-                           id_maps=segmentation_features(cfg.resolution) if seg else (),
+                           id_maps=segmentation_features(rig, cfg.resolution) if seg else (),
                            ) as writer:  # fmt: skip
             for i in range(cfg.episodes):
-                fam = cfg.families[i % len(cfg.families)]
+                fam = families[i % len(families)]
                 for attempt in range(cfg.max_attempts):
                     rng = np.random.default_rng(np.random.SeedSequence([cfg.seed, i, attempt]))
-                    task, layout = make_task(fam, rng), sample_layout(rng)
+                    task, layout = make_task(fam, rng), rig.sample_layout(rng)
                     ep = demo.run(task, layout)
                     summary.attempts += 1
                     if ep.status is DemoStatus.SUCCESS:
@@ -222,13 +230,13 @@ def generate(cfg: DemoDataConfig) -> DemoDataSummary:
                     raise RainError(f"episode {i} ({fam}): {cfg.max_attempts} attempts failed; "
                                     f"last: {ep.reason}")  # fmt: skip
                 tw = time.perf_counter()
-                writer.add_episode(_frames(ep, seg), task.instruction)
+                writer.add_episode(_frames(ep, rig.cameras, seg), task.instruction)
                 summary.seconds["write"] = summary.seconds.get("write", 0.0) + (
                     time.perf_counter() - tw)
                 written.append(ep)
                 bar.update(1)
-            write_rain_meta(writer.root, _meta(sim, written, cfg))
-            scene.export_scene(writer.root / RAIN_DIR)
+            write_rain_meta(writer.root, _meta(sim, rig, written, cfg))
+            scene.export_scene(writer.root / RAIN_DIR, rig.scene_spec())
         bar.close()
         summary.seconds["render"] = demo.render_seconds
     summary.episodes = len(written)

@@ -249,20 +249,26 @@ def build_model() -> mujoco.MjModel:
     return build_spec().compile()
 
 
-def export_scene(dest: Path) -> str:
+def export_scene(dest: Path, spec: mujoco.MjSpec | None = None) -> str:
     """Write the scene MJCF and its meshes under ``dest`` (``scene.xml`` + ``assets/``).
 
     The result loads with ``mujoco.MjModel.from_xml_path(dest / "scene.xml")`` without
     example-robot-data installed, so a simulation dataset carries its own scene.
 
+    Args:
+        dest: Directory to write into.
+        spec: The scene (default: this module's Panda tabletop, :func:`build_spec`).
+
     Returns:
         The MJCF text written.
     """
-    spec = build_spec()
+    spec = build_spec() if spec is None else spec
     src = Path(spec.meshdir)
     assets = dest / "assets"
     assets.mkdir(parents=True, exist_ok=True)
     for mesh in spec.meshes:
+        if not mesh.file:  # vertices given inline: written into the XML
+            continue
         name = Path(mesh.file).name
         shutil.copyfile(src / name, assets / name)
     spec.meshdir = "assets"

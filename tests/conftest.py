@@ -83,3 +83,29 @@ def panda_joint_recording(tmp_path_factory: pytest.TempPathFactory) -> Path:
     if code != 0:
         raise RuntimeError(f"rrs demo-data exited {code}")
     return out
+
+
+def _demo_cli(out: Path, *args: str) -> Path:
+    from rrs.cli import main
+
+    code = main(["demo-data", "--out", str(out), "--seed", "0", "--resolution", "64",
+                 "--quiet", "--json", str(out.parent / "summary.json"), *args])  # fmt: skip
+    if code != 0:
+        raise RuntimeError(f"rrs demo-data {' '.join(args)} exited {code}")
+    return out
+
+
+@pytest.fixture(scope="session")
+def so101_dataset(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """``rrs demo-data --robot so101``: two SO-101 episodes (place_one, place_two), 64 px,
+    seed 0, with segmentation and the subtask table; the CLI summary is beside it."""
+    return _demo_cli(tmp_path_factory.mktemp("so101") / "so101", "--robot", "so101",
+                     "--episodes", "2")  # fmt: skip
+
+
+@pytest.fixture(scope="session")
+def so101_recording(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """The same SO-101 episodes written like a ``lerobot-record`` session
+    (``--like-recording``: no segmentation, no subtask table; sim_state and scene kept)."""
+    return _demo_cli(tmp_path_factory.mktemp("so101_rec") / "so101_rec", "--robot", "so101",
+                     "--episodes", "2", "--like-recording")  # fmt: skip

@@ -15,7 +15,7 @@ def cmd_demo_data(args: argparse.Namespace) -> Any:
 
     cfg = DemoDataConfig(
         out=Path(args.out), episodes=args.episodes, seed=args.seed, resolution=args.resolution,
-        families=tuple(args.families) if args.families else DemoDataConfig.families,
+        families=tuple(args.families) if args.families else (),
         overwrite=args.overwrite, progress=not args.quiet, robot=args.robot,
         action_space=args.action_space, like_recording=args.like_recording,
     )  # fmt: skip
@@ -35,11 +35,15 @@ def register_demo_data(sub: Any) -> None:
         "--families",
         nargs="+",
         default=None,
-        help="task families (default: all: place_one place_two drawer_store)",
+        help="task families (default: all of the robot's scene: panda place_one place_two "
+        "drawer_store, so101 place_one place_two)",
     )
-    demo.add_argument("--robot", default="panda", help="arm in the scene: panda")
-    demo.add_argument("--action-space", default="ee_delta", choices=("ee_delta", "joint"),
-                      help="recorded actions: EE-delta (LIBERO) or joint-absolute targets")
+    demo.add_argument("--robot", default="panda",
+                      help="arm in the scene: panda (default) or so101 (lerobot-record "
+                           "SO-101 features: degrees, gripper.pos 0..100, 30 fps)")
+    demo.add_argument("--action-space", default=None, choices=("ee_delta", "joint"),
+                      help="recorded actions: EE-delta (LIBERO; the Panda's default) or "
+                           "joint-absolute targets (the SO-101's only one)")
     demo.add_argument("--like-recording", action="store_true",
                       help="no simulator segmentation or subtask table (like a real recording);"
                            " label.sim_state and the scene stay for physics replay")

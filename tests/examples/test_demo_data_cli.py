@@ -56,3 +56,17 @@ def test_interrupted_write_leaves_nothing(tmp_path: Path) -> None:
         w.add_episode(frames, "task")
     assert sorted(p.name for p in tmp_path.iterdir()) == ["ds"]
     assert (out / "meta" / "info.json").is_file()
+
+
+def test_so101_refuses_ee_delta_and_the_drawer(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    code, err = _run(capsys, "--out", str(tmp_path / "d"), "--robot", "so101",
+                     "--action-space", "ee_delta")  # fmt: skip
+    assert code == 2 and "joint-absolute" in err and "--action-space joint" in err
+    code, err = _run(capsys, "--out", str(tmp_path / "d"), "--robot", "so101",
+                     "--families", "drawer_store")  # fmt: skip
+    assert code == 2 and "drawer_store" in err and "place_two" in err
+    code, err = _run(capsys, "--out", str(tmp_path / "d"), "--robot", "ur5")
+    assert code == 2 and "ur5" in err and "so101" in err
+    assert not (tmp_path / "d").exists()
