@@ -18,7 +18,8 @@ import pytest
 os.environ.setdefault("MUJOCO_GL", "egl")
 
 #: Session fixtures that render MuJoCo scenes or train a model: their users are slow.
-SLOW_FIXTURES = frozenset({"demo_dataset", "checkpoint"})
+SLOW_FIXTURES = frozenset({"demo_dataset", "checkpoint", "panda_joint_dataset",
+                           "panda_joint_recording", "so101_dataset", "so101_recording"})
 
 
 def pytest_collection_modifyitems(items: list[pytest.Item]) -> None:
