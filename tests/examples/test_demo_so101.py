@@ -125,3 +125,18 @@ def test_like_recording(so101_recording: Path, so101_dataset: Path) -> None:
     a, b = _table(so101_recording), _table(so101_dataset)
     for key in ("observation.state", "action", "label.sim_state"):
         assert np.stack(a[key].values).tobytes() == np.stack(b[key].values).tobytes(), key
+
+
+def test_first_frame_boxes_cover_each_episodes_targets(so101_recording: Path) -> None:
+    """The seeds a user would draw: every target of every episode is boxed in ``front``,
+    inside the 64 px image (from the stored scene and ``label.sim_state``)."""
+    from examples.sim_boxes import first_frame_boxes
+
+    rows = first_frame_boxes(so101_recording)
+    meta = read_rain_meta(so101_recording)
+    for ep, info in enumerate(meta.extra["episodes"]):
+        boxed = {r["object"] for r in rows if r["episode"] == ep and r["view"] == "front"}
+        targets = set(info["layout"]["objects"]) | set(info["layout"]["plates"])
+        assert targets <= boxed, (ep, targets - boxed)
+    assert all(0 <= r["box"][0] < r["box"][2] <= 64 and 0 <= r["box"][1] < r["box"][3] <= 64
+               for r in rows)  # fmt: skip
