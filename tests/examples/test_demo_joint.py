@@ -17,7 +17,7 @@ from rrs.errors import ConfigError
 from rrs.robot import RobotModel
 from rrs.robots import PRESETS
 
-pytestmark = pytest.mark.slow
+pytestmark = [pytest.mark.slow, pytest.mark.timeout(1800)]  # fixtures render demos
 
 NAMES = [*PRESETS["panda"].joint_features, PRESETS["panda"].gripper_feature]
 

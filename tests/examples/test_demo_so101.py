@@ -17,7 +17,7 @@ from examples.replay_scene import open_scene
 from examples.so101_sim import So101Sim
 from validators.replay import Judge, replay_actions
 
-pytestmark = pytest.mark.slow
+pytestmark = [pytest.mark.slow, pytest.mark.timeout(1800)]  # fixtures render demos
 
 LEROBOT_SO101_NAMES = ["shoulder_pan.pos", "shoulder_lift.pos", "elbow_flex.pos",
                        "wrist_flex.pos", "wrist_roll.pos", "gripper.pos"]  # fmt: skip

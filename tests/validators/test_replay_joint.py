@@ -13,7 +13,7 @@ from examples.joint_controller import JointPositionController
 from examples.replay_scene import open_scene
 from validators.replay import Judge, replay_actions
 
-pytestmark = pytest.mark.slow
+pytestmark = [pytest.mark.slow, pytest.mark.timeout(1800)]  # fixtures render demos
 
 
 def _episode(root: Path, ep: int) -> tuple[np.ndarray, np.ndarray]:
