@@ -19,7 +19,7 @@ from __future__ import annotations
 
 from rrs.augment.config import AugmentConfig, ShardSpec
 from rrs.augment.pipeline import augment
-from rrs.augment.run_settings import Workspace
 from rrs.augment.summary import AugmentSummary
+from rrs.augment.workspace import Workspace
 
 __all__ = ["AugmentConfig", "AugmentSummary", "ShardSpec", "Workspace", "augment"]

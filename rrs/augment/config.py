@@ -8,7 +8,7 @@ from pathlib import Path
 from typing import TypeVar
 
 from dataset_tools.engine import Engine
-from rrs.augment.run_settings import Workspace
+from rrs.augment.workspace import Workspace
 from rrs.candidate_types import CandidateRules
 from rrs.errors import ConfigError, choice_error
 from rrs.retarget_types import RETARGET_PRESETS

@@ -13,7 +13,7 @@ from dataset_tools.mask_stats import overlap_fractions, pixel_counts
 from dataset_tools.rain_meta import Subtask
 from rrs.augment.frame_candidates import held_object
 from rrs.augment.label_set import chunk_of
-from rrs.augment.run_settings import Workspace
+from rrs.augment.workspace import Workspace
 from rrs.candidate_types import CandidateDecision, HandState, RejectReason
 from rrs.errors import ConfigError
 
