@@ -99,6 +99,11 @@ class AnnotateConfig:
         if Path(self.src).absolute() == Path(self.out).absolute():
             raise ConfigError(f"--out {self.out} is the source dataset; SRC is never modified")
 
+    def inputs(self) -> list[Path]:
+        """Every file and folder the run reads (the output must not overlap them)."""
+        files = [Path(p) for p in (self.registry, self.boxes) if p and Path(p).exists()]
+        return [Path(self.src), *files]
+
 
 class _Objects:
     """Object name -> id: fixed by meta/rain, or assigned in order of appearance."""
@@ -138,7 +143,7 @@ def _segment(
 def annotate(cfg: AnnotateConfig) -> AnnotateSummary:
     """Annotate ``cfg.src`` into ``cfg.out``; returns the summary."""
     t0 = time.perf_counter()
-    check_output_path(cfg.out, overwrite=cfg.overwrite)
+    check_output_path(cfg.out, overwrite=cfg.overwrite, inputs=cfg.inputs())
     registry = load_registry(cfg.registry) if cfg.registry else None
     seeds: tuple[BoxSeed, ...] = (registry.boxes if registry else ()) + (
         load_seeds(cfg.boxes) if cfg.boxes else ()
@@ -230,6 +235,7 @@ def annotate(cfg: AnnotateConfig) -> AnnotateSummary:
         episodes=spans,
         meta=out_meta,
         overwrite=cfg.overwrite,
+        inputs=cfg.inputs(),
     )
     summary.seconds["write"] = time.perf_counter() - t2
     summary.episodes, summary.frames, summary.subtasks = (

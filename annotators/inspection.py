@@ -17,6 +17,7 @@ through a source registered the same way.
 
 from __future__ import annotations
 
+import dataclasses
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -32,6 +33,7 @@ from annotators.timeline import plot_timeline
 from annotators.video import write_mp4
 from dataset_tools import schema
 from dataset_tools.lerobot_io import open_dataset
+from dataset_tools.output_paths import atomic_output_dir, relocate
 from dataset_tools.rain_meta import RainMeta, read_rain_meta
 from dataset_tools.segmentation import read_segmentation, segmentation_views
 from rrs.errors import ConfigError, DatasetError
@@ -177,9 +179,23 @@ def _frame(
 
 
 def inspect_episode(cfg: InspectConfig) -> InspectSummary:
-    """Draw one episode's labels into ``cfg.out``; returns what was written."""
-    out_dir = Path(cfg.out)
-    out_dir.mkdir(parents=True, exist_ok=True)
+    """Draw one episode's labels into ``cfg.out``; returns what was written.
+
+    ``cfg.out`` appears complete or not at all; an earlier output of ours there is replaced.
+    """
+    with atomic_output_dir(cfg.out, overwrite=True, inputs=[cfg.dataset]) as tmp:
+        summary = _inspect_into(cfg, tmp)
+    out = str(Path(cfg.out).absolute())
+    return dataclasses.replace(
+        summary,
+        out=out,
+        pngs=[relocate(p, tmp, out) for p in summary.pngs],
+        timeline=relocate(summary.timeline, tmp, out),
+        video=relocate(summary.video, tmp, out) if summary.video else summary.video,
+    )
+
+
+def _inspect_into(cfg: InspectConfig, out_dir: Path) -> InspectSummary:
     ds = open_dataset(cfg.dataset)
     meta = read_rain_meta(cfg.dataset)
     labels, a, b = _load(ds, cfg.episode)

@@ -15,6 +15,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from dataset_tools import schema
+from dataset_tools.integrity import check_dataset
 from dataset_tools.lerobot_io import open_dataset
 from rrs.errors import DatasetError
 
@@ -51,6 +52,7 @@ class SourceDataset:
 
     def __init__(self, root: str | Path) -> None:
         self.root = Path(root)
+        check_dataset(self.root)
         self.lerobot = open_dataset(self.root)
         feats = self.lerobot.meta.features
         for key in (schema.STATE, schema.ACTION):

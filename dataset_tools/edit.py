@@ -19,7 +19,13 @@ from typing import Any
 
 import numpy as np
 
-from dataset_tools.lerobot_io import atomic_output_dir, open_dataset
+from dataset_tools.integrity import check_dataset
+from dataset_tools.lerobot_io import (
+    atomic_output_dir,
+    check_output_path,
+    open_dataset,
+    write_marker,
+)
 from dataset_tools.rain_carry import CarryReport, carry_merge, carry_subset
 from rrs._optional import require
 from rrs.errors import ConfigError, DatasetError
@@ -58,6 +64,7 @@ class EditSummary:
 def _open(src: str | Path) -> Any:
     os.environ.setdefault("SVT_LOG", "1")  # quiet SVT-AV1 when lerobot re-encodes videos
     require("datasets").disable_progress_bars()
+    check_dataset(src)
     ds = open_dataset(src)
     for key, ft in ds.meta.features.items():
         if ft["dtype"] not in ("image", "video") and len(ft["shape"]) > 1:
@@ -68,9 +75,10 @@ def _open(src: str | Path) -> Any:
     return ds
 
 
-def _atomic(out: str | Path, overwrite: bool, write: Callable[[Path], None]) -> Path:
+def _atomic(out: str | Path, overwrite: bool, write: Callable[[Path], None],
+            inputs: Sequence[str | Path]) -> Path:  # fmt: skip
     """Run ``write(tmp)`` and rename ``tmp`` to ``out``; remove ``tmp`` on any failure."""
-    with atomic_output_dir(out, overwrite=overwrite, create=False) as tmp:
+    with atomic_output_dir(out, overwrite=overwrite, create=False, inputs=inputs) as tmp:
         write(tmp)
     return Path(out).absolute()
 
@@ -88,6 +96,7 @@ def _check_episodes(episodes: Sequence[int], total: int, what: str) -> list[int]
 def delete_episodes(src: str | Path, episodes: Sequence[int], *, out: str | Path,
                     overwrite: bool = False) -> EditSummary:  # fmt: skip
     """Write ``src`` without ``episodes`` to ``out``; the rest are renumbered in order."""
+    check_output_path(out, overwrite=overwrite, inputs=[src])
     t0, ds = time.perf_counter(), _open(src)
     total = ds.meta.total_episodes
     drop = _check_episodes(episodes, total, "delete-episodes")
@@ -107,7 +116,7 @@ def delete_episodes(src: str | Path, episodes: Sequence[int], *, out: str | Path
         tools.delete_episodes(ds, drop, output_dir=tmp, repo_id=f"rain/{Path(out).name}")
         report = carry_subset(ds.root, tmp, keep)
 
-    summary._add(_atomic(out, overwrite, write), report)
+    summary._add(_atomic(out, overwrite, write, [src]), report)
     summary.seconds = time.perf_counter() - t0
     return summary
 
@@ -149,6 +158,7 @@ def split_indices(total: int, splits: Mapping[str, float | Sequence[int]]) -> di
 def split_dataset(src: str | Path, splits: Mapping[str, float | Sequence[int]], *,
                   out: str | Path, overwrite: bool = False) -> EditSummary:  # fmt: skip
     """Write each split of ``src`` as ``out/<name>`` (episodes renumbered in order)."""
+    check_output_path(out, overwrite=overwrite, inputs=[src])
     t0, ds = time.perf_counter(), _open(src)
     idx = split_indices(ds.meta.total_episodes, splits)
     tools = require("lerobot.datasets.dataset_tools")
@@ -161,8 +171,9 @@ def split_dataset(src: str | Path, splits: Mapping[str, float | Sequence[int]], 
         for name, eps in idx.items():
             keep = {old: new for new, old in enumerate(sorted(eps))}
             reports[name] = carry_subset(ds.root, tmp / name, keep)
+            write_marker(tmp / name)
 
-    root = _atomic(out, overwrite, write)
+    root = _atomic(out, overwrite, write, [src])
     for name in idx:
         summary._add(root / name, reports[name])
     summary.seconds = time.perf_counter() - t0
@@ -180,6 +191,7 @@ def merge_datasets(srcs: Sequence[str | Path], *, out: str | Path,
     t0 = time.perf_counter()
     if len(srcs) < 2:
         raise ConfigError("merge: give at least two datasets")
+    check_output_path(out, overwrite=overwrite, inputs=srcs)
     dss = [_open(s) for s in srcs]
     ref = dss[0].meta
     for s, ds in zip(srcs[1:], dss[1:], strict=True):
@@ -203,6 +215,6 @@ def merge_datasets(srcs: Sequence[str | Path], *, out: str | Path,
         tools.merge_datasets(dss, output_repo_id=f"rain/{Path(out).name}", output_dir=tmp)
         report = carry_merge([d.root for d in dss], tmp, offsets, subtask_indexed=indexed)
 
-    summary._add(_atomic(out, overwrite, write), report)
+    summary._add(_atomic(out, overwrite, write, srcs), report)
     summary.seconds = time.perf_counter() - t0
     return summary

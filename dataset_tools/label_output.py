@@ -15,7 +15,7 @@ is only read.
 from __future__ import annotations
 
 import shutil
-from collections.abc import Callable
+from collections.abc import Callable, Iterable
 from pathlib import Path
 from typing import Any
 
@@ -37,6 +37,7 @@ def write_with_labels(
     meta: RainMeta,
     extra: Callable[[Path], None] | None = None,
     overwrite: bool = False,
+    inputs: Iterable[str | Path] = (),
 ) -> Path:
     """Write SRC plus ``labels`` to ``out``.
 
@@ -50,12 +51,13 @@ def write_with_labels(
         meta: The ``meta/rain`` content of DST.
         extra: Writes further files into DST's ``meta/rain`` directory.
         overwrite: Replace an existing ``out``.
+        inputs: Further files the run read (SRC itself is always one).
 
     Returns:
         The absolute path of DST.
     """
     src = Path(source) if isinstance(source, (str, Path)) else Path(source.root)
-    with atomic_output_dir(out, overwrite=overwrite, create=False) as tmp:
+    with atomic_output_dir(out, overwrite=overwrite, create=False, inputs=[src, *inputs]) as tmp:
         add_label_columns(src, tmp, features=features, labels=labels, episodes=episodes)
         write_rain_meta(tmp, meta)  # SRC's meta/rain (scene, assets, cameras) came with the copy
         if extra is not None:

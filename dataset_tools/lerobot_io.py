@@ -19,10 +19,9 @@ Facts about lerobot 0.4.4 this module works around:
 
 from __future__ import annotations
 
-import contextlib
 import os
 import shutil
-from collections.abc import Iterable, Iterator
+from collections.abc import Iterable
 from pathlib import Path
 from types import TracebackType
 from typing import Any
@@ -30,30 +29,21 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from dataset_tools.integrity import check_files
 from dataset_tools.label_columns import add_label_columns
+from dataset_tools.output_paths import (  # noqa: F401  (re-exported: one policy for every writer)
+    atomic_output_dir,
+    check_output_path,
+    prepare_temp,
+    replace_dir,
+    temp_sibling,
+    write_marker,
+)
 from dataset_tools.schema import LabelFeature
 from rrs._optional import require
-from rrs.errors import ConfigError, DatasetError
+from rrs.errors import DatasetError
 
 VIDEO_BACKEND = "pyav"
-
-
-def check_output_path(out: str | Path, *, overwrite: bool) -> Path:
-    """Validate a destination directory before any work starts.
-
-    Raises:
-        ConfigError: ``out`` exists and ``overwrite`` is false, or its parent is not a
-            writable directory.
-    """
-    out = Path(out).absolute()
-    if out.exists() and not overwrite:
-        raise ConfigError(f"{out} already exists; pass --overwrite to replace it")
-    parent = out.parent
-    if not parent.is_dir():
-        raise ConfigError(f"cannot write {out}: {parent} is not a directory")
-    if not os.access(parent, os.W_OK):
-        raise ConfigError(f"cannot write {out}: {parent} is not writable")
-    return out
 
 
 class DatasetWriter:
@@ -73,7 +63,8 @@ class DatasetWriter:
         features: lerobot feature dictionary (dtype, shape, names per key).
         repo_id: Dataset identifier stored in the metadata.
         robot_type: Robot name stored in the metadata.
-        overwrite: Replace an existing ``out``.
+        overwrite: Replace an existing ``out`` (an earlier output of ours).
+        inputs: Files and folders the run reads (``out`` must not overlap them).
         id_maps: Per-pixel label features (``schema.segmentation_feature``) not in
             ``features``; every frame carries them as (H, W) arrays. They are held in
             memory and added after ``finalize()`` (flat uint8 columns, per-id statistics).
@@ -81,10 +72,10 @@ class DatasetWriter:
 
     def __init__(self, out: str | Path, *, fps: int, features: dict[str, dict[str, Any]],
                  repo_id: str = "rain/dataset", robot_type: str | None = None,
-                 overwrite: bool = False,
+                 overwrite: bool = False, inputs: Iterable[str | Path] = (),
                  id_maps: tuple[LabelFeature, ...] = ()) -> None:  # fmt: skip
-        self.out = check_output_path(out, overwrite=overwrite)
-        self.root = self.out.with_name(f".{self.out.name}.tmp-{os.getpid()}")
+        self.out = check_output_path(out, overwrite=overwrite, inputs=inputs)
+        self.root = temp_sibling(self.out)
         self._args = dict(repo_id=repo_id, fps=fps, features=features, robot_type=robot_type)
         self.episodes = 0
         self.frames = 0
@@ -99,8 +90,7 @@ class DatasetWriter:
         # unless told otherwise; datasets draws a progress bar per saved episode.
         os.environ.setdefault("SVT_LOG", "1")
         require("datasets").disable_progress_bars()
-        if self.root.exists():
-            shutil.rmtree(self.root)
+        self.root = prepare_temp(self.out, create=False)
         self._ds = lerobot_dataset.LeRobotDataset.create(
             root=self.root, use_videos=True, video_backend=VIDEO_BACKEND, **self._args
         )
@@ -143,11 +133,12 @@ class DatasetWriter:
         shutil.rmtree(self.root / "images", ignore_errors=True)  # lerobot's frame scratch
         if self._id_maps:
             self._add_id_maps()
+        write_marker(self.root)
         replace_dir(self.root, self.out)
 
     def _add_id_maps(self) -> None:
         """Rewrite ``root`` with the held per-pixel maps added (and ``meta/rain`` kept)."""
-        final = self.root.with_name(self.root.name + "-maps")
+        final = temp_sibling(self.out, "maps")
         shutil.rmtree(final, ignore_errors=True)
         try:
             labels = {k: np.stack(v) for k, v in self._held.items()}
@@ -163,45 +154,6 @@ class DatasetWriter:
         os.replace(final, self.root)
 
 
-@contextlib.contextmanager
-def atomic_output_dir(out: str | Path, *, overwrite: bool = False,
-                      create: bool = True) -> Iterator[Path]:  # fmt: skip
-    """Yield a temporary sibling of ``out`` to write into; rename it to ``out`` on success.
-
-    With ``create=False`` the temporary path does not exist yet (for writers such as
-    lerobot's, which refuse an existing root).
-
-    On an exception (or Ctrl-C) the temporary directory is removed and ``out`` is left as it
-    was. An existing ``out`` is replaced only with ``overwrite`` and only once the new one is
-    complete.
-
-    Raises:
-        ConfigError: ``out`` exists without ``overwrite``, or its parent is not writable.
-    """
-    out = check_output_path(out, overwrite=overwrite)
-    tmp = out.with_name(f".{out.name}.tmp-{os.getpid()}")
-    shutil.rmtree(tmp, ignore_errors=True)
-    if create:
-        tmp.mkdir()
-    try:
-        yield tmp
-    except BaseException:
-        shutil.rmtree(tmp, ignore_errors=True)
-        raise
-    replace_dir(tmp, out)
-
-
-def replace_dir(src: Path, dst: Path) -> None:
-    """Rename ``src`` to ``dst``, replacing an existing ``dst`` only once ``src`` is complete."""
-    if dst.exists():
-        old = dst.with_name(f".{dst.name}.old-{os.getpid()}")
-        os.replace(dst, old)
-        os.replace(src, dst)
-        shutil.rmtree(old)
-    else:
-        os.replace(src, dst)
-
-
 def open_dataset(root: str | Path, *, episodes: list[int] | None = None) -> Any:
     """Load a local LeRobot v3.0 dataset offline with the pyav video backend.
 
@@ -212,6 +164,7 @@ def open_dataset(root: str | Path, *, episodes: list[int] | None = None) -> Any:
     info = root / "meta" / "info.json"
     if not info.is_file():
         raise DatasetError(f"{root} is not a LeRobot dataset: {info} is missing")
+    check_files(root)  # a missing file would make lerobot try the Hugging Face hub
     lerobot_dataset = require("lerobot.datasets.lerobot_dataset")
     return lerobot_dataset.LeRobotDataset(
         repo_id=f"local/{root.name}", root=root, episodes=episodes, video_backend=VIDEO_BACKEND

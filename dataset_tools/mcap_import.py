@@ -118,8 +118,8 @@ def rain_meta(m: McapMapping, plans: Sequence[EpisodePlan]) -> RainMeta:
 
 
 def import_mcap(bags: Sequence[str | Path], mapping: McapMapping, *, out: str | Path,
-                overwrite: bool = False, progress: bool = True,
-                repo_id: str | None = None) -> ImportSummary:  # fmt: skip
+                overwrite: bool = False, progress: bool = True, repo_id: str | None = None,
+                inputs: Sequence[str | Path] = ()) -> ImportSummary:  # fmt: skip
     """Import ROS 2 recordings into a new LeRobot v3.0 dataset at ``out``.
 
     Every bag is read and synchronised first (pass 1), so a bad bag fails before anything
@@ -127,13 +127,15 @@ def import_mcap(bags: Sequence[str | Path], mapping: McapMapping, *, out: str | 
     written. ``out`` appears only when complete.
 
     Raises:
-        ConfigError: no bags, ``out`` exists without ``overwrite``, or a mapping problem.
+        ConfigError: no bags, ``out`` exists without ``overwrite`` or overlaps an input
+            (``bags`` and ``inputs``, e.g. the mapping file), or a mapping problem.
         DatasetError: a bag is broken or does not match the mapping (see
             :func:`dataset_tools.mcap_plan.plan_bag`), or no frame could be matched.
     """
     t0 = time.perf_counter()
-    out = check_output_path(out, overwrite=overwrite)
     paths = [Path(b) for b in bags]
+    inputs = [*paths, *inputs]
+    out = check_output_path(out, overwrite=overwrite, inputs=inputs)
     if not paths:
         raise ConfigError("import-mcap: no bag given")
     summary = ImportSummary(out=str(out), bags=len(paths), fps=mapping.fps)
@@ -157,7 +159,8 @@ def import_mcap(bags: Sequence[str | Path], mapping: McapMapping, *, out: str | 
     bar = tqdm(total=sum(p.frames for p in all_plans), desc="writing", unit="frame",
                disable=not progress)  # fmt: skip
     with DatasetWriter(out, fps=mapping.fps, features=feats, repo_id=repo_id or f"rain/{out.name}",
-                       robot_type=mapping.robot.name, overwrite=overwrite) as writer:  # fmt: skip
+                       robot_type=mapping.robot.name, overwrite=overwrite,
+                       inputs=inputs) as writer:  # fmt: skip
         for path, plans in per_bag:
             with Bag(path) as bag:
                 for p in plans:

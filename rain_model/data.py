@@ -20,6 +20,7 @@ import torch
 import torch.nn.functional as F
 from torch import Tensor
 
+from dataset_tools.integrity import check_dataset, check_files
 from dataset_tools.rain_meta import RainMeta, read_rain_meta
 from dataset_tools.segmentation import id_maps, map_shape, segmentation_views
 from rain_model.data_stats import dataset_norm_stats
@@ -57,6 +58,7 @@ def open_lerobot(root: str | Path) -> Any:
     root = Path(root)
     if not (root / "meta" / "info.json").is_file():
         raise DatasetError(f"{root} is not a LeRobot dataset (no meta/info.json)")
+    check_files(root)  # lerobot would otherwise try the hub for a missing file
     mod = require("lerobot.datasets.lerobot_dataset")
     return mod.LeRobotDataset(f"local/{root.name}", root=root, video_backend="pyav")
 
@@ -103,6 +105,8 @@ class RainDataset(torch.utils.data.Dataset):
     ):
         self.cache_frames = max(0, int(cache_frames))
         self._cache: dict[int, dict[str, Any]] = {}
+        if isinstance(dataset, (str, Path)):
+            check_dataset(dataset)
         self.lerobot = dataset if not isinstance(dataset, (str, Path)) else open_lerobot(dataset)
         self.root = Path(self.lerobot.root)
         self.meta: RainMeta = read_rain_meta(self.root)

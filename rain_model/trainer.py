@@ -18,6 +18,7 @@ from typing import Any
 
 import torch
 
+from dataset_tools.output_paths import check_no_overlap, check_output_path, write_marker
 from rain_model import loss_log
 from rain_model.checkpoint import (
     list_checkpoints,
@@ -77,16 +78,28 @@ def resolve_config(config: RainConfig | str | None, ds: RainDataset) -> RainConf
     return replace(cfg, model=model)
 
 
-def _prepare_output(out: Path, ctx: DistContext, *, resume: bool, overwrite: bool) -> None:
+def _check_output(out: Path, dataset: Any, *, resume: bool, overwrite: bool) -> None:
+    """The toolkit's output-path policy, checked before anything is read or written."""
+    root = dataset if isinstance(dataset, (str, Path)) else getattr(dataset, "root", None)
+    inputs = [Path(root)] if root is not None else []
+    check_no_overlap(out, inputs)
+    if out.exists() and not out.is_dir():
+        raise ConfigError(f"output_dir={str(out)!r} is a file, not a run directory")
     if out.exists() and any(out.iterdir()) and not (resume or overwrite):
         raise ConfigError(
             f"output_dir={str(out)!r} is not empty; pass resume=True to continue "
             "its run or overwrite=True to replace it"
         )
+    if overwrite and not resume:
+        check_output_path(out, overwrite=True, inputs=inputs)
+
+
+def _prepare_output(out: Path, ctx: DistContext, *, resume: bool, overwrite: bool) -> None:
     if ctx.is_main:
         if overwrite and not resume:
             shutil.rmtree(out, ignore_errors=True)
         out.mkdir(parents=True, exist_ok=True)
+        write_marker(out)
     ctx.barrier()
 
 
@@ -143,8 +156,8 @@ def _fit(
     max_steps: int | None,
     progress: bool,
 ) -> FitResult:
-    _prepare_output(out, ctx, resume=resume, overwrite=overwrite)
-    ckpts = list_checkpoints(out) if resume else []
+    _check_output(out, dataset, resume=resume, overwrite=overwrite)
+    ckpts = list_checkpoints(out) if resume and out.is_dir() else []
     base = get_preset(config) if isinstance(config, str) else config
     if ckpts:
         saved = RainConfig.from_dict(json.loads((ckpts[-1] / "config.json").read_text()))
@@ -162,6 +175,7 @@ def _fit(
         )
     )
     cfg = resolve_config(base, ds)
+    _prepare_output(out, ctx, resume=resume, overwrite=overwrite)
     tc = cfg.train
     state: dict[str, Any] = {}
     if ckpts:

@@ -47,3 +47,21 @@ class EmptyOutputError(RainError):
 
     The message says why in one line, and what to pass to change it.
     """
+
+
+class Interrupted(BaseException):  # noqa: N818  (a signal, not an error)
+    """SIGINT or SIGTERM arrived; raised from the signal handler of :func:`rrs.signals`.
+
+    A ``BaseException`` like ``KeyboardInterrupt``, so ``except Exception`` never swallows
+    it and every ``finally`` (temporary output folders) runs on the way out.
+
+    Attributes:
+        signum: The signal number.
+        exit_code: ``128 + signum``: 130 for SIGINT, 143 for SIGTERM.
+    """
+
+    def __init__(self, signum: int, name: str) -> None:
+        super().__init__(f"interrupted by {name}")
+        self.signum = signum
+        self.name = name
+        self.exit_code = 128 + signum

@@ -21,6 +21,7 @@ from dataset_tools.columns import read_columns
 from dataset_tools.engine import Engine, run_ordered
 from dataset_tools.rain_meta import ActionSpace
 from rrs.errors import ConfigError
+from validators.input_checks import check_inputs
 from validators.label_sets import (
     LabelSetRef,
     check_chunks,
@@ -210,8 +211,14 @@ def _replay_check(
 def validate(cfg: ValidateConfig) -> ValidationReport:
     """Run every applicable check on ``cfg.dataset``."""
     t0 = time.perf_counter()
-    view = load_view(cfg.dataset)
     report = ValidationReport(str(Path(cfg.dataset).absolute()))
+    report.extend(check_inputs(cfg.dataset))
+    if not report.ok:  # the other checks assume finite numbers and complete files
+        skip = CheckResult("schema", CheckStatus.SKIP, "skipped: the input checks failed")
+        report.extend([skip])
+        report.seconds = time.perf_counter() - t0
+        return report
+    view = load_view(cfg.dataset)
     report.extend(check_schema(view, lerobot=cfg.lerobot))
     if not report.ok:  # the label checks read the stored shapes the schema checks vouch for
         skip = CheckResult("labels", CheckStatus.SKIP, "skipped: the schema checks failed")

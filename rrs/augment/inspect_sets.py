@@ -12,6 +12,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -27,6 +28,7 @@ from annotators.drawing import (
 from annotators.frames import episode_frames
 from dataset_tools import schema
 from dataset_tools.lerobot_io import open_dataset
+from dataset_tools.output_paths import atomic_output_dir, relocate
 from rrs.actions import integrate_ee_delta
 from rrs.augment import features as F
 from rrs.errors import ConfigError, DatasetError
@@ -70,7 +72,6 @@ def inspect_label_sets(
     dataset: Path, out: Path, *, count: int = 3, seed: int = 0, scale: int = 4
 ) -> InspectSetsSummary:
     """Draw ``count`` accepted label sets of ``dataset`` into ``out`` (PNG files)."""
-    from PIL import Image
 
     from validators.label_sets import label_sets
     from validators.loading import load_view
@@ -83,9 +84,19 @@ def inspect_label_sets(
         raise DatasetError(f"{dataset} has no retarget label sets; run rrs augment first")
     sample = replay_sample(list(label_sets(view)), count, seed)
     ds = open_dataset(dataset)
+    with atomic_output_dir(out, overwrite=True, inputs=[dataset]) as tmp:
+        summary = _draw(view, ds, sample, tmp, scale)
+    final = str(Path(out).absolute())
+    summary.out, summary.pngs = final, [relocate(p, tmp, final) for p in summary.pngs]
+    summary.dataset = str(dataset)
+    return summary
+
+
+def _draw(view: Any, ds: Any, sample: list[Any], out: Path, scale: int) -> InspectSetsSummary:
+    from PIL import Image
+
     views = [k[len(schema.IMAGE_PREFIX) :] for k in ds.meta.video_keys]
-    out.mkdir(parents=True, exist_ok=True)
-    summary = InspectSetsSummary(str(dataset), str(out))
+    summary = InspectSetsSummary("", str(out))
     c, space = view.columns, view.meta.action_space
     frames: dict[tuple[int, str], NDArray[np.uint8]] = {}
     for s in sample:

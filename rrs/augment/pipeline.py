@@ -23,6 +23,7 @@ from tqdm import tqdm
 from dataset_tools.candidate_report import CandidateRows
 from dataset_tools.columns import lerobot_info
 from dataset_tools.engine import run_ordered
+from dataset_tools.integrity import check_dataset
 from dataset_tools.label_output import write_with_labels
 from dataset_tools.lerobot_io import check_output_path
 from dataset_tools.rain_meta import read_rain_meta
@@ -57,7 +58,8 @@ def augment(cfg: AugmentConfig, *, merge: list[Path] | None = None) -> AugmentSu
     t0 = time.perf_counter()
     if not Path(cfg.src).is_dir():
         raise DatasetError(f"{cfg.src} does not exist or is not a directory")
-    out = check_output_path(cfg.destination(), overwrite=cfg.overwrite)
+    inputs = [Path(cfg.src), *(merge or ())]
+    out = check_output_path(cfg.destination(), overwrite=cfg.overwrite, inputs=inputs)
     summary = AugmentSummary(
         src=str(cfg.src),
         out=str(out),
@@ -73,6 +75,7 @@ def augment(cfg: AugmentConfig, *, merge: list[Path] | None = None) -> AugmentSu
             "(rrs annotate, or rrs augment, which annotates an unlabelled SRC)"
         )
     t1 = time.perf_counter()
+    check_dataset(src)  # finite numbers, timestamps, videos, episode table
     info, meta = lerobot_info(src), read_rain_meta(src)
     views = segmentation_views(info["features"])
     if not views:
@@ -98,6 +101,7 @@ def augment(cfg: AugmentConfig, *, merge: list[Path] | None = None) -> AugmentSu
         block = _run(chosen, settings, cfg)
     summary.seconds["augment"] = time.perf_counter() - t2
     summary.episodes = len(chosen)
+    _check_finite(block, chosen)
     valid = block.labels[F.VALID]
     summary.count(block.rows, len(valid), int((valid.sum(axis=1) > 0).sum()))
     t3 = time.perf_counter()
@@ -111,13 +115,32 @@ def augment(cfg: AugmentConfig, *, merge: list[Path] | None = None) -> AugmentSu
                 "shard": [cfg.shard.index, cfg.shard.count],
             },
             overwrite=cfg.overwrite,
+            inputs=inputs,
         )
     else:
-        _write(src, out, block, episodes, meta, settings, record, cfg)
+        _write(src, out, block, episodes, meta, settings, record, cfg, inputs)
     summary.seconds["write"] = time.perf_counter() - t3
     summary.seconds["total"] = time.perf_counter() - t0
     summary.finish()
     return summary
+
+
+def _check_finite(block: Block, chosen: list[EpisodeData]) -> None:
+    """Never write a non-finite number (the sentinel of an empty slot is -1, D2)."""
+    starts = np.cumsum([0] + [e.length for e in chosen])
+    for key, values in block.labels.items():
+        v = np.asarray(values)
+        if not np.issubdtype(v.dtype, np.floating):
+            continue
+        bad = ~np.isfinite(v.reshape(len(v), -1)).all(axis=1)
+        if bad.any():
+            row = int(np.flatnonzero(bad)[0])
+            i = int(np.searchsorted(starts, row, side="right")) - 1
+            ep = chosen[i].episode if 0 <= i < len(chosen) else "?"
+            raise DatasetError(
+                f"augment produced a non-finite {key} at episode {ep} frame "
+                f"{row - starts[max(i, 0)]}; nothing was written"
+            )
 
 
 def _run(chosen: list[EpisodeData], settings: AugmentSettings, cfg: AugmentConfig) -> Block:
@@ -146,6 +169,7 @@ def _write(
     settings: AugmentSettings,
     record: dict[str, Any],
     cfg: AugmentConfig,
+    inputs: list[Path],
 ) -> None:
     feats = F.augment_features(
         episodes[0].actions.shape[1], settings.slots, chunk=settings.chunk, plan=settings.plan
@@ -160,4 +184,5 @@ def _write(
         meta=augmented_meta(meta, feats, record),
         extra=report_writer(block.rows, record),
         overwrite=cfg.overwrite,
+        inputs=inputs,
     )

@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import hashlib
 import json
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -57,9 +57,10 @@ def source_fingerprint(root: Path) -> str:
     return h.hexdigest()
 
 
-def write_shard(out: Path, block: Block, manifest: dict[str, Any], *, overwrite: bool) -> Path:
+def write_shard(out: Path, block: Block, manifest: dict[str, Any], *, overwrite: bool,
+                inputs: Sequence[Path] = ()) -> Path:  # fmt: skip
     """Write a shard directory atomically; ``manifest`` gets the episodes added."""
-    with atomic_output_dir(out, overwrite=overwrite) as tmp:
+    with atomic_output_dir(out, overwrite=overwrite, inputs=inputs) as tmp:
         doc = {**manifest, "format": FORMAT, "episodes": block.episodes}
         (tmp / MANIFEST).write_text(json.dumps(doc, indent=1, sort_keys=True) + "\n")
         savez: Callable[..., None] = np.savez  # numpy's stub types **kwds as bool

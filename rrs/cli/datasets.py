@@ -21,7 +21,7 @@ def cmd_import_mcap(args: argparse.Namespace) -> Any:
 
     summary = import_mcap(args.bags, load_mapping(args.config), out=Path(args.out),
                           overwrite=args.overwrite, progress=not args.quiet,
-                          repo_id=args.repo_id)  # fmt: skip
+                          repo_id=args.repo_id, inputs=[args.config])  # fmt: skip
     print(summary.to_text())
     return summary
 

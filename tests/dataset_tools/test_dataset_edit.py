@@ -129,7 +129,7 @@ def test_bad_requests_are_refused_before_writing(rich: Path, tmp_path: Path) -> 
     with pytest.raises(ConfigError, match="already exists"):
         delete_episodes(rich, [0], out=tmp_path / "exists")
     with pytest.raises(DatasetError, match="not a LeRobot dataset"):
-        delete_episodes(tmp_path, [0], out=tmp_path / "d")
+        delete_episodes(tmp_path / "exists", [0], out=tmp_path / "d")
     assert sorted(p.name for p in tmp_path.iterdir()) == ["exists"]
 
 

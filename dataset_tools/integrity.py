@@ -1,0 +1,160 @@
+"""The loader-level input check every stage runs before trusting a dataset.
+
+:func:`find_problems` reads only metadata, the numeric parquet columns and (cheaply) the
+videos, and returns every :class:`Problem` it finds; :func:`check_dataset` raises the
+first few as one :class:`~rrs.errors.DatasetError`. Checks, each naming file, episode,
+frame and feature:
+
+- ``files``: ``meta/info.json``, ``meta/tasks.parquet``, ``meta/episodes/``, and every data
+  and video file the episode table refers to exist (instead of lerobot's "Cannot reach
+  huggingface.co ... offline mode");
+- ``columns``: every non-video feature of ``info.json`` is a parquet column of its width;
+- ``episodes``: the episode table agrees with the data (rows, lengths, totals);
+- ``finite``: state, action, observation and label numbers are finite;
+- ``timestamps``: strictly increasing at 1/fps (within :data:`TIMESTAMP_TOL_S`) per episode;
+- ``videos``: fps matches ``info.json``, every file decodes to its frame count
+  (:mod:`dataset_tools.video_check`).
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from rrs._optional import require
+from rrs.errors import DatasetError
+
+#: Largest deviation of a timestamp step from 1/fps, s (lerobot's own tolerance).
+TIMESTAMP_TOL_S = 1e-4
+_NUMERIC_PREFIXES = ("observation.", "action", "label.")
+
+
+@dataclass(frozen=True)
+class Problem:
+    """One failed input check: ``check`` is the check's name, ``message`` names the place."""
+
+    check: str
+    message: str
+
+
+def read_info(root: Path) -> dict[str, Any]:
+    """``meta/info.json``, or :class:`DatasetError` naming the file."""
+    path = root / "meta" / "info.json"
+    if not path.is_file():
+        raise DatasetError(f"{root} is not a LeRobot dataset: {path} is missing")
+    try:
+        info: dict[str, Any] = json.loads(path.read_text())
+    except (json.JSONDecodeError, UnicodeDecodeError) as exc:
+        raise DatasetError(f"{path} is not valid JSON: {exc}") from exc
+    if not isinstance(info.get("features"), dict) or "fps" not in info:
+        raise DatasetError(f"{path}: no 'features' or 'fps' entry; not a LeRobot v3 dataset")
+    return info
+
+
+def _read_parquet(path: Path, columns: list[str] | None = None) -> Any:
+    pq = require("pyarrow.parquet")
+    try:
+        return pq.read_table(path, columns=columns)
+    except (OSError, ValueError) as exc:  # pyarrow's ArrowInvalid is a ValueError
+        raise DatasetError(f"{path}: cannot read this parquet file ({exc})") from exc
+
+
+def read_episode_table(root: Path) -> list[dict[str, Any]]:
+    """Rows of ``meta/episodes/*/*.parquet`` (stats columns left out), by episode index."""
+    files = sorted((root / "meta" / "episodes").glob("*/*.parquet"))
+    if not files:
+        raise DatasetError(f"{root}: {root / 'meta' / 'episodes'}/*/*.parquet is missing")
+    rows: list[dict[str, Any]] = []
+    for f in files:
+        names = _read_parquet(f).schema.names
+        rows += _read_parquet(f, [c for c in names if not c.startswith("stats/")]).to_pylist()
+    return sorted(rows, key=lambda r: int(r.get("episode_index", -1)))
+
+
+def referenced_files(
+    root: Path, info: dict[str, Any], eps: list[dict[str, Any]]
+) -> dict[str, Path]:
+    """Data and video files the episode table names: ``{"data" | video key: path}`` per file."""
+    out: dict[str, Path] = {}
+    videos = [k for k, f in info["features"].items() if f.get("dtype") == "video"]
+    for row in eps:
+        e = row.get("episode_index")
+        try:
+            d = info["data_path"].format(
+                chunk_index=row["data/chunk_index"], file_index=row["data/file_index"]
+            )
+            out[f"data:{d}"] = root / d
+            for key in videos:
+                v = info["video_path"].format(
+                    video_key=key,
+                    chunk_index=row[f"videos/{key}/chunk_index"],
+                    file_index=row[f"videos/{key}/file_index"],
+                )
+                out[f"{key}:{v}"] = root / v
+        except KeyError as exc:
+            raise DatasetError(f"{root}/meta/episodes: episode {e} has no {exc} entry") from exc
+    return out
+
+
+def check_files(root: str | Path) -> None:
+    """Every file lerobot will open exists (raises :class:`DatasetError` naming the first)."""
+    root = Path(root)
+    info = read_info(root)
+    if not (root / "meta" / "tasks.parquet").is_file():
+        raise DatasetError(f"{root}: {root / 'meta' / 'tasks.parquet'} is missing")
+    for path in referenced_files(root, info, read_episode_table(root)).values():
+        if not path.is_file():
+            raise DatasetError(
+                f"{root}: {path.relative_to(root)} is missing (the episode table refers to it)"
+            )
+
+
+def _matrix(column: Any, rows: int) -> np.ndarray:
+    arr = column.combine_chunks()
+    if hasattr(arr, "flatten") and hasattr(arr.type, "value_type"):
+        values = np.asarray(arr.flatten().to_numpy(zero_copy_only=False))
+        return values.reshape(rows, -1) if rows else values.reshape(0, 0)
+    return np.asarray(arr.to_numpy(zero_copy_only=False)).reshape(rows, -1)
+
+
+def find_problems(root: str | Path, *, videos: bool = True) -> list[Problem]:
+    """Every failed input check of the dataset at ``root`` (empty: the input is sound)."""
+    from dataset_tools.frame_checks import check_episode_table, check_table
+    from dataset_tools.video_check import check_videos
+
+    root = Path(root)
+    try:
+        check_files(root)
+        info = read_info(root)
+        eps = read_episode_table(root)
+    except DatasetError as exc:
+        return [Problem("files", str(exc))]
+    files = sorted(
+        {p for k, p in referenced_files(root, info, eps).items() if k.startswith("data:")}
+    )
+    problems: list[Problem] = []
+    rows: dict[int, int] = {}
+    for path in files:
+        try:
+            found, counts = check_table(root, info, path, _read_parquet(path), _matrix)
+        except DatasetError as exc:
+            return [*problems, Problem("files", str(exc))]
+        problems += found
+        for e, n in counts.items():
+            rows[e] = rows.get(e, 0) + n
+    problems += check_episode_table(root, info, eps, rows)
+    if videos:
+        problems += check_videos(root, info, eps)
+    return problems
+
+
+def check_dataset(root: str | Path, *, videos: bool = True) -> None:
+    """Raise :class:`DatasetError` listing the first problems :func:`find_problems` finds."""
+    problems = find_problems(root, videos=videos)
+    if problems:
+        more = f" (and {len(problems) - 3} more)" if len(problems) > 3 else ""
+        raise DatasetError("; ".join(p.message for p in problems[:3]) + more)

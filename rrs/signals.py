@@ -1,0 +1,47 @@
+"""SIGINT and SIGTERM as exceptions, so that interrupted writes clean up after themselves.
+
+``timeout``, SLURM and ``docker stop`` send SIGTERM, whose default action kills Python
+without running any ``finally``: the temporary sibling of an output folder would stay
+behind. Inside :func:`interrupts_as_exceptions` both signals raise
+:class:`~rrs.errors.Interrupted` in the main thread instead; a second signal during the
+clean-up is ignored so the clean-up finishes. Standard library only.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import signal
+import threading
+from collections.abc import Iterator
+from types import FrameType
+from typing import Any
+
+from rrs.errors import Interrupted
+
+#: The signals turned into :class:`Interrupted`, with their exit codes 130 and 143.
+SIGNALS = (signal.SIGINT, signal.SIGTERM)
+
+
+def _raise(signum: int, frame: FrameType | None) -> None:
+    for s in SIGNALS:  # let the clean-up on the way out finish
+        signal.signal(s, signal.SIG_IGN)
+    raise Interrupted(signum, signal.Signals(signum).name)
+
+
+@contextlib.contextmanager
+def interrupts_as_exceptions() -> Iterator[None]:
+    """Within the block, SIGINT/SIGTERM raise :class:`Interrupted`; handlers restored after.
+
+    Outside the main thread (where Python cannot install handlers) this does nothing.
+    """
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    previous: dict[int, Any] = {s: signal.getsignal(s) for s in SIGNALS}
+    try:
+        for s in SIGNALS:
+            signal.signal(s, _raise)
+        yield
+    finally:
+        for s, handler in previous.items():
+            signal.signal(s, handler)
