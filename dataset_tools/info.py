@@ -7,13 +7,13 @@ its value is non-zero). Nothing is decoded, so it is quick on large datasets.
 
 from __future__ import annotations
 
-import json
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
+from dataset_tools.integrity import find_problems, read_info
 from dataset_tools.rain_meta import RAIN_DIR, has_rain_meta, read_rain_meta
 from rrs._optional import require
 from rrs.errors import DatasetError
@@ -36,6 +36,7 @@ class DatasetInfo:
     rain: dict[str, Any] = field(default_factory=dict)
     rrs: dict[str, float] | None = None
     disk_bytes: dict[str, int] = field(default_factory=dict)
+    problems: list[str] = field(default_factory=list)
 
     def to_text(self) -> str:
         """A one-screen human summary."""
@@ -66,6 +67,7 @@ class DatasetInfo:
                          f"({100 * r['frame_fraction']:.1f}%) with a valid label set, "
                          f"{r['slots_valid']:.0f}/{r['slots']:.0f} slots "
                          f"({100 * r['slot_fraction']:.1f}%)")  # fmt: skip
+        lines += [f"  input problem: {p}" for p in self.problems]
         return "\n".join(lines)
 
 
@@ -78,7 +80,10 @@ def rrs_acceptance(root: Path) -> dict[str, float]:
     pq = require("pyarrow.parquet")
     rows = []
     for f in sorted((root / "data").rglob("*.parquet")):
-        col = pq.read_table(f, columns=[RRS_VALID]).column(RRS_VALID).to_pylist()
+        try:
+            col = pq.read_table(f, columns=[RRS_VALID]).column(RRS_VALID).to_pylist()
+        except (OSError, ValueError, KeyError) as exc:
+            raise DatasetError(f"{f}: cannot read {RRS_VALID} ({exc})") from exc
         rows += col
     valid = np.asarray(rows, dtype=float).reshape(len(rows), -1) != 0
     frames, slots = valid.shape[0], valid.size
@@ -94,10 +99,7 @@ def dataset_info(root: str | Path) -> DatasetInfo:
         DatasetError: ``root`` has no ``meta/info.json``, or its RAIN metadata is malformed.
     """
     root = Path(root)
-    path = root / "meta" / "info.json"
-    if not path.is_file():
-        raise DatasetError(f"{root} is not a LeRobot dataset: {path} is missing")
-    info = json.loads(path.read_text())
+    info = read_info(root)
     out = DatasetInfo(
         root=str(root),
         episodes=info.get("total_episodes", 0),
@@ -127,7 +129,9 @@ def dataset_info(root: str | Path) -> DatasetInfo:
             "subtasks": len(meta.subtasks),
             "files": sorted(str(p.relative_to(rain_dir)) for p in rain_dir.iterdir()),
         }
-    if RRS_VALID in out.features:
+    problems = find_problems(root, videos=False)
+    out.problems = [p.message for p in problems]
+    if RRS_VALID in out.features and not any(p.check in ("files", "columns") for p in problems):
         out.rrs = rrs_acceptance(root)
     parts = {"data": _size(root / "data"), "videos": _size(root / "videos"),
              "meta": _size(root / "meta")}  # fmt: skip

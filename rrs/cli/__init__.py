@@ -5,8 +5,10 @@ One module per command group (``rrs.cli.demo_data``, ``.train``, ``.annotate``, 
 ``.validate``, ``.evaluate``, ``.datasets``) registers its subcommands; the shared options
 (``--json``, ``--out``, ``--overwrite``, ``--quiet``) come from :mod:`rrs.cli.options`.
 Every subcommand prints a one-screen summary and, with ``--json PATH``, writes it as JSON.
-Errors the toolkit raises on purpose (:class:`rrs.errors.RainError`) end the command with
-exit code 2 and their message; anything else is a bug and keeps its traceback.
+Exit codes, one table for every command, are :mod:`rrs.cli.exit_codes`' (0 ok, 1 bug,
+2 bad input, 3 nothing produced, 130 SIGINT, 143 SIGTERM); no command prints a traceback.
+Every output path (``--out``, ``--json``, ...) is checked against every input path of the
+command before it runs (:func:`rrs.cli.paths.check_command_paths`).
 """
 
 from __future__ import annotations
@@ -18,8 +20,9 @@ import sys
 from collections.abc import Callable, Sequence
 from typing import Any
 
+from rrs.cli.exit_codes import run_command
 from rrs.cli.options import write_json
-from rrs.errors import EmptyOutputError, RainError
+from rrs.cli.paths import check_command_paths
 
 #: Subcommand registrars, in ``rrs --help`` order. Each is ``"module:function"`` taking the
 #: subparsers object; modules are imported only to register, so keep their imports light
@@ -63,16 +66,15 @@ def main(argv: Sequence[str] | None = None) -> int:
     os.environ.setdefault("MUJOCO_GL", "egl")  # offscreen rendering on CPU-only machines
     args = build_parser().parse_args(argv)
     func: Callable[[argparse.Namespace], Any] = args.func
-    try:
+
+    def call() -> Any:
+        check_command_paths(args)
         summary = func(args)
-    except EmptyOutputError as exc:
-        print(f"rrs {args.command}: nothing written: {exc}", file=sys.stderr)
-        return 3
-    except RainError as exc:
-        print(f"rrs {args.command}: error: {exc}", file=sys.stderr)
-        return 2
-    write_json(getattr(args, "json", None), summary)
-    return 0
+        write_json(getattr(args, "json", None), summary)
+        return summary
+
+    code, _ = run_command(args.command, call)
+    return code
 
 
 if __name__ == "__main__":

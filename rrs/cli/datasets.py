@@ -11,7 +11,7 @@ from pathlib import Path
 from typing import Any
 
 from rrs.cli.options import add_json_option, add_out_option, add_overwrite_option, add_quiet_option
-from rrs.errors import ConfigError
+from rrs.errors import ConfigError, DatasetError
 
 
 def cmd_import_mcap(args: argparse.Namespace) -> Any:
@@ -45,6 +45,8 @@ def cmd_info(args: argparse.Namespace) -> Any:
 
     info = dataset_info(args.dataset)
     print(info.to_text())
+    if info.problems:
+        raise DatasetError(f"{args.dataset}: {len(info.problems)} input problem(s), listed above")
     return info
 
 
