@@ -119,6 +119,13 @@ def check_output_path(out: str | Path, *, overwrite: bool,
         raise ConfigError(f"cannot write {out_abs}: {parent} is not a directory")
     if not os.access(parent, os.W_OK):
         raise ConfigError(f"cannot write {out_abs}: {parent} is not writable")
+    probe = temp_sibling(out_abs)  # os.access says yes to root even on read-only places
+    if not probe.exists():
+        try:
+            probe.mkdir()
+            probe.rmdir()
+        except OSError as exc:
+            raise ConfigError(f"cannot write {out_abs}: {exc.strerror or exc}") from exc
     return out_abs
 
 

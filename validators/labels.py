@@ -140,8 +140,12 @@ def check_plan_endpoints(view: DatasetView, *, tol: float = 1e-4) -> CheckResult
         if view.has_rrs:
             valid, ref = c[schema.RRS_VALID][rows] > 0.5, c[schema.RRS_REFERENCE][rows]
             for t, k in zip(*np.nonzero(valid), strict=True):
-                e = float(np.linalg.norm(c[schema.RRS_PLAN][rows][t, k, -1] - goal[int(ref[t, k])]))
                 n += 1
+                if int(ref[t, k]) not in goal:  # e.g. valid = 1 on an empty (-1) slot
+                    bad.append(f"episode {ep} frame {t} slot {k}: valid, but its reference "
+                               f"subtask {int(ref[t, k])} is not one of the episode's")  # fmt: skip
+                    continue
+                e = float(np.linalg.norm(c[schema.RRS_PLAN][rows][t, k, -1] - goal[int(ref[t, k])]))
                 if e > tol:
                     bad.append(f"episode {ep} frame {t} slot {k}: {1000 * e:.2f} mm")
     return tally("labels.plan_endpoints", bad, n, what="plans")

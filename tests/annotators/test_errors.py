@@ -29,7 +29,7 @@ def test_missing_state_or_action(tmp_path: Path, missing: str) -> None:
 
 def test_nan_in_the_state_names_episode_and_frame(tmp_path: Path) -> None:
     src = tiny_dataset(tmp_path / "src", nan_frame=7)
-    with pytest.raises(DatasetError, match="episode 0 frame 7: observation.state has NaN"):
+    with pytest.raises(DatasetError, match=r"episode 0 frame 7: observation.state\[1\] is nan"):
         _run(src, tmp_path)
 
 

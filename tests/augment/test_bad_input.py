@@ -64,7 +64,7 @@ def test_missing_video(labelled: Path, tmp_path: Path) -> None:
     src = _copy(labelled, tmp_path)
     video = next((src / "videos").rglob("*.mp4"))
     video.unlink()
-    with pytest.raises(DatasetError, match=r"video .*\.mp4 .* is missing"):
+    with pytest.raises(DatasetError, match=r"videos/.*\.mp4 is missing"):
         augment(AugmentConfig(src=src, progress=False))
     _nothing_written(tmp_path)
 

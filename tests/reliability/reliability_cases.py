@@ -7,6 +7,7 @@ episode or frame it should name).
 
 from __future__ import annotations
 
+import hashlib
 import json
 from collections.abc import Callable
 from pathlib import Path
@@ -28,8 +29,9 @@ def _edit_column(root: Path, key: str, edit: Callable[[np.ndarray], None]) -> No
     matrix = values.reshape(len(table), -1)
     edit(matrix)
     arr = (
-        pa.FixedSizeListArray.from_arrays(pa.array(matrix.reshape(-1), col.type.value_type),
-                                          col.type.list_size)  # fmt: skip
+        pa.FixedSizeListArray.from_arrays(
+            pa.array(matrix.reshape(-1), col.type.value_type), col.type.list_size
+        )
         if fixed
         else pa.array(matrix.reshape(-1), col.type)
     )
@@ -174,3 +176,63 @@ CORRUPTIONS: dict[str, Callable[[Path], str]] = {
         malformed_info,
     )
 }
+
+
+def nan_label_ee(root: Path) -> str:
+    """A NaN in ``label.ee_pose`` at episode 0 frame 5 (labelled datasets)."""
+    return nan_label(root)
+
+
+def missing_label_column(root: Path) -> str:
+    """``label.ee_pose`` dropped from the parquet only (labelled datasets)."""
+    path = root / DATA
+    table = pq.read_table(path)
+    pq.write_table(table.drop_columns(["label.ee_pose"]), path)
+    return "column 'label.ee_pose' is missing"
+
+
+def malformed_subtasks(root: Path) -> str:
+    """``meta/rain/subtasks.json`` cut mid-way."""
+    path = root / "meta/rain/subtasks.json"
+    path.write_text(path.read_text()[:50])
+    return "subtasks.json"
+
+
+#: Corruptions of a labelled dataset (for augment, train and validate).
+LABELLED_CORRUPTIONS: dict[str, Callable[[Path], str]] = {
+    f.__name__: f
+    for f in (
+        nan_label_ee,
+        nan_action,
+        swapped_timestamps,
+        truncated_video,
+        missing_label_column,
+        state_width,
+        missing_episode_rows,
+    )
+}
+
+
+def tree_hash(root: Path) -> dict[str, str]:
+    """Relative path -> SHA-256 of every file (and symlink target) under ``root``."""
+    out = {}
+    for p in sorted(root.rglob("*")):
+        rel = str(p.relative_to(root))
+        if p.is_symlink():
+            out[rel] = "link:" + str(p.readlink())
+        elif p.is_file():
+            out[rel] = hashlib.sha256(p.read_bytes()).hexdigest()
+    return out
+
+
+def valid_on_empty_slot(root: Path) -> str:
+    """``label.rrs.valid`` = 1 on the first empty slot (its fields hold the -1 sentinel)."""
+    hit: list[int] = []
+
+    def mark(m: np.ndarray) -> None:
+        i, j = (int(v) for v in np.argwhere(m == 0)[0])
+        m[i, j] = 1
+        hit.extend([i, j])
+
+    _edit_column(root, "label.rrs.valid", mark)
+    return f"frame {hit[0]} slot {hit[1]}: valid, but its reference subtask -1"
