@@ -32,6 +32,7 @@ from annotators.plot3d import plot_plan_3d
 from annotators.timeline import plot_timeline
 from annotators.video import write_mp4
 from dataset_tools import schema
+from dataset_tools.integrity import check_dataset
 from dataset_tools.lerobot_io import open_dataset
 from dataset_tools.output_paths import atomic_output_dir, relocate
 from dataset_tools.rain_meta import RainMeta, read_rain_meta
@@ -183,6 +184,7 @@ def inspect_episode(cfg: InspectConfig) -> InspectSummary:
 
     ``cfg.out`` appears complete or not at all; an earlier output of ours there is replaced.
     """
+    check_dataset(cfg.dataset, videos=False)  # inspection decodes the frames it draws
     with atomic_output_dir(cfg.out, overwrite=True, inputs=[cfg.dataset]) as tmp:
         summary = _inspect_into(cfg, tmp)
     out = str(Path(cfg.out).absolute())

@@ -165,7 +165,10 @@ def read_rain_meta(root: str | Path) -> RainMeta:
             f"{info_path}: schema_version {version!r} is not supported (expected {SCHEMA_VERSION})"
         )
     sub_path = d / "subtasks.json"
-    rows = json.loads(sub_path.read_text()) if sub_path.is_file() else []
+    try:
+        rows = json.loads(sub_path.read_text()) if sub_path.is_file() else []
+    except (json.JSONDecodeError, UnicodeDecodeError) as exc:
+        raise DatasetError(f"{sub_path} is not valid JSON: {exc}") from exc
     try:
         return RainMeta(
             schema_version=version,

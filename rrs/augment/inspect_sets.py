@@ -27,6 +27,7 @@ from annotators.drawing import (
 )
 from annotators.frames import episode_frames
 from dataset_tools import schema
+from dataset_tools.integrity import check_dataset
 from dataset_tools.lerobot_io import open_dataset
 from dataset_tools.output_paths import atomic_output_dir, relocate
 from rrs.actions import integrate_ee_delta
@@ -79,6 +80,7 @@ def inspect_label_sets(
 
     if count < 1 or not 1 <= scale <= 16:
         raise ConfigError(f"count={count} must be >= 1 and scale={scale} in 1..16")
+    check_dataset(dataset, videos=False)  # the frames drawn are decoded anyway
     view = load_view(dataset)
     if not view.has_rrs or view.report is None:
         raise DatasetError(f"{dataset} has no retarget label sets; run rrs augment first")

@@ -18,7 +18,9 @@ def cmd_import_mcap(args: argparse.Namespace) -> Any:
     """``rrs import-mcap``: ROS 2 MCAP recordings -> LeRobot v3 dataset with meta/rain."""
     from dataset_tools.mapping import load_mapping
     from dataset_tools.mcap_import import import_mcap
+    from dataset_tools.output_paths import check_output_path
 
+    check_output_path(args.out, overwrite=args.overwrite, inputs=[*args.bags, args.config])
     summary = import_mcap(args.bags, load_mapping(args.config), out=Path(args.out),
                           overwrite=args.overwrite, progress=not args.quiet,
                           repo_id=args.repo_id, inputs=[args.config])  # fmt: skip

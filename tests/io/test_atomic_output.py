@@ -46,7 +46,9 @@ def test_overwrite_refuses_a_folder_that_is_not_ours(tmp_path: Path) -> None:
     out = tmp_path / "mine"
     out.mkdir()
     (out / "thesis.tex").write_text("years of work")
-    with pytest.raises(ConfigError, match=f"not an output of rrs.*{MARKER}"):
-        with atomic_output_dir(out, overwrite=True):
-            pass
+    with (
+        pytest.raises(ConfigError, match=f"not an output of rrs.*{MARKER}"),
+        atomic_output_dir(out, overwrite=True),
+    ):
+        pass
     assert (out / "thesis.tex").read_text() == "years of work"

@@ -74,10 +74,11 @@ def _run_bad(
 ) -> None:
     before = tree_hash(data)
     code = main(argv)
-    err = capsys.readouterr().err
+    cap = capsys.readouterr()
+    err = cap.err
     assert code == 2, err
     assert "Traceback" not in err
-    assert expected in err, err
+    assert expected in err + cap.out, err  # rrs validate lists its failed checks on stdout
     assert not out.exists(), "a failed run must not leave an output folder"
     assert not [p.name for p in out.parent.iterdir() if p.name.startswith(f".{out.name}.")]
     assert tree_hash(data) == before, "the input changed"
