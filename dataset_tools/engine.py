@@ -25,6 +25,7 @@ from __future__ import annotations
 
 import multiprocessing
 import os
+import signal
 from collections import deque
 from collections.abc import Callable, Iterable, Iterator
 from concurrent.futures import ProcessPoolExecutor
@@ -140,7 +141,10 @@ def _bounded(submit: Callable[[J], Any], get: Callable[[Any], R], jobs: Iterable
 def _pool_ordered(func: Callable[[J, S], R], jobs: Iterable[J], shared: S,
                   workers: int) -> Iterator[R]:  # fmt: skip
     ctx = multiprocessing.get_context("spawn")  # no inherited threads or GL contexts
-    with _single_threaded_children(), ProcessPoolExecutor(workers, mp_context=ctx) as pool:
+    quiet = (signal.SIGINT, signal.SIG_IGN)  # Ctrl-C reaches the group: the parent cleans up
+    with _single_threaded_children(), ProcessPoolExecutor(
+        workers, mp_context=ctx, initializer=signal.signal, initargs=quiet
+    ) as pool:
         yield from _bounded(lambda job: pool.submit(func, job, shared),
                             lambda f: f.result(), jobs, 2 * workers,
                             lambda f: f.cancel())  # fmt: skip

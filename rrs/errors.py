@@ -50,7 +50,7 @@ class EmptyOutputError(RainError):
 
 
 class Interrupted(BaseException):  # noqa: N818  (a signal, not an error)
-    """SIGINT or SIGTERM arrived; raised from the signal handler of :func:`rrs.signals`.
+    """SIGINT or SIGTERM arrived; raised by the signal handler of :mod:`rrs.cli.signals`.
 
     A ``BaseException`` like ``KeyboardInterrupt``, so ``except Exception`` never swallows
     it and every ``finally`` (temporary output folders) runs on the way out.

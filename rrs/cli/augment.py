@@ -11,7 +11,6 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
-import os
 import shutil
 import time
 from pathlib import Path
@@ -97,6 +96,7 @@ def annotate_then_augment(
             same labels: annotate once first).
     """
     from dataset_tools.lerobot_io import check_output_path
+    from dataset_tools.output_paths import temp_sibling
     from rrs.augment import augment
     from rrs.augment.inputs import has_labels
     from rrs.errors import ConfigError
@@ -104,7 +104,8 @@ def annotate_then_augment(
     src = Path(cfg.src)
     if not src.is_dir():
         return augment(cfg, merge=merge)  # which says what is wrong with SRC
-    out = check_output_path(cfg.destination(), overwrite=cfg.overwrite)
+    files = [Path(f) for f in (registry, boxes) if f and Path(f).exists()]
+    out = check_output_path(cfg.destination(), overwrite=cfg.overwrite, inputs=[src, *files])
     if has_labels(src):
         return augment(cfg, merge=merge)
     if cfg.shard is not None and merge is None:
@@ -114,7 +115,7 @@ def annotate_then_augment(
         )
     from annotators.annotate import AnnotateConfig, annotate
 
-    tmp = out.with_name(f".{out.name}.annotate-{os.getpid()}")
+    tmp = temp_sibling(out, "annotate")  # removed by the next run if this one is killed
     t0 = time.perf_counter()
     try:
         annotate(AnnotateConfig(src=src, out=tmp, registry=registry, boxes=boxes, robot=robot,

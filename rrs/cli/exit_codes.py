@@ -22,8 +22,8 @@ import traceback
 from collections.abc import Callable
 from typing import Any
 
+from rrs.cli.signals import interrupts_as_exceptions
 from rrs.errors import EmptyOutputError, Interrupted, RainError
-from rrs.signals import interrupts_as_exceptions
 
 OK, UNEXPECTED, BAD_INPUT, EMPTY_OUTPUT, SIGINT, SIGTERM = 0, 1, 2, 3, 130, 143
 BUG_HINT = (
