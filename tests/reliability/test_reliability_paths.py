@@ -137,3 +137,19 @@ def test_demo_data_and_train_refuse_to_replace_what_is_not_theirs(
         ["train", str(sandbox / "inputs" / "labelled"), "--out", str(file_out), "--overwrite"],
     ):
         _check(argv, sandbox, "file", [str(file_out)], capsys)
+
+
+def test_lerobot_ignores_the_marker(sandbox: Path, tmp_path: Path) -> None:
+    """LeRobotDataset loads a marked output and lerobot's own edit tools work on it."""
+    from lerobot.datasets.dataset_tools import delete_episodes
+
+    from dataset_tools.lerobot_io import open_dataset
+
+    src = sandbox / "inputs" / "demo"
+    assert (src / MARKER).is_file()
+    ds = open_dataset(src)
+    assert len(ds) == ds.meta.total_frames and ds[0]["observation.state"].shape[0] > 0
+    out = tmp_path / "lerobot_out"
+    delete_episodes(ds, [0], output_dir=out, repo_id="local/lerobot_out")
+    again = open_dataset(out)
+    assert again.meta.total_episodes == ds.meta.total_episodes - 1
