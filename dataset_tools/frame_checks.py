@@ -20,10 +20,19 @@ def _float_feature(key: str, ft: dict[str, Any]) -> bool:
     return str(ft.get("dtype", "")).startswith("float") and key.startswith(_NUMERIC)
 
 
+def _stored_width(kind: Any) -> int | None:
+    """Values per frame of a column not read (fixed-size lists and scalars; None: unknown)."""
+    size = getattr(kind, "list_size", None)
+    if size is not None:
+        return int(size)
+    return None if hasattr(kind, "value_type") or hasattr(kind, "num_fields") else 1
+
+
 def check_table(
     root: Path,
     info: dict[str, Any],
     path: Path,
+    schema: Any,
     table: Any,
     matrix: Callable[[Any, int], np.ndarray],
 ) -> tuple[list[Problem], dict[int, int]]:
@@ -33,7 +42,7 @@ def check_table(
         The problems, and the rows of each episode in this file.
     """
     rel, n, out = path.relative_to(root), table.num_rows, []
-    names = set(table.column_names)
+    names = set(schema.names)
     missing = [
         k
         for k in (*info["features"], *_INDEX)
@@ -50,16 +59,19 @@ def check_table(
     for key, ft in info["features"].items():
         if key in missing or ft.get("dtype") in ("video", "image", "string") or key in _INDEX:
             continue
-        m = matrix(table[key], n)
         width = int(np.prod(ft.get("shape", [1])))
-        if n and m.shape[1] != width:
+        m = matrix(table[key], n) if key in table.column_names else None
+        have = m.shape[1] if m is not None else _stored_width(schema.field(key).type)
+        if n and have is not None and have != width:
             out.append(
                 Problem(
                     "columns",
-                    f"{rel}: {key} has {m.shape[1]} values per frame; "
+                    f"{rel}: {key} has {have} values per frame; "
                     f"meta/info.json says shape {ft.get('shape')}",
                 )
             )
+            continue
+        if m is None:
             continue
         if _float_feature(key, ft):
             bad = ~np.isfinite(m.astype(np.float64))

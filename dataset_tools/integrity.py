@@ -121,6 +121,22 @@ def _matrix(column: Any, rows: int) -> np.ndarray:
     return np.asarray(arr.to_numpy(zero_copy_only=False)).reshape(rows, -1)
 
 
+def read_checked_columns(path: Path, info: dict[str, Any]) -> tuple[Any, Any]:
+    """(schema, table of the index and floating-point columns) of one data file.
+
+    Only what the checks read is loaded: per-pixel maps and images stay on disk.
+    """
+    pq = require("pyarrow.parquet")
+    try:
+        schema = pq.read_schema(path)
+    except (OSError, ValueError) as exc:
+        raise DatasetError(f"{path}: cannot read this parquet file ({exc})") from exc
+    want = {"timestamp", "frame_index", "episode_index"} | {
+        k for k, f in info["features"].items() if str(f.get("dtype", "")).startswith("float")
+    }
+    return schema, _read_parquet(path, [c for c in schema.names if c in want])
+
+
 def find_problems(root: str | Path, *, videos: bool = True) -> list[Problem]:
     """Every failed input check of the dataset at ``root`` (empty: the input is sound)."""
     from dataset_tools.frame_checks import check_episode_table, check_table
@@ -140,7 +156,8 @@ def find_problems(root: str | Path, *, videos: bool = True) -> list[Problem]:
     rows: dict[int, int] = {}
     for path in files:
         try:
-            found, counts = check_table(root, info, path, _read_parquet(path), _matrix)
+            schema, table = read_checked_columns(path, info)
+            found, counts = check_table(root, info, path, schema, table, _matrix)
         except DatasetError as exc:
             return [*problems, Problem("files", str(exc))]
         problems += found
