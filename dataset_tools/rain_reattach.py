@@ -120,7 +120,8 @@ def reattach(dataset: str | Path, sources: Sequence[str | Path], *, out: str | P
             raise ConfigError(f"reattach: source {s} has no {RAIN_DIR}/info.json")
     mapping = match_episodes(dst, srcs)
     summary = ReattachSummary(dataset=str(dst), out=str(Path(out).absolute()), mapping=mapping)
-    with atomic_output_dir(out, overwrite=overwrite, create=False) as tmp:
+    inputs = [Path(dataset), *(Path(s) for s in sources)]
+    with atomic_output_dir(out, overwrite=overwrite, create=False, inputs=inputs) as tmp:
         shutil.copytree(dst, tmp)
         shutil.rmtree(tmp / RAIN_DIR, ignore_errors=True)
         if len(srcs) == 1:

@@ -14,7 +14,7 @@ from pathlib import Path
 from dataset_tools.output_paths import check_no_overlap
 
 #: ``argparse`` destinations that name inputs (files or folders the command reads).
-INPUTS = ("src", "dataset", "datasets", "bags", "config", "registry", "boxes", "merge",
+INPUTS = ("source", "src", "dataset", "datasets", "bags", "config", "registry", "boxes", "merge",
           "checkpoints", "split", "robot")  # fmt: skip
 #: Destinations that name outputs.
 OUTPUTS = ("out", "output_dir", "json", "table", "plot")

@@ -37,6 +37,10 @@ WRITERS: dict[str, tuple[str, Argv]] = {
     "train": ("labelled", lambda i, o: ["train", str(i), "--out", str(o), "--random-encoder"]),
     "inspect": ("labelled", lambda i, o: ["inspect", str(i), "--episode", "0", "--out", str(o)]),
     "inspect-rrs": ("augmented", lambda i, o: ["inspect-rrs", str(i), "--out", str(o)]),
+    "reattach": (
+        "demo",
+        lambda i, o: ["reattach", str(i), "--source", str(i), "--out", str(o)],
+    ),
     "import-mcap": (
         "bags/run.mcap",
         lambda i, o: [
