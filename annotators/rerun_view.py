@@ -142,7 +142,8 @@ def write_recording(dataset: str | Path, episode: int, *, out: str | Path, overw
         ConfigError: No such episode, or ``out`` exists without ``overwrite``.
     """
     rr = require("rerun")
-    root, out = Path(dataset), check_output_path(out, overwrite=overwrite)
+    root = Path(dataset)
+    out = check_output_path(out, overwrite=overwrite, inputs=[root], file=True)
     ds = open_dataset(root)
     if not 0 <= episode < ds.meta.total_episodes:
         raise ConfigError(f"episode {episode} is not in {root} (0..{ds.meta.total_episodes - 1})")

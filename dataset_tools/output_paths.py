@@ -88,14 +88,16 @@ def check_no_overlap(out: str | Path, inputs: Iterable[str | Path]) -> Path:
     return out_abs
 
 
-def check_output_path(out: str | Path, *, overwrite: bool,
-                      inputs: Iterable[str | Path] = ()) -> Path:  # fmt: skip
+def check_output_path(out: str | Path, *, overwrite: bool, inputs: Iterable[str | Path] = (),
+                      file: bool = False) -> Path:  # fmt: skip
     """Validate a destination before any work starts; returns its absolute path.
 
     Args:
         out: The destination folder (or file, for single-file outputs).
         overwrite: The user asked to replace an existing ``out``.
         inputs: Every file or folder the command reads.
+        file: ``out`` is a single file (e.g. a ``.rrd`` recording): an existing regular file
+            is replaced with ``overwrite``, a folder never.
 
     Raises:
         ConfigError: ``out`` overlaps an input, exists without ``overwrite``, exists but is
@@ -107,6 +109,10 @@ def check_output_path(out: str | Path, *, overwrite: bool,
     if out_abs.exists() or out_abs.is_symlink():
         if not overwrite:
             raise ConfigError(f"{out_abs} already exists; pass --overwrite to replace it")
+        if file:
+            if real.is_dir():
+                raise ConfigError(f"cannot replace {out_abs}: it is a folder, not a file")
+            return _check_parent(out_abs)
         if not real.is_dir():
             raise ConfigError(f"cannot replace {out_abs}: it is a file, not an output folder")
         if not is_our_output(real) and any(real.iterdir()):
@@ -114,6 +120,10 @@ def check_output_path(out: str | Path, *, overwrite: bool,
                 f"refusing to replace {out_abs}: it is not an output of rrs (no {MARKER} "
                 "file in it); delete it yourself or choose another --out"
             )
+    return _check_parent(out_abs)
+
+
+def _check_parent(out_abs: Path) -> Path:
     parent = out_abs.parent
     if not parent.is_dir():
         raise ConfigError(f"cannot write {out_abs}: {parent} is not a directory")

@@ -127,3 +127,13 @@ def test_unwritable_destination_is_a_config_error(tmp_path: Path) -> None:
     (tmp_path / "f").write_text("")
     with pytest.raises(ConfigError, match="is not a directory"):
         check_output_path(tmp_path / "f" / "out", overwrite=False)
+
+
+def test_single_file_outputs_are_replaced_only_with_overwrite(tmp_path: Path) -> None:
+    rrd = tmp_path / "episode.rrd"
+    rrd.write_bytes(b"old")
+    with pytest.raises(ConfigError, match="--overwrite"):
+        check_output_path(rrd, overwrite=False, file=True)
+    assert check_output_path(rrd, overwrite=True, file=True) == rrd
+    with pytest.raises(ConfigError, match="is a folder, not a file"):
+        check_output_path(tmp_path, overwrite=True, file=True)
