@@ -29,7 +29,7 @@ from annotators.action_space import detect_action_space
 from annotators.ee_pose import EEPoser, EESource, dataset_robot
 from annotators.gripper import GripperConfig
 from annotators.labels import LabelParams, episode_labels
-from annotators.mask_stage import MaskMode, build_masks, check_seeds
+from annotators.mask_stage import MaskMode, build_masks, check_seeds, naming_view
 from annotators.masks import load_tracker
 from annotators.motion import MotionConfig
 from annotators.registry import TaskRegistry, load_registry
@@ -43,6 +43,7 @@ from annotators.subtasks import (
     segment_episode,
     segmentation_from_table,
 )
+from annotators.target_naming import name_targets
 from dataset_tools import schema
 from dataset_tools.label_output import write_with_labels
 from dataset_tools.lerobot_io import check_output_path
@@ -72,7 +73,10 @@ class AnnotateConfig:
         motion: Arm-hold thresholds.
         subtask_source: ``"events"`` (segment) or ``"meta"`` (use SRC's subtask table).
         mask_mode: See :class:`MaskMode`.
-        mask_tracker: ``"opencv"`` or ``"module:attr"`` of a plug-in tracker.
+        mask_tracker: ``"opencv"``, ``"sam2"`` or ``"module:attr"`` of a plug-in tracker.
+        sam2_path: Local SAM 2 checkpoint directory (``mask_tracker="sam2"``).
+        naming_view: Tracked camera whose masks name unnamed targets (default: the one
+            with the most seed boxes; use a fixed camera, not the wrist).
         overwrite: Replace an existing ``out``.
         progress: Show progress bars.
     """
@@ -90,6 +94,8 @@ class AnnotateConfig:
     subtask_source: str = "events"
     mask_mode: MaskMode = MaskMode.AUTO
     mask_tracker: str = "opencv"
+    sam2_path: str | None = None
+    naming_view: str | None = None
     overwrite: bool = False
     progress: bool = True
 
@@ -148,7 +154,7 @@ def annotate(cfg: AnnotateConfig) -> AnnotateSummary:
     seeds: tuple[BoxSeed, ...] = (registry.boxes if registry else ()) + (
         load_seeds(cfg.boxes) if cfg.boxes else ()
     )
-    tracker = load_tracker(cfg.mask_tracker) if seeds else None
+    tracker = load_tracker(cfg.mask_tracker, sam2_path=cfg.sam2_path) if seeds else None
     src = SourceDataset(cfg.src)
     t_open = time.perf_counter()
     recorded = has_rain_meta(cfg.src)
@@ -178,8 +184,25 @@ def annotate(cfg: AnnotateConfig) -> AnnotateSummary:
     summary = AnnotateSummary(src=str(cfg.src), out=str(Path(cfg.out).absolute()))
     summary.robot = robot.name if robot is not None else ""
     summary.action_space = space.kind
+    t1 = time.perf_counter()
+    objects.add([s.object for s in seeds])
+    check_seeds(seeds, src, objects.ids)
+    masks = build_masks(
+        src,
+        seeds,
+        objects.ids,
+        tracker,
+        mode=cfg.mask_mode,
+        tracker_name=cfg.mask_tracker,
+        progress=cfg.progress,
+    )
+    summary.seconds["masks"] = time.perf_counter() - t1
+    naming = naming_view(masks, seeds, cfg.naming_view)
     for span in tqdm(src.episodes, desc="annotate", unit="ep", disable=not cfg.progress):
         seg = _segment(src, span, meta, cfg, registry, objects, joints, grip)
+        if naming is not None:
+            ep_masks = naming.episode_masks(span.start, span.stop, objects.ids)
+            seg = name_targets(seg, ep_masks, objects.ids)
         ee = poser(src.episode(span, schema.STATE))
         labels = episode_labels(
             ee,
@@ -198,23 +221,10 @@ def annotate(cfg: AnnotateConfig) -> AnnotateSummary:
         src.action_dim, chunk=cfg.labels.chunk, plan=cfg.labels.plan
     )
     summary.seconds["open"] = t_open - t0
-    summary.seconds["labels"] = time.perf_counter() - t_open
-    t1 = time.perf_counter()
-    objects.add([s.object for s in seeds])
-    check_seeds(seeds, src, objects.ids)
-    masks = build_masks(
-        src,
-        seeds,
-        objects.ids,
-        tracker,
-        mode=cfg.mask_mode,
-        tracker_name=cfg.mask_tracker,
-        progress=cfg.progress,
-    )
+    summary.seconds["labels"] = time.perf_counter() - t_open - summary.seconds["masks"]
     all_labels.update(masks.labels)
     features += masks.features
     summary.masks = masks.status
-    summary.seconds["masks"] = time.perf_counter() - t1
     t2 = time.perf_counter()
     out_meta = dataclasses.replace(
         meta,

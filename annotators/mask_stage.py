@@ -2,13 +2,16 @@
 
 For every camera view that has seeds (and, unless told to replace it, no simulator
 segmentation), each episode's frames are decoded, every seeded object is tracked with the
-configured :class:`~annotators.masks.MaskTracker`, and the masks are composed into one id
-map per frame. Episodes without a seed for the view get all-background maps.
+configured :class:`~annotators.masks.MaskTracker` (all objects of an episode in one call for
+trackers that can), and the masks are composed into one id map per frame; the per-object
+masks are kept too (:class:`ViewMasks`, for naming targets). Episodes without a seed for
+the view get all-background maps.
 """
 
 from __future__ import annotations
 
 import enum
+from collections import Counter
 from collections.abc import Iterable
 from dataclasses import dataclass, field
 from typing import Any
@@ -17,7 +20,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from annotators.frames import episode_frames
-from annotators.masks import MaskTracker, compose_ids
+from annotators.masks import MaskTracker, ObjectPrompt, compose_ids, object_bits, track_all
 from annotators.seeds import BoxSeed
 from annotators.source import SourceDataset
 from dataset_tools import schema
@@ -33,11 +36,13 @@ class MaskMode(enum.Enum):
 
 @dataclass
 class MaskResult:
-    """New segmentation features, their id maps (N, H, W) per feature, and a status per view."""
+    """New mask features and their values (N, H, W) per feature, the tracked masks per view,
+    and a status per view."""
 
     features: tuple[schema.LabelFeature, ...] = ()
-    labels: dict[str, NDArray[np.uint8]] = field(default_factory=dict)
+    labels: dict[str, NDArray[Any]] = field(default_factory=dict)
     status: dict[str, str] = field(default_factory=dict)
+    tracked: dict[str, ViewMasks] = field(default_factory=dict)
 
 
 def check_seeds(seeds: Iterable[BoxSeed], source: SourceDataset, objects: dict[str, int]) -> None:
@@ -60,6 +65,33 @@ def check_seeds(seeds: Iterable[BoxSeed], source: SourceDataset, objects: dict[s
         seed.check_inside(*source.image_size(seed.view), where=where)
 
 
+@dataclass(frozen=True)
+class ViewMasks:
+    """Tracked masks of one camera for every dataset row.
+
+    Attributes:
+        ids: Instance-id maps (N, H, W) uint8 (overlaps resolved by :func:`compose_ids`).
+        bits: Per-object masks (N, H, W) uint16, bit id-1 per object (they may overlap), or
+            ``None`` when an id is above 16.
+    """
+
+    ids: NDArray[np.uint8]
+    bits: NDArray[np.uint16] | None
+
+    def episode_masks(self, start: int, stop: int, objects: dict[str, int]
+                      ) -> dict[str, NDArray[np.bool_]]:  # fmt: skip
+        """Object name -> (T, H, W) masks of rows start..stop-1 (from the bits if stored)."""
+        out = {}
+        for name, oid in objects.items():
+            if self.bits is not None and oid <= 16:
+                m = (self.bits[start:stop] >> np.uint16(oid - 1)) & 1 > 0
+            else:
+                m = self.ids[start:stop] == oid
+            if m.any():
+                out[name] = m
+        return out
+
+
 def track_view(
     source: SourceDataset,
     view: str,
@@ -68,8 +100,8 @@ def track_view(
     tracker: MaskTracker,
     *,
     progress: Any = None,
-) -> NDArray[np.uint8]:
-    """Id maps (N, H, W) uint8 of ``view`` for every row of the dataset.
+) -> ViewMasks:
+    """Tracked masks of ``view`` for every row of the dataset (background where unseeded).
 
     Args:
         source: The dataset.
@@ -81,23 +113,22 @@ def track_view(
     """
     h, w = source.image_size(view)
     n = sum(s.length for s in source.episodes)
-    out = np.zeros((n, h, w), dtype=np.uint8)
+    ids = np.zeros((n, h, w), dtype=np.uint8)
+    with_bits = all(objects[s.object] <= 16 for s in seeds)
+    bits = np.zeros((n, h, w), dtype=np.uint16) if with_bits else None
     for span in source.episodes:
         mine = [s for s in seeds if s.episode == span.index]
         if not mine:
             continue
         frames = episode_frames(source.lerobot, span.index, view)
-        masks: dict[int, NDArray[np.bool_]] = {}
-        for seed in mine:
-            m = np.asarray(tracker.track(frames, seed_frame=seed.frame, box=seed.box), dtype=bool)
-            if m.shape != frames.shape[:3]:
-                raise ConfigError(f"mask tracker returned {m.shape}, expected {frames.shape[:3]}")
-            oid = objects[seed.object]
-            masks[oid] = masks[oid] | m if oid in masks else m
-        out[span.start : span.stop] = compose_ids(masks)
+        prompts = [ObjectPrompt(objects[s.object], s.frame, s.box) for s in mine]
+        masks = track_all(tracker, frames, prompts)
+        ids[span.start : span.stop] = compose_ids(masks)
+        if bits is not None:
+            bits[span.start : span.stop] = object_bits(masks)
         if progress is not None:
             progress()
-    return out
+    return ViewMasks(ids, bits)
 
 
 def build_masks(source: SourceDataset, seeds: Iterable[BoxSeed], objects: dict[str, int],
@@ -120,8 +151,27 @@ def build_masks(source: SourceDataset, seeds: Iterable[BoxSeed], objects: dict[s
         episodes = len({s.episode for s in mine})
         with tqdm(total=episodes, desc=f"masks {view}", unit="ep", disable=not progress) as bar:
             feat = schema.segmentation_feature(view, *source.image_size(view))
-            out.labels[feat.name] = track_view(source, view, mine, objects, tracker,
-                                               progress=lambda: bar.update(1))  # fmt: skip
+            got = track_view(source, view, mine, objects, tracker, progress=lambda: bar.update(1))
+        out.tracked[view] = got
+        out.labels[feat.name] = got.ids
         out.features += (feat,)
+        if got.bits is not None:  # each object's own mask, for the mask-overlap rule
+            bits = schema.object_masks_feature(view, *source.image_size(view))
+            out.labels[bits.name] = got.bits
+            out.features += (bits,)
         out.status[view] = f"tracked from {len(mine)} seed boxes ({tracker_name})"
     return out
+
+
+def naming_view(result: MaskResult, seeds: Iterable[BoxSeed], view: str | None) -> ViewMasks | None:
+    """The tracked masks that name targets: ``view``, else the view with the most seeds."""
+    if view is not None:
+        if view not in result.tracked:
+            raise ConfigError(
+                f"naming view {view!r} has no tracked masks; tracked: {sorted(result.tracked)}"
+            )
+        return result.tracked[view]
+    if not result.tracked:
+        return None
+    count = Counter(s.view for s in seeds if s.view in result.tracked)
+    return result.tracked[max(sorted(result.tracked), key=lambda v: count[v])]

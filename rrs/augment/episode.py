@@ -18,7 +18,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from dataset_tools.candidate_report import CHECK_REASONS, CandidateRows, StageReason
-from dataset_tools.mask_stats import pixel_counts
+from dataset_tools.mask_stats import object_overlaps, pixel_counts
 from rrs.augment import features as F
 from rrs.augment.frame_candidates import frame_decisions, interaction_points
 from rrs.augment.inputs import EpisodeData
@@ -102,6 +102,11 @@ def augment_episode(ep: EpisodeData, settings: AugmentSettings) -> EpisodeResult
         )
     where = f"episode {ep.episode}"
     counts = pixel_counts(ep.segmentation, where=where)
+    overlaps = None
+    if ep.object_masks:  # each object's own mask: a target behind the held object is seen
+        ids = {s.target_id for s in ep.subtasks} | {settings.object_id(s.held_object)
+                                                   for s in ep.subtasks if s.held_object}
+        overlaps = object_overlaps(ep.object_masks, ids, where=where)
     points = interaction_points(ep)
     refs = {s.index: reference_of(ep, s, settings.fps) for s in ep.subtasks}
     feats = F.augment_features(
@@ -110,7 +115,7 @@ def augment_episode(ep: EpisodeData, settings: AugmentSettings) -> EpisodeResult
     labels = F.empty_slots(ep.length, feats)
     rows = CandidateRows()
     for t in range(ep.length):
-        decisions, _ = frame_decisions(ep, t, counts[t], points, settings)
+        decisions, _ = frame_decisions(ep, t, counts[t], points, settings, overlaps=overlaps)
         for d in decisions:
             if not d.accepted:
                 rows.add(

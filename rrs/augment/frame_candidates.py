@@ -13,7 +13,7 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import NDArray
 
-from dataset_tools.mask_stats import overlap_fractions
+from dataset_tools.mask_stats import ObjectOverlaps, overlap_fractions
 from rrs.augment.inputs import EpisodeData
 from rrs.augment.run_settings import AugmentSettings
 from rrs.candidate_types import CandidateDecision, HandState, SubtaskLike
@@ -40,6 +40,8 @@ def frame_decisions(
     counts: NDArray[np.int64],
     points: dict[int, NDArray[np.float64]],
     settings: AugmentSettings,
+    *,
+    overlaps: ObjectOverlaps | None = None,
 ) -> tuple[list[CandidateDecision], str]:
     """The rule decision on every subtask row at frame ``t``, and the held object.
 
@@ -49,6 +51,8 @@ def frame_decisions(
         counts: Pixel count per instance id at t over all views (256,).
         points: :func:`interaction_points` of the episode.
         settings: Rules and object ids.
+        overlaps: Per-object mask overlaps of the episode (``label.object_masks``); without
+            them the overlap comes from the id maps, where it is 0 for any other object.
     """
     hand = HandState(int(ep.hand[t]))
     cur = current_subtask(ep.subtasks, t)
@@ -63,7 +67,11 @@ def frame_decisions(
         ee_position=ep.ee[t, :3],
         interaction_points=points,
         mask_pixels=pixels,
-        mask_overlap=overlap_fractions(counts, current_id),
+        mask_overlap=(
+            overlaps.fractions(t, current_id)
+            if overlaps is not None
+            else overlap_fractions(counts, current_id)
+        ),
         rules=settings.rules,
     )
     return decisions, held

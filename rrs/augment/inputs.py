@@ -20,7 +20,7 @@ from numpy.typing import NDArray
 from dataset_tools import schema
 from dataset_tools.columns import lerobot_info, read_columns
 from dataset_tools.rain_meta import RainMeta, Subtask
-from dataset_tools.segmentation import read_segmentation
+from dataset_tools.segmentation import read_id_maps, read_segmentation
 from rrs._optional import require
 from rrs.errors import DatasetError
 
@@ -41,6 +41,8 @@ class EpisodeData:
         subtask: ``label.subtask`` (T,).
         subtasks: Its rows of the subtask table, by index.
         segmentation: Per view, the (T, H, W) uint8 instance-id maps.
+        object_masks: Per view that stores them, the (T, H, W) uint16 per-object mask bit
+            fields (``label.object_masks.<view>``); empty when the dataset has none.
     """
 
     episode: int
@@ -51,6 +53,7 @@ class EpisodeData:
     subtask: NDArray[np.int64]
     subtasks: tuple[Subtask, ...]
     segmentation: tuple[NDArray[np.uint8], ...]
+    object_masks: tuple[NDArray[np.uint16], ...] = ()
 
     @property
     def length(self) -> int:
@@ -89,6 +92,8 @@ def load_episodes(root: Path, meta: RainMeta, views: list[str]) -> list[EpisodeD
     numeric = ["episode_index", schema.EE_POSE, schema.ACTION, schema.HAND_STATE, schema.SUBTASK]
     cols = read_columns(root, numeric, [])
     maps = [read_segmentation(root, v) for v in views]
+    names = [k for k in lerobot_info(root)["features"] if k.startswith(schema.OBJECT_MASKS_PREFIX)]
+    bits = [read_id_maps(root, k) for k in sorted(names)]
     ep_col = cols["episode_index"].reshape(-1)
     starts = np.flatnonzero(np.r_[True, ep_col[1:] != ep_col[:-1]])
     stops = np.r_[starts[1:], len(ep_col)]
@@ -114,6 +119,7 @@ def load_episodes(root: Path, meta: RainMeta, views: list[str]) -> list[EpisodeD
                 subtask=cols[schema.SUBTASK][a:b].reshape(-1).astype(np.int64),
                 subtasks=rows,
                 segmentation=tuple(m[a:b] for m in maps),
+                object_masks=tuple(m[a:b] for m in bits),
             )
         )
     if len({e.episode for e in out}) != len(out):

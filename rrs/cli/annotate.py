@@ -42,6 +42,8 @@ def cmd_annotate(args: argparse.Namespace) -> Any:
         subtask_source=args.subtasks,
         mask_mode=MaskMode.TRACK if args.replace_segmentation else MaskMode.AUTO,
         mask_tracker=args.mask_tracker,
+        sam2_path=args.sam2_path,
+        naming_view=args.naming_view,
         overwrite=args.overwrite,
         progress=not args.quiet,
     )
@@ -87,7 +89,20 @@ def register_annotate(sub: Any) -> None:
     p.add_argument(
         "--mask-tracker",
         default="opencv",
-        help="'opencv' or module:attr of a plug-in tracker (e.g. SAM 2)",
+        help="'opencv' (colour/shape template, default), 'sam2' (needs --sam2-path) or "
+        "module:attr of a plug-in tracker",
+    )
+    p.add_argument(
+        "--sam2-path",
+        metavar="DIR",
+        help="local SAM 2 checkpoint (Sam2VideoModel/Sam2VideoProcessor.save_pretrained of "
+        "e.g. facebook/sam2.1-hiera-tiny) for --mask-tracker sam2",
+    )
+    p.add_argument(
+        "--naming-view",
+        metavar="VIEW",
+        help="tracked camera whose masks name unnamed grasp/release targets "
+        "(default: the one with the most seed boxes)",
     )
     p.add_argument(
         "--replace-segmentation",

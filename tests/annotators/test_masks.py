@@ -77,7 +77,7 @@ def test_plug_in_tracker_is_loaded_by_module_and_name(demo_dataset: Path) -> Non
     assert isinstance(tracker, BoxTracker)
     src = SourceDataset(demo_dataset)
     seeds = [BoxSeed(1, "wrist", 5, "red_cube", (2, 3, 10, 12))]
-    ids = track_view(src, "wrist", seeds, {"red_cube": 1}, tracker)
+    ids = track_view(src, "wrist", seeds, {"red_cube": 1}, tracker).ids
     ep1 = src.episodes[1]
     assert ids[: ep1.start].max() == 0 and ids[ep1.stop :].max() == 0
     assert np.all(ids[ep1.start : ep1.stop, 3:12, 2:10] == 1)

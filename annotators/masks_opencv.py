@@ -1,0 +1,229 @@
+"""The built-in mask tracker: a colour model and a shape template searched frame to frame.
+
+From the seed box, :func:`~annotators.colour_model.seed_mask` finds the object's pixels and
+a :class:`~annotators.colour_model.ColourModel` learns their colour against the rest of the
+seed frame. The object is then a binary *template* (its shape) at a pixel *position*. In
+each frame, in both directions from the seed:
+
+1. the colour posterior ``p`` of the frame is turned into a score ``2 p - 1`` per pixel;
+2. the template is matched (``cv2.matchTemplate``, sum of scores under the template) in a
+   window around the predicted position (last position plus a damped velocity, so an object
+   carried by the gripper is followed), of radius ``search`` times the image size;
+3. the object is *found* when at least ``min_found`` of the template's pixels (and 2 px)
+   match its colour at the best position; its visible mask is then the template, grown by
+   one pixel, intersected with ``p > 0.5`` (gripper fingers, the arm and objects in front
+   are left out); the template adapts slowly (``adapt``) to the visible shape when it is
+   complete, so rotation and perspective are followed without drifting under occlusion;
+4. otherwise the object is *lost* (hidden or out of view): its mask is what matches its
+   colour at the predicted position (usually nothing), and the search window doubles each
+   frame until it covers the image, so the object is picked up again wherever it reappears
+   (re-seeding on loss).
+
+Measured by ``benchmarks/bench_masks.py`` on the demo scene against the simulator's
+segmentation (pooled mean IoU of visible-only masks, boxes at frame 0 only).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from annotators.colour_model import ColourModel, seed_mask
+from rrs._optional import require
+from rrs.errors import ConfigError
+
+
+@dataclass
+class _State:
+    """Where the object is: template (h, w), top-left (y, x) px, velocity (px/frame), and
+    the colour posterior above which a pixel of the template is visible."""
+
+    template: NDArray[np.float32]
+    pos: NDArray[np.float64]
+    vel: NDArray[np.float64]
+    threshold: float
+    weak: bool = False
+    lost: int = 0
+
+
+def _crop(mask: NDArray[np.bool_]) -> tuple[NDArray[np.float32], NDArray[np.float64]]:
+    ys, xs = np.nonzero(mask)
+    y0, x0 = ys.min(), xs.min()
+    return mask[y0 : ys.max() + 1, x0 : xs.max() + 1].astype(np.float32), np.array(
+        [y0, x0], dtype=np.float64
+    )
+
+
+def _paste(shape: tuple[int, int], tmpl: NDArray[np.bool_], y: int, x: int) -> NDArray[np.bool_]:
+    """``tmpl`` placed with its top-left at (y, x) in an empty (H, W) mask (clipped)."""
+    out = np.zeros(shape, bool)
+    h, w = tmpl.shape
+    ys, xs = slice(max(y, 0), min(y + h, shape[0])), slice(max(x, 0), min(x + w, shape[1]))
+    if ys.start < ys.stop and xs.start < xs.stop:
+        out[ys, xs] = tmpl[ys.start - y : ys.stop - y, xs.start - x : xs.stop - x]
+    return out
+
+
+@dataclass(frozen=True)
+class OpenCVTracker:
+    """Colour-template mask tracker (see the module docstring).
+
+    Attributes:
+        search: Search radius per frame, as a fraction of the larger image side (>= 3 px).
+        min_found: Fraction of the template's pixels that must match its colour to count
+            the object as found.
+        stay: Score penalty, in template areas, of a displacement of one search radius
+            from the predicted position (quadratic): still objects stay put when an
+            object of their colour passes by.
+        damping: Weight of the last displacement in the velocity estimate.
+        threshold: Colour posterior above which a template pixel is visible.
+        weak_threshold: The same for an object whose colour does not stand out in its box
+            (the seed fell back to the box, e.g. a drawer of the cabinet's wood): only
+            pixels clearly of something else (the arm) are cut out.
+        grow_below: Templates smaller than this (px) may grow by one pixel per frame.
+        grabcut: GrabCut iterations refining small objects' masks (0: none).
+        grabcut_below: Template area (px) below which GrabCut refines (a few dozen pixels:
+            the border is most of the mask).
+        small: Objects whose seed mask covers less than this fraction of the image (a
+            cube, not a plate) learn their colours as seen; larger ones also in shadow.
+        shading: Brightness factors a large object's colours are also learnt at.
+        bins: Colour histogram cells per axis.
+    """
+
+    search: float = 0.08
+    min_found: float = 0.2
+    stay: float = 0.5
+    damping: float = 0.5
+    threshold: float = 0.25
+    weak_threshold: float = 0.05
+    grow_below: int = 10**9
+    grabcut: int = 1
+    grabcut_below: int = 100
+    small: float = 0.005
+    shading: tuple[float, ...] = (1.0, 0.75, 0.5)
+    bins: int = 16
+
+    def __post_init__(self) -> None:
+        if not 0 < self.search <= 1 or not 0 < self.min_found <= 1:
+            raise ConfigError(f"invalid OpenCV tracker settings {self}: search, min_found (0, 1]")
+        if not 0 <= self.damping <= 1 or self.bins < 2 or min(self.stay, self.grabcut) < 0:
+            raise ConfigError(f"invalid OpenCV tracker settings {self}")
+        if not 0 <= self.weak_threshold <= self.threshold < 1:
+            raise ConfigError(f"invalid OpenCV tracker settings {self}: thresholds")
+
+    def track(
+        self, frames: NDArray[np.uint8], *, seed_frame: int, box: tuple[int, int, int, int]
+    ) -> NDArray[np.bool_]:
+        """Masks (T, H, W) of the object in ``box`` (x0, y0, x1, y1) of frame ``seed_frame``.
+
+        Args:
+            frames: RGB frames (T, H, W, 3) uint8.
+            seed_frame: Frame the box is drawn in.
+            box: Pixel box, exclusive upper corner.
+        """
+        cv2 = require("cv2")
+        frames = np.ascontiguousarray(frames)
+        seed = seed_mask(frames[seed_frame], box)
+        weak = int(seed.sum()) == (box[2] - box[0]) * (box[3] - box[1])
+        grown = cv2.dilate(seed.astype(np.uint8), np.ones((5, 5), np.uint8)) > 0
+        small = seed.sum() < self.small * seed.size
+        model = ColourModel.learn(frames[seed_frame], seed, ~grown, bins=self.bins,
+                                  shading=(1.0,) if small else self.shading)  # fmt: skip
+        out = np.zeros(frames.shape[:3], dtype=bool)
+        out[seed_frame] = seed
+        thr = self.weak_threshold if weak else self.threshold
+        for order in (range(seed_frame + 1, len(frames)), range(seed_frame - 1, -1, -1)):
+            tmpl, pos = _crop(seed)
+            state = _State(tmpl, pos, np.zeros(2), thr, weak)
+            for t in order:
+                out[t] = self._step(cv2, frames[t], model.probability(frames[t]), state)
+        return out
+
+    def _locate(self, cv2: Any, prob: NDArray[np.float32], st: _State) -> tuple[int, int]:
+        """Best top-left (y, x) of the template near its predicted position."""
+        h, w = prob.shape
+        tmpl = st.template > 0.5
+        th, tw = tmpl.shape
+        base = max(3, int(round(self.search * max(h, w))))
+        radius = min(base * 2**st.lost, max(h, w))
+        pred = np.clip(st.pos + st.vel, [1 - th, 1 - tw], [h - 1, w - 1])
+        py, px = int(round(pred[0])), int(round(pred[1]))
+        score = np.pad(2.0 * prob - 1.0, ((th + radius,) * 2, (tw + radius,) * 2),
+                       constant_values=-1.0)  # fmt: skip
+        win = score[py + th : py + 2 * th + 2 * radius, px + tw : px + 2 * tw + 2 * radius]
+        res = cv2.matchTemplate(np.ascontiguousarray(win), tmpl.astype(np.float32), cv2.TM_CCORR)
+        if self.stay > 0:  # prefer small displacements from the prediction
+            d = np.arange(-radius, radius + 1, dtype=np.float32) / radius
+            res = res - self.stay * float(tmpl.sum()) * (d[:, None] ** 2 + d[None, :] ** 2)
+        iy, ix = np.unravel_index(int(np.argmax(res)), res.shape)
+        return py - radius + int(iy), px - radius + int(ix)
+
+    def _step(
+        self, cv2: Any, img: NDArray[np.uint8], prob: NDArray[np.float32], st: _State
+    ) -> NDArray[np.bool_]:
+        """The visible mask (H, W) in one frame; updates ``st``."""
+        shape = prob.shape
+        tmpl = st.template > 0.5
+        colour = prob > 0.5
+        if st.weak:  # no colour to search with (a drawer of the cabinet's wood): stay put
+            here = _paste(shape, tmpl, int(round(st.pos[0])), int(round(st.pos[1])))
+            return here & (prob > st.threshold)
+        by, bx = self._locate(cv2, prob, st)
+        if (_paste(shape, tmpl, by, bx) & colour).sum() < max(2.0, self.min_found * tmpl.sum()):
+            st.lost += 1  # hidden or gone: look wider next frame
+            st.vel = np.zeros(2)
+            return _paste(shape, tmpl, int(round(st.pos[0])), int(round(st.pos[1]))) & colour
+        new = np.array([by, bx], dtype=np.float64)
+        st.vel = self.damping * (new - st.pos) + (1.0 - self.damping) * st.vel
+        st.pos, st.lost = new, 0
+        area = int(tmpl.sum())
+        if area < self.grow_below:
+            grow = cv2.dilate(tmpl.astype(np.uint8), np.ones((3, 3), np.uint8)) > 0
+            region = _paste(shape, np.pad(grow, 1), by - 1, bx - 1)
+        else:
+            region = _paste(shape, tmpl, by, bx)
+        visible = region & (prob > st.threshold)
+        if self.grabcut and area < self.grabcut_below and visible.sum() >= 4:
+            visible = refine_grabcut(cv2, img, visible, prob, iterations=self.grabcut)
+        return visible
+
+
+def refine_grabcut(
+    cv2: Any,
+    img: NDArray[np.uint8],
+    visible: NDArray[np.bool_],
+    prob: NDArray[np.float32],
+    *,
+    iterations: int,
+) -> NDArray[np.bool_]:
+    """GrabCut around a small object's mask (H, W); the mask itself if it leaks or vanishes.
+
+    Probable foreground: ``visible``; certain foreground: its pixels of posterior > 0.9;
+    probable background: a 6-px ring; background beyond. The result is kept within 2 px of
+    ``visible`` and between 0.6 and 1.6 times its area.
+    """
+    k = np.ones((3, 3), np.uint8)
+    v8 = visible.astype(np.uint8)
+    near = cv2.dilate(v8, k, iterations=2) > 0
+    ring = cv2.dilate(v8, k, iterations=6) > 0
+    ys, xs = np.nonzero(ring)
+    y0, y1, x0, x1 = ys.min(), ys.max() + 1, xs.min(), xs.max() + 1
+    gc = np.full((y1 - y0, x1 - x0), cv2.GC_BGD, np.uint8)
+    gc[ring[y0:y1, x0:x1]] = cv2.GC_PR_BGD
+    gc[visible[y0:y1, x0:x1]] = cv2.GC_PR_FGD
+    gc[(visible & (prob > 0.9))[y0:y1, x0:x1]] = cv2.GC_FGD
+    bgd, fgd = np.zeros((1, 65)), np.zeros((1, 65))
+    cv2.setRNGSeed(0)  # GrabCut's k-means draws from OpenCV's global RNG: deterministic
+    try:
+        cv2.grabCut(np.ascontiguousarray(img[y0:y1, x0:x1]), gc, None, bgd, fgd, iterations,
+                    cv2.GC_INIT_WITH_MASK)  # fmt: skip
+    except cv2.error:  # degenerate window (one colour): keep the mask
+        return visible
+    fg = np.zeros_like(visible)
+    fg[y0:y1, x0:x1] = (gc == cv2.GC_FGD) | (gc == cv2.GC_PR_FGD)
+    fg &= near
+    a, b = int(fg.sum()), int(visible.sum())
+    return fg if 0.6 * b <= a <= 1.6 * b else visible
