@@ -38,10 +38,12 @@ from rrs._topp import (  # noqa: E402
 )
 from rrs.actions import ee_delta_actions, joint_absolute_actions  # noqa: E402
 from rrs.hermite import HermiteCurve, hermite_approach  # noqa: E402
+from rrs.ik import solve_ik  # noqa: E402
 from rrs.joint_approach import joint_approach  # noqa: E402
 from rrs.junction import select_junction  # noqa: E402
 from rrs.orientation import slerp  # noqa: E402
 from rrs.retarget import reference_speed, retarget_ee  # noqa: E402
+from rrs.retarget_joint import retarget_joint  # noqa: E402
 from rrs.retarget_types import ApproachState, Reference, RetargetConfig  # noqa: E402
 from rrs.robot import PANDA_HOME, RobotModel  # noqa: E402
 from rrs.timing import (  # noqa: E402
@@ -242,6 +244,26 @@ def main() -> None:
         statuses[r.status.value] += 1
     print(f"with limits from the reference's 99th percentile: {statuses.get('ok', 0)}/"
           f"{len(x0s)} OK; statuses: {dict(sorted(statuses.items()))}")  # fmt: skip
+    # joint-absolute end to end: what rrs augment runs per candidate (command poses, IK seeded
+    # at the current joints ending on a_{k*-1}, clamped joint TOPP-RA, runners-up junctions)
+    lim = JointLimitsVA(robot.limits.velocity, robot.limits.acceleration)
+    jcfg = RetargetConfig(joint_limits=lim)
+    states = []
+    for x in x0s[:nj]:
+        ik = solve_ik(robot, x, ref.quats[0], ref.joints[0])  # type: ignore[index]
+        states.append(ApproachState(x, ref.quats[0], -1.0, joints=ik.q))
+    c0 = _clock()
+    jacts = joint_absolute_actions(ref.joints, -1.0)  # type: ignore[arg-type]
+    jref = Reference(ref.positions, ref.quats, np.vstack([jacts, np.append(jacts[-1, :-1], 1.0)]),
+                     FPS, ref.interaction_index, joints=ref.joints)  # fmt: skip
+    jres = [retarget_joint(jref, st, robot, config=jcfg) for st in states]
+    dt = _clock() - c0
+    jstat: dict[str, int] = defaultdict(int)
+    for r in jres:
+        jstat[r.status.value] += 1
+    print(f"retarget_joint end to end: {len(states) / dt:.0f} /s per core "
+          f"({1e3 * dt / len(states):.1f} ms each); "
+          f"statuses: {dict(sorted(jstat.items()))}")  # fmt: skip
 
 
 if __name__ == "__main__":

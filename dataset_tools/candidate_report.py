@@ -42,6 +42,9 @@ class StageReason(enum.Enum):
     SATURATED = "saturated"
     OUTSIDE_WORKSPACE = "outside_workspace"
     SLOTS_FULL = "slots_full"
+    JOINT_LIMITS = "joint_limits_exceeded"
+    IK_RESIDUAL = "ik_residual"
+    MISSES_REFERENCE = "misses_reference"
 
 
 #: Trajectory check name -> the rejection it causes.
@@ -51,6 +54,10 @@ CHECK_REASONS: dict[str, str] = {
     "saturation": StageReason.SATURATED.value,
     "workspace": StageReason.OUTSIDE_WORKSPACE.value,
     "min_distance": "too_close",
+    "joint_limits": StageReason.JOINT_LIMITS.value,
+    "joint_continuity": StageReason.JUNCTION_DISCONTINUITY.value,
+    "ik_residual": StageReason.IK_RESIDUAL.value,
+    "reaches": StageReason.MISSES_REFERENCE.value,
 }
 
 

@@ -12,6 +12,7 @@ index. No admissible index is a status with a reason, never a silent fallback.
 
 from __future__ import annotations
 
+import dataclasses
 import enum
 from dataclasses import dataclass
 
@@ -140,3 +141,31 @@ def select_junction(
     ks = int(np.argmax(np.where(admissible, scores, -np.inf)))
     return JunctionResult(JunctionStatus.OK, "", ks, float(scores[ks]), r[ks].copy(),
                           t[ks].copy(), scores, admissible)  # fmt: skip
+
+
+def ranked_junctions(
+    result: JunctionResult, reference: NDArray[np.float64], count: int
+) -> list[JunctionResult]:
+    """The ``count`` best admissible junctions of a selection, best (k*) first.
+
+    The runners-up are the next admissible k by S_k; a retarget tries them in order when
+    the approach to a better one cannot be timed under the limits, so k* is the best
+    admissible point whose approach is also feasible.
+
+    Args:
+        result: The selection of :func:`select_junction` on ``reference``.
+        reference: The reference positions it was made on, shape (M, 3), m.
+        count: How many to return at most (>= 1).
+    """
+    if not result.ok:
+        return [result]
+    order = np.argsort(-np.where(result.admissible, result.scores, -np.inf), kind="stable")
+    ks = [int(k) for k in order[: max(1, count)] if result.admissible[k]]
+    r = np.asarray(reference, dtype=float)
+    t = reference_tangents(r)
+    return [
+        dataclasses.replace(
+            result, index=k, score=float(result.scores[k]), point=r[k].copy(), tangent=t[k].copy()
+        )
+        for k in ks
+    ]

@@ -5,24 +5,31 @@
    waypoints; the geometric path of Eq. 10 is ``[C(u_0..u_N), r_{k*+1}, ..., r_{M-1}]``;
 3. TOPP-RA timing of the exact approach curve at the reference's fps (the N + 1
    waypoints are the geometric path of Eq. 10, not the timing's input), start speed the current
-   velocity along the approach, end speed the reference's speed at k*;
+   velocity along the approach, end speed the reference's speed at k*; when that cannot be
+   timed under the limits, the next admissible junctions by S_k are tried
+   (``config.junction_tries``), so k* is the best admissible point with a feasible approach;
 4. orientation slerped from the current one to the reference's at k*, by the curve
    parameter u of each timed sample; gripper held at the current command;
 5. approach actions from the timed samples, then the reference's recorded actions
-   ``a_{k*}..a_{M-1}`` unchanged. Positions/orientations follow the same frames.
+   ``a_{k*}..a_{M-1}`` unchanged, except the gripper channel while the hand holds an object
+   (:mod:`rrs.gripper_hold`: never a release before the label set's own interaction).
+   Positions/orientations follow the same frames.
 
 Joint-absolute retargeting is :func:`rrs.retarget_joint.retarget_joint`.
 """
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 from numpy.typing import NDArray
 
 from rrs.actions import ActionSpaceLike, ee_delta_actions
 from rrs.errors import ConfigError
+from rrs.gripper_hold import hold_gripper
 from rrs.hermite import HermiteCurve, LineCurve, hermite_approach, linear_approach
-from rrs.junction import JunctionResult, select_junction
+from rrs.junction import JunctionResult, ranked_junctions, select_junction
 from rrs.limits import cartesian_limits_from_demos
 from rrs.orientation import slerp
 from rrs.retarget_types import (
@@ -34,9 +41,15 @@ from rrs.retarget_types import (
     RetargetResult,
     RetargetStatus,
 )
-from rrs.timing import time_cartesian_curve
+from rrs.timing import CartesianLimits, time_cartesian_curve
 
-__all__ = ["approach_curve", "approach_geometry", "reference_speed", "retarget_ee"]
+__all__ = [
+    "approach_curve",
+    "approach_geometry",
+    "reference_speed",
+    "retarget_ee",
+    "reused_actions",
+]
 
 
 def reference_speed(positions: NDArray[np.float64], k: int, fps: float) -> float:
@@ -58,11 +71,34 @@ def approach_geometry(
     )
     if not junction.ok:
         return junction, None
+    return junction, approach_waypoints(state, junction, config)
+
+
+def approach_waypoints(
+    state: ApproachState, junction: JunctionResult, config: RetargetConfig
+) -> NDArray[np.float64]:
+    """The approach waypoints C(u_i) (N + 1, 3) to an OK junction."""
     if config.method is ApproachMethod.RRS:
-        pts = hermite_approach(state.position, junction.point, junction.tangent, config.n_steps)
-    else:
-        pts = linear_approach(state.position, junction.point, config.n_steps)
-    return junction, pts
+        return hermite_approach(state.position, junction.point, junction.tangent, config.n_steps)
+    return linear_approach(state.position, junction.point, config.n_steps)
+
+
+def reused_actions(
+    approach: NDArray[np.float64], reference: Reference, state: ApproachState, k: int
+) -> NDArray[np.float64]:
+    """Approach actions (T, A), then the reference's a_{k*}..a_{M-1}, gripper reconciled.
+
+    While the hand holds an object, the gripper channel keeps the held command until the
+    reference's interaction (:func:`rrs.gripper_hold.hold_gripper`).
+    """
+    actions = np.vstack([approach, reference.actions[k:]])
+    return hold_gripper(
+        actions,
+        holding=state.holding,
+        held_command=state.gripper,
+        action_type=reference.action_type,
+        interaction_step=len(approach) + reference.interaction_index - k,
+    ).actions
 
 
 def _start_speed(state: ApproachState, waypoints: NDArray[np.float64]) -> float:
@@ -112,6 +148,30 @@ def retarget_ee(
     limits = config.limits or cartesian_limits_from_demos(
         [reference.positions], reference.fps, percentile=config.percentile
     )
+    failed: list[RetargetResult] = []
+    tries = ranked_junctions(junction, reference.positions, config.junction_tries)
+    for cand in tries:
+        res = _retarget_at(reference, state, cand, limits, space, config)
+        if res.status is not RetargetStatus.TIMING_FAILED:
+            return res
+        failed.append(res)
+    first = failed[0]  # k*'s failure is the one reported
+    if len(tries) > 1:
+        why = f"{first.reason} (and at the {len(tries) - 1} next-best junctions)"
+        return dataclasses.replace(first, reason=why)
+    return first
+
+
+def _retarget_at(
+    reference: Reference,
+    state: ApproachState,
+    junction: JunctionResult,
+    limits: CartesianLimits,
+    space: ActionSpaceLike,
+    config: RetargetConfig,
+) -> RetargetResult:
+    """The retarget through one junction (timing may fail)."""
+    pts = approach_waypoints(state, junction, config)
     k = junction.index
     timed = time_cartesian_curve(
         approach_curve(state, junction, config.method),
@@ -139,7 +199,7 @@ def retarget_ee(
         path=np.vstack([pts, reference.positions[k + 1 :]]),
         positions=np.vstack([approach, reference.positions[k + 1 :]]),
         quats=np.vstack([quats, reference.quats[k + 1 :]]),
-        actions=np.vstack([conv.actions, reference.actions[k:]]),
+        actions=reused_actions(conv.actions, reference, state, k),
         approach_steps=len(timed.times) - 1,
         saturation=conv.saturation,
     )

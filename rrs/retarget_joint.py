@@ -1,15 +1,22 @@
 """Retarget a reference interaction with joint-absolute actions.
 
 The Cartesian approach of :mod:`rrs.retarget` (junction, Hermite or line, slerped
-orientation at the waypoints) is turned into joint waypoints by IK
-(:func:`rrs.joint_approach.joint_approach`) ending on the reference's recorded joints at
-k*, timed by TOPP-RA under joint limits (end speed: the reference's joint speed at k*),
-and sampled at the reference's fps. Actions are ``(q_{k+1}, gripper)`` along the approach,
-then the reference's recorded actions from k* on, unchanged. EE poses are FK of the
-timed joints.
+orientation at the waypoints, on FK poses) is turned into joint waypoints by IK
+(:func:`rrs.joint_approach.joint_approach`) seeded at the current joints and ending on the
+reference's recorded *command* at the junction, ``a_{k*-1}`` (the joint target that took
+the reference to r_{k*}), so the next action of the chunk, the recorded ``a_{k*}``,
+continues the recorded command stream without a jump even where the commands lead the
+measured joints (a leader arm). Timed by TOPP-RA under joint limits (end speed: the
+reference's joint speed at k*) and sampled at the reference's fps. Actions are
+``(q_{k+1}, gripper)`` along the approach, then the reference's recorded actions from k*
+on, unchanged but for the gripper channel while holding (:mod:`rrs.gripper_hold`). EE
+poses are FK of the timed joints. Junction and approach are chosen on the poses the
+recorded commands reach (:func:`command_reference`).
 """
 
 from __future__ import annotations
+
+import dataclasses
 
 import numpy as np
 from numpy.typing import NDArray
@@ -18,9 +25,10 @@ from scipy.spatial.transform import Rotation
 from rrs.actions import joint_absolute_actions
 from rrs.errors import ConfigError
 from rrs.joint_approach import joint_approach
+from rrs.junction import JunctionResult, ranked_junctions
 from rrs.limits import joint_limits_from_demos
 from rrs.orientation import slerp
-from rrs.retarget import approach_geometry, reference_speed
+from rrs.retarget import approach_geometry, approach_waypoints, reference_speed, reused_actions
 from rrs.retarget_types import (
     DEFAULT_RETARGET,
     ApproachState,
@@ -46,6 +54,23 @@ def _fk_all(robot: RobotModel, joints: NDArray[np.float64]) -> tuple[NDArray[np.
     return np.asarray(pos), Rotation.from_matrix(np.asarray(rot)).as_quat()
 
 
+def command_reference(robot: RobotModel, reference: Reference) -> Reference:
+    """The reference as its commands place the EE: c_0 = FK(q_0), c_k = FK(a_{k-1}).
+
+    Junction, tangent and approach are chosen on these poses, so the approach ends where
+    the recorded command a_{k*-1} puts the EE and the recorded commands after it continue
+    the path. For an arm that tracks its commands (a_{k-1} = q_k) they are the measured
+    poses; for a leader arm they run a few frames ahead of them.
+    """
+    if reference.joints is None:
+        raise ConfigError("joint-absolute retargeting needs reference.joints")
+    q_cmd = np.vstack([reference.joints[:1], reference.actions[:-1, : robot.nq]])
+    pos, quats = _fk_all(robot, q_cmd)
+    flip = np.sum(quats * reference.quats, axis=1) < 0  # keep the recorded hemisphere
+    quats[flip] *= -1.0
+    return dataclasses.replace(reference, positions=pos, quats=quats, joints=q_cmd)
+
+
 def retarget_joint(
     reference: Reference,
     state: ApproachState,
@@ -61,37 +86,73 @@ def retarget_joint(
         robot: The arm whose joints the actions command.
         config: Options; joint limits default to the 99th percentile of the reference's
             joint speeds (floored at 10 % and capped at the robot's limits).
+
+    Returns:
+        The result; ``joints`` holds the approach's joint samples then the reference's
+        recorded joints after k*; a failure is a status with a reason (``ik_failed``: the
+        arm cannot follow the approach).
     """
     if reference.joints is None or state.joints is None:
         raise ConfigError("joint-absolute retargeting needs reference.joints and state.joints")
     n = robot.nq
     if reference.joints.shape[1] != n or reference.actions.shape[1] != n + 1:
         raise ConfigError(f"reference joints (M, {n}) and actions (M, {n + 1}) expected")
+    measured = reference
+    reference = command_reference(robot, measured)
+    q_cmd = np.asarray(reference.joints, dtype=np.float64)
     junction, pts = approach_geometry(reference, state, config)
     if pts is None:
         return RetargetResult.failed(
             RetargetStatus.NO_JUNCTION, junction.reason, junction, method=config.method
         )
-    k = junction.index
-    quats_wp = slerp(state.quat, reference.quats[k], np.linspace(0.0, 1.0, len(pts), dtype=float))
-    ja = joint_approach(robot, pts, quats_wp, state.joints, reference.joints[k], config=config.ik)
-    if not ja.converged or ja.max_step > config.max_joint_step:
-        why = (f"IK along the approach: converged {int(ja.ik.converged.sum())}/"
-               f"{len(ja.ik.converged)}, worst {ja.ik.position_error.max():.2e} m, "
-               f"largest joint step {ja.max_step:.3f} rad")  # fmt: skip
-        return RetargetResult.failed(RetargetStatus.IK_FAILED, why, junction, None, config.method)
     robot_lim = JointLimitsVA(robot.limits.velocity, robot.limits.acceleration)
     limits = config.joint_limits or joint_limits_from_demos(
-        [reference.joints], reference.fps, robot=robot_lim, percentile=config.percentile
+        [q_cmd], reference.fps, robot=robot_lim, percentile=config.percentile
     )
-    timed = time_joint_path(
-        ja.joints,
-        limits=limits,
-        fps=reference.fps,
-        start_speed=_start_speed(state.joint_velocity, ja.joints),
-        end_speed=reference_speed(reference.joints, k, reference.fps),
-        config=config.timing,
-    )
+    failed: list[RetargetResult] = []
+    tries = ranked_junctions(junction, reference.positions, config.junction_tries)
+    for cand in tries:
+        res = _retarget_at(measured, reference, state, robot, cand, limits, config)
+        if res.ok:
+            return res
+        failed.append(res)
+    first = failed[0]  # k*'s failure is the one reported
+    if len(tries) > 1:
+        why = f"{first.reason} (and at the {len(tries) - 1} next-best junctions)"
+        return dataclasses.replace(first, reason=why)
+    return first
+
+
+def _retarget_at(
+    measured: Reference,
+    reference: Reference,
+    state: ApproachState,
+    robot: RobotModel,
+    junction: JunctionResult,
+    limits: JointLimitsVA,
+    config: RetargetConfig,
+) -> RetargetResult:
+    """The joint retarget through one junction (IK or timing may fail)."""
+    q_cmd = np.asarray(reference.joints, dtype=np.float64)
+    pts = approach_waypoints(state, junction, config)
+    k = junction.index
+    quats_wp = slerp(state.quat, reference.quats[k], np.linspace(0.0, 1.0, len(pts), dtype=float))
+    q_end = q_cmd[k]  # = a_{k*-1}, the recorded command that reached the junction
+    ja = joint_approach(robot, pts, quats_wp, np.asarray(state.joints), q_end, config=config.ik)
+    if not ja.converged or ja.max_step > config.max_joint_step:
+        why = (f"the arm cannot follow the approach: IK converged "
+               f"{int(ja.ik.converged.sum())}/{len(ja.ik.converged)}, worst "
+               f"{ja.ik.position_error.max():.2e} m / {ja.ik.rotation_error.max():.2e} rad, "
+               f"largest joint step {ja.max_step:.3f} rad")  # fmt: skip
+        return RetargetResult.failed(RetargetStatus.IK_FAILED, why, junction, None, config.method)
+    v0, v1 = _start_speed(state.joint_velocity, ja.joints), reference_speed(q_cmd, k, reference.fps)
+    # leave along the recorded commands (no kink in joint space); when that end cannot be
+    # timed, the free spline end, whose join the checks then judge
+    for end in (q_cmd[k + 1] - q_cmd[k - 1], None):
+        timed = time_joint_path(ja.joints, limits=limits, fps=reference.fps, start_speed=v0,
+                                end_speed=v1, config=config.timing, end_tangent=end)  # fmt: skip
+        if timed.ok:
+            break
     if not timed.ok:
         return RetargetResult.failed(
             RetargetStatus.TIMING_FAILED, timed.reason, junction, timed, config.method
@@ -105,9 +166,9 @@ def retarget_joint(
         timing=timed,
         method=config.method,
         path=np.vstack([pts, reference.positions[k + 1 :]]),
-        positions=np.vstack([pos, reference.positions[k + 1 :]]),
-        quats=np.vstack([quats, reference.quats[k + 1 :]]),
-        actions=np.vstack([actions, reference.actions[k:]]),
+        positions=np.vstack([pos, measured.positions[k + 1 :]]),
+        quats=np.vstack([quats, measured.quats[k + 1 :]]),
+        actions=reused_actions(actions, reference, state, k),
         approach_steps=len(timed.times) - 1,
-        joints=np.vstack([timed.positions, reference.joints[k + 1 :]]),
+        joints=np.vstack([timed.positions, np.asarray(measured.joints)[k + 1 :]]),
     )

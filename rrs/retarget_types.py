@@ -42,6 +42,8 @@ class Reference:
         fps: Sampling rate, Hz.
         interaction_index: Index of the interaction frame within the reference.
         joints: Recorded joints, shape (M, n), rad (needed for joint-absolute).
+        action_type: The subtask's action type (``"release"`` decides how the gripper is
+            reconciled while holding, :mod:`rrs.gripper_hold`); "" when unknown.
     """
 
     positions: NDArray[np.float64]
@@ -50,6 +52,7 @@ class Reference:
     fps: float
     interaction_index: int
     joints: NDArray[np.float64] | None = None
+    action_type: str = ""
 
     def __post_init__(self) -> None:
         m = len(self.positions)
@@ -75,6 +78,8 @@ class ApproachState:
             start is the start speed).
         joints: Joints, shape (n,), rad (needed for joint-absolute).
         joint_velocity: Joint velocity, shape (n,), rad/s.
+        holding: Whether the hand holds an object (then ``gripper`` is the closed command
+            and the reused reference never releases before its interaction).
     """
 
     position: NDArray[np.float64]
@@ -83,6 +88,7 @@ class ApproachState:
     velocity: NDArray[np.float64] = field(default_factory=lambda: np.zeros(3))
     joints: NDArray[np.float64] | None = None
     joint_velocity: NDArray[np.float64] | None = None
+    holding: bool = False
 
 
 @dataclass(frozen=True)
@@ -100,6 +106,8 @@ class RetargetConfig:
         timing: TOPP-RA grid and dense-check options.
         ik: IK options (joint-absolute).
         max_joint_step: Largest joint change between approach waypoints, rad.
+        junction_tries: How many admissible junctions, best S_k first, are tried when the
+            approach to a better one cannot be timed under the limits (1: k* only).
     """
 
     d_max: float = 0.3
@@ -112,6 +120,7 @@ class RetargetConfig:
     timing: TimingConfig = TimingConfig()
     ik: IKConfig = IKConfig()
     max_joint_step: float = 0.5
+    junction_tries: int = 3
 
 
 #: The default options (RRS approach).

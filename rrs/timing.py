@@ -165,14 +165,21 @@ def _check_speeds(fps: float, v0: float, v1: float) -> None:
 
 def _time_spline(w: NDArray[np.float64], vlim: NDArray[np.float64], alim: NDArray[np.float64],
                  cartesian: bool, fps: float, v0: float, v1: float,
-                 config: TimingConfig) -> TimedPath:  # fmt: skip
+                 config: TimingConfig,
+                 end_tangent: NDArray[np.float64] | None = None) -> TimedPath:  # fmt: skip
     _check_speeds(fps, v0, v1)
     ss, idx = chord_parameter(w)
     ws = np.interp(np.arange(len(w)), idx, ss)
     if len(ss) < 2:
         why = "fewer than 2 distinct waypoints"
         return _fail(TimingStatus.DEGENERATE_PATH, why, w.shape[1], ws)
-    path = require("toppra").SplineInterpolator(ss, w[idx])
+    bc: Any = "not-a-knot"
+    if end_tangent is not None:  # clamp dq/ds at the end: the unit direction it must leave in
+        u = np.asarray(end_tangent, dtype=float)
+        norm = float(np.linalg.norm(u))
+        if norm > 1e-12 and len(ss) > 2:
+            bc = ("not-a-knot", (1, u / norm))
+    path = require("toppra").SplineInterpolator(ss, w[idx], bc_type=bc)
     return _time_geometric(path, float(ss[-1]), ws, w[0], w[-1], vlim, alim, cartesian, fps,
                            v0, v1, config)  # fmt: skip
 
@@ -252,6 +259,7 @@ def time_joint_path(
     start_speed: float = 0.0,
     end_speed: float = 0.0,
     config: TimingConfig = TimingConfig(),
+    end_tangent: NDArray[np.float64] | None = None,
 ) -> TimedPath:
     """Time a joint-space path under per-joint velocity and acceleration limits.
 
@@ -262,11 +270,13 @@ def time_joint_path(
         start_speed: Joint-velocity norm at the first waypoint, rad/s, along the path.
         end_speed: Joint-velocity norm at the last waypoint, rad/s, along the path.
         config: Grid, check and resolve options.
+        end_tangent: Joint-space direction (n,) the path must end in (None: free), e.g.
+            the direction the reference continues in, so the joined motion has no kink.
     """
     vlim = np.asarray(limits.velocity, dtype=float)
     w = _check_waypoints(waypoints, len(vlim))
     alim = np.asarray(limits.acceleration, dtype=float)
-    return _time_spline(w, vlim, alim, False, fps, start_speed, end_speed, config)
+    return _time_spline(w, vlim, alim, False, fps, start_speed, end_speed, config, end_tangent)
 
 
 def time_cartesian_curve(

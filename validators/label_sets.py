@@ -10,7 +10,11 @@ actions, the junction). Checks:
   completion edge, a release never to the current place target, the interaction point
   >= 3 cm from the EE;
 - ``label_sets.chunks``: the stored chunk is the approach actions followed by the recorded
-  actions from the junction on (the first H, padded);
+  actions from the junction on (the first H, padded), the gripper held closed while the
+  hand holds an object (:func:`validators.gripper.held_actions`);
+- ``label_sets.gripper``: gripper consistency over the whole chunk
+  (:func:`validators.gripper.gripper_failure`): never a release before the label set's
+  own interaction while the hand holds an object;
 - ``trajectory.*``: :func:`validators.trajectory.check_trajectory` on each.
 """
 
@@ -25,6 +29,7 @@ from numpy.typing import NDArray
 
 from dataset_tools import schema
 from dataset_tools.rain_meta import Subtask
+from validators.gripper import GripperRange, gripper_failure, held_actions
 from validators.loading import DatasetView
 from validators.report import CheckResult, tally
 from validators.trajectory import CHECKS, LabelSetTrajectory, TrajectoryTolerances, check_trajectory
@@ -50,6 +55,11 @@ class LabelSetRef:
     def label(self) -> str:
         """Its address, for messages."""
         return f"episode {self.episode} frame {self.frame} slot {self.slot}"
+
+    @property
+    def interaction_step(self) -> int:
+        """Index of the reference's interaction in the label set's trajectory."""
+        return len(self.approach) + self.reference.interaction_frame - self.junction_frame
 
 
 def label_sets(view: DatasetView) -> Iterator[LabelSetRef]:
@@ -148,13 +158,59 @@ def check_rules(view: DatasetView, sets: list[LabelSetRef], rules: dict[str, Any
     return tally("label_sets.rules", bad, len(sets), what="label sets")
 
 
+def gripper_column(view: DatasetView) -> int:
+    """The gripper's column in ``action``: last for EE-delta, by name for joint-absolute."""
+    if view.meta.action_space.kind != "joint_absolute":
+        return -1
+    names = view.info["features"][schema.ACTION].get("names")
+    if isinstance(names, dict):
+        names = next(iter(names.values()), None)
+    want = str(view.meta.robot.get("gripper_feature", ""))
+    names = [str(n) for n in names or []]
+    return names.index(want) if want in names else -1
+
+
+def commanded_actions(view: DatasetView, s: LabelSetRef) -> NDArray[np.float64]:
+    """Everything the label set commands: approach, then the reused reference, gripper held."""
+    c = view.columns
+    rows = view.episode_rows(s.episode)
+    recorded = c[schema.ACTION][rows][s.junction_frame : s.reference.end + 1]
+    return held_actions(
+        s.approach,
+        recorded.astype(np.float64),
+        holding=int(c[schema.HAND_STATE][s.row]) == 1,
+        closed=float(view.meta.action_space.gripper_closed),
+        release=s.reference.action_type == "release",
+        interaction_step=s.interaction_step,
+        column=gripper_column(view),
+    )
+
+
+def check_gripper(view: DatasetView, sets: list[LabelSetRef]) -> CheckResult:
+    """Gripper consistency over every stored chunk (see :mod:`validators.gripper`)."""
+    c, space = view.columns, view.meta.action_space
+    grip = GripperRange(open=float(space.gripper_open), closed=float(space.gripper_closed))
+    bad, col = [], gripper_column(view)
+    for s in sets:
+        msg = gripper_failure(
+            c[schema.RRS_CHUNK][s.row, s.slot],
+            approach_steps=len(s.approach),
+            holding=int(c[schema.HAND_STATE][s.row]) == 1,
+            release=s.reference.action_type == "release",
+            interaction_step=s.interaction_step,
+            grip=grip,
+            column=col,
+        )
+        if msg:
+            bad.append(f"{s.label}: {msg}")
+    return tally("label_sets.gripper", bad, len(sets), what="label sets")
+
+
 def check_chunks(view: DatasetView, sets: list[LabelSetRef]) -> CheckResult:
-    """Chunks = approach actions, then the recorded actions from the junction."""
+    """Chunks = approach actions, then the recorded actions from the junction (gripper held)."""
     c, bad = view.columns, []
     for s in sets:
-        rows = view.episode_rows(s.episode)
-        recorded = c[schema.ACTION][rows][s.junction_frame : s.reference.end + 1]
-        chunk, pad = expected_chunk(np.vstack([s.approach, recorded]), c[schema.RRS_CHUNK].shape[2])
+        chunk, pad = expected_chunk(commanded_actions(view, s), c[schema.RRS_CHUNK].shape[2])
         err = float(np.max(np.abs(chunk - c[schema.RRS_CHUNK][s.row, s.slot]), initial=0.0))
         if err > 1e-6 or np.any(pad != c[schema.RRS_CHUNK_PAD][s.row, s.slot]):
             bad.append(f"{s.label}: chunk differs by {err:.2e}")

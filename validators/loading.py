@@ -64,7 +64,7 @@ class DatasetView:
 
 
 def _numeric_keys(info: dict[str, Any]) -> list[str]:
-    keep = {"episode_index", "frame_index", schema.ACTION}
+    keep = {"episode_index", "frame_index", schema.ACTION, schema.STATE}
     return [
         k
         for k, f in info["features"].items()

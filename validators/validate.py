@@ -25,9 +25,11 @@ from validators.input_checks import check_inputs
 from validators.label_sets import (
     LabelSetRef,
     check_chunks,
+    check_gripper,
     check_report,
     check_rules,
     check_trajectories,
+    commanded_actions,
     label_sets,
 )
 from validators.labels import check_labels
@@ -155,12 +157,10 @@ def run_replay(
     outcomes come back in sample order, so the report is the same for any engine.
     """
     states = read_columns(view.root, [schema.SIM_STATE], [])[schema.SIM_STATE]
-    actions = view.columns[schema.ACTION]
     items = []
-    for s in sample:
-        reused = actions[view.episode_rows(s.episode)][s.junction_frame : s.reference.end + 1]
+    for s in sample:  # what the label set commands: approach, reused reference, gripper held
         judge = Judge(s.reference.action_type, s.reference.target, s.held_object)
-        items.append((states[s.row], np.vstack([s.approach, reused]), judge, s.label, s.method))
+        items.append((states[s.row], commanded_actions(view, s), judge, s.label, s.method))
     space = view.meta.action_space
     jobs = [ReplayJob(view.root, space, tuple(items[i : i + block]))
             for i in range(0, len(items), block)]  # fmt: skip
@@ -239,9 +239,15 @@ def validate(cfg: ValidateConfig) -> ValidationReport:
                 check_report(view, sets),
                 check_rules(view, sets, settings["rules"]),
                 check_chunks(view, sets),
+                check_gripper(view, sets),
             ]
         )
-        report.extend(check_trajectories(view, sets, tolerances(view, cfg)))
+        if view.meta.action_space.kind == "joint_absolute":
+            from validators.joint_sets import check_joint_sets
+
+            report.extend(check_joint_sets(view, sets))
+        else:
+            report.extend(check_trajectories(view, sets, tolerances(view, cfg)))
         if cfg.replay > 0:
             report.extend([_replay_check(view, sets, cfg, report)])
     else:

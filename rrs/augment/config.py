@@ -67,6 +67,9 @@ class AugmentConfig:
         percentile: Percentile of the data-derived limits.
         workspace: Box the approach must stay in; None: the demos' EE box + margin.
         workspace_margin: Margin of the default workspace, m.
+        d_max: Junction proximity radius and score normaliser of Eq. 7, m; None: the
+            workspace scale, the diagonal of the demos' EE box (every reference point the
+            data can reach is admissible; the score still prefers near junctions).
         tangent_deg: Largest angle between the last approach step and the reference
             tangent at the junction for an RRS approach, degrees (acceptance gate).
         rules: Candidate rules (hand-state table, thresholds).
@@ -87,6 +90,7 @@ class AugmentConfig:
     percentile: float = 99.0
     workspace: Workspace | None = None
     workspace_margin: float = 0.05
+    d_max: float | None = None
     tangent_deg: float = 15.0
     rules: CandidateRules = field(default_factory=CandidateRules)
     overwrite: bool = False
@@ -102,6 +106,8 @@ class AugmentConfig:
             raise ConfigError(f"percentile={self.percentile}: must be in (0, 100]")
         if not 0 < self.tangent_deg < 90:
             raise ConfigError(f"tangent_deg={self.tangent_deg}: must be in (0, 90) degrees")
+        if self.d_max is not None and not self.d_max > 0:
+            raise ConfigError(f"d_max={self.d_max}: must be > 0 m")
         if self.workspace_margin < 0:
             raise ConfigError(f"workspace_margin={self.workspace_margin}: must be >= 0 m")
         if self.out is not None and Path(self.out).absolute() == Path(self.src).absolute():

@@ -5,7 +5,9 @@ seeded random order (``default_rng([seed, episode, t])``, so the result does not
 the worker count or the shard) until K label sets are synthesised: junction, approach,
 TOPP-RA timing, action conversion (:func:`rrs.retarget.retarget_ee`), then the stored label
 set must pass the trajectory checks of :mod:`validators.trajectory` (limits at the dataset
-rate across the junction, continuity, no saturation, workspace, 3 cm). Whatever is left when the
+rate across the junction, continuity, no saturation, workspace, 3 cm). A joint-absolute
+dataset takes :func:`rrs.augment.joint_label_set.try_joint` instead (IK, joint TOPP-RA,
+the checks of :mod:`validators.joint_trajectory`). Whatever is left when the
 slots are full is reported as ``slots_full``.
 """
 
@@ -22,6 +24,7 @@ from dataset_tools.mask_stats import object_overlaps, pixel_counts
 from rrs.augment import features as F
 from rrs.augment.frame_candidates import frame_decisions, interaction_points
 from rrs.augment.inputs import EpisodeData
+from rrs.augment.joint_label_set import joint_reference, try_joint
 from rrs.augment.label_set import LabelSet, approach_state, build_label_set, reference_of
 from rrs.augment.run_settings import AugmentSettings
 from rrs.candidate_types import CandidateDecision
@@ -69,6 +72,8 @@ def _try(
 ) -> tuple[LabelSet | None, str, str]:
     """Synthesise one candidate: (label set, "", "") or (None, reason, message)."""
     s = next(r for r in ep.subtasks if r.index == d.subtask_index)
+    if settings.joint is not None:
+        return try_joint(ep, t, s, settings, refs)
     res = retarget_ee(
         refs[s.index],
         approach_state(ep, t, settings),
@@ -95,20 +100,24 @@ def _try(
 
 def augment_episode(ep: EpisodeData, settings: AugmentSettings) -> EpisodeResult:
     """All label sets and report rows of one episode."""
-    if settings.space.kind != "ee_delta":
+    if settings.space.kind not in ("ee_delta", "joint_absolute"):
         raise ConfigError(
-            f"rrs augment supports ee_delta action spaces; this dataset's is "
-            f"{settings.space.kind!r}"
+            f"rrs augment supports ee_delta and joint_absolute action spaces; this "
+            f"dataset's is {settings.space.kind!r}"
         )
     where = f"episode {ep.episode}"
     counts = pixel_counts(ep.segmentation, where=where)
     overlaps = None
     if ep.object_masks:  # each object's own mask: a target behind the held object is seen
-        ids = {s.target_id for s in ep.subtasks} | {settings.object_id(s.held_object)
-                                                   for s in ep.subtasks if s.held_object}
+        ids = {s.target_id for s in ep.subtasks} | {
+            settings.object_id(s.held_object) for s in ep.subtasks if s.held_object
+        }
         overlaps = object_overlaps(ep.object_masks, ids, where=where)
     points = interaction_points(ep)
-    refs = {s.index: reference_of(ep, s, settings.fps) for s in ep.subtasks}
+    if settings.joint is not None:
+        refs = {s.index: joint_reference(ep, s, settings.joint, settings.fps) for s in ep.subtasks}
+    else:
+        refs = {s.index: reference_of(ep, s, settings.fps) for s in ep.subtasks}
     feats = F.augment_features(
         ep.actions.shape[1], settings.slots, chunk=settings.chunk, plan=settings.plan
     )

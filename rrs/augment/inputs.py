@@ -43,6 +43,8 @@ class EpisodeData:
         segmentation: Per view, the (T, H, W) uint8 instance-id maps.
         object_masks: Per view that stores them, the (T, H, W) uint16 per-object mask bit
             fields (``label.object_masks.<view>``); empty when the dataset has none.
+        joints: Arm joints of ``observation.state`` (T, n), URDF radians (joint-absolute
+            datasets only; None otherwise).
     """
 
     episode: int
@@ -54,6 +56,7 @@ class EpisodeData:
     subtasks: tuple[Subtask, ...]
     segmentation: tuple[NDArray[np.uint8], ...]
     object_masks: tuple[NDArray[np.uint16], ...] = ()
+    joints: NDArray[np.float64] | None = None
 
     @property
     def length(self) -> int:
@@ -87,9 +90,21 @@ def check_videos(root: Path, info: dict[str, Any]) -> None:
                     )
 
 
-def load_episodes(root: Path, meta: RainMeta, views: list[str]) -> list[EpisodeData]:
-    """Every episode's inputs, in episode order."""
+def load_episodes(
+    root: Path, meta: RainMeta, views: list[str], *, joints: Any = None
+) -> list[EpisodeData]:
+    """Every episode's inputs, in episode order.
+
+    Args:
+        root: Dataset root.
+        meta: Its ``meta/rain``.
+        views: Camera views with segmentation.
+        joints: A :class:`rrs.augment.joint_space.JointSpace` for a joint-absolute
+            dataset (the arm joints are read from ``observation.state``), else None.
+    """
     numeric = ["episode_index", schema.EE_POSE, schema.ACTION, schema.HAND_STATE, schema.SUBTASK]
+    if joints is not None:
+        numeric.append(schema.STATE)
     cols = read_columns(root, numeric, [])
     maps = [read_segmentation(root, v) for v in views]
     names = [k for k in lerobot_info(root)["features"] if k.startswith(schema.OBJECT_MASKS_PREFIX)]
@@ -120,6 +135,7 @@ def load_episodes(root: Path, meta: RainMeta, views: list[str]) -> list[EpisodeD
                 subtasks=rows,
                 segmentation=tuple(m[a:b] for m in maps),
                 object_masks=tuple(m[a:b] for m in bits),
+                joints=None if joints is None else joints.state_joints(cols[schema.STATE][a:b]),
             )
         )
     if len({e.episode for e in out}) != len(out):

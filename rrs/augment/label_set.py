@@ -3,7 +3,8 @@
 The reference is the subtask's recorded span ``start..end`` (EE poses and actions); the
 approach starts at the EE pose at t with the gripper command of the hand state. From the
 synthesised trajectory (approach samples p_0..p_T, then r_{k*+1}..r_{M-1}; actions: the
-approach's, then the recorded a_{k*}..a_{M-1}):
+approach's, then the recorded a_{k*}..a_{M-1}, their gripper channel held closed while the
+hand holds an object, :mod:`rrs.gripper_hold`):
 
 - chunk: actions 0..H-1, the last one repeated with pad flag 1 past the trajectory's end;
 - plan: the annotators' plan waypoints of frame 0 of the trajectory toward its
@@ -73,14 +74,18 @@ def reference_of(ep: EpisodeData, s: Subtask, fps: float) -> Reference:
         actions=ep.actions[span],
         fps=fps,
         interaction_index=s.interaction_frame - s.start,
+        action_type=s.action_type,
     )
 
 
 def approach_state(ep: EpisodeData, t: int, settings: AugmentSettings) -> ApproachState:
     """The EE at frame t: pose, backward-difference velocity, gripper held as it is."""
     velocity = (ep.ee[t, :3] - ep.ee[t - 1, :3]) * settings.fps if t > 0 else np.zeros(3)
-    grip = gripper_command(int(ep.hand[t]) == HandState.HOLDING, settings.space)
-    return ApproachState(position=ep.ee[t, :3], quat=ep.ee[t, 3:], gripper=grip, velocity=velocity)
+    holding = int(ep.hand[t]) == HandState.HOLDING
+    grip = gripper_command(holding, settings.space)
+    return ApproachState(
+        position=ep.ee[t, :3], quat=ep.ee[t, 3:], gripper=grip, velocity=velocity, holding=holding
+    )
 
 
 def chunk_of(actions: NDArray[np.float64], size: int) -> tuple[NDArray[np.float32], ...]:

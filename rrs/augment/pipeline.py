@@ -8,6 +8,8 @@
    in episode order;
 4. write DST (:func:`dataset_tools.label_output.write_with_labels`) with the report under
    ``meta/rain/``, or, for ``--shard I/N``, a shard directory (:mod:`rrs.augment.shards`).
+   A full run (or merge) with 0 label sets writes nothing and raises
+   :class:`~rrs.errors.EmptyOutputError` saying why in one line.
 """
 
 from __future__ import annotations
@@ -32,11 +34,12 @@ from rrs.augment import features as F
 from rrs.augment.config import AugmentConfig
 from rrs.augment.episode import EpisodeResult, augment_episode
 from rrs.augment.inputs import REQUIRED_LABELS, EpisodeData, check_videos, has_labels, load_episodes
+from rrs.augment.joint_space import joint_space_of
 from rrs.augment.report_files import augmented_meta, report_writer, settings_record
 from rrs.augment.run_settings import AugmentSettings, build_settings
 from rrs.augment.shards import Block, read_shards, source_fingerprint, write_shard
 from rrs.augment.summary import AugmentSummary
-from rrs.errors import DatasetError
+from rrs.errors import DatasetError, EmptyOutputError
 
 
 def _collect(results: Iterator[EpisodeResult], eps: list[EpisodeData]) -> Block:
@@ -80,12 +83,12 @@ def augment(cfg: AugmentConfig, *, merge: list[Path] | None = None) -> AugmentSu
     views = segmentation_views(info["features"])
     if not views:
         raise DatasetError(
-            f"{src}: no label.segmentation.<view> feature; the candidate "
-            "rules need target masks"
+            f"{src}: no label.segmentation.<view> feature; the candidate rules need target masks"
         )
     check_videos(src, info)
-    episodes = load_episodes(src, meta, views)
-    settings = build_settings(cfg, meta, episodes, float(info["fps"]))
+    joint = joint_space_of(info, meta.robot) if meta.action_space.kind == "joint_absolute" else None
+    episodes = load_episodes(src, meta, views, joints=joint)
+    settings = build_settings(cfg, meta, episodes, float(info["fps"]), joint)
     record = settings_record(cfg, settings)
     summary.seconds["load"] = time.perf_counter() - t1
     t2 = time.perf_counter()
@@ -104,6 +107,9 @@ def augment(cfg: AugmentConfig, *, merge: list[Path] | None = None) -> AugmentSu
     _check_finite(block, chosen)
     valid = block.labels[F.VALID]
     summary.count(block.rows, len(valid), int((valid.sum(axis=1) > 0).sum()))
+    if summary.accepted == 0 and (cfg.shard is None or merge is not None):
+        unnamed = all(s.target_id <= 0 for e in episodes for s in e.subtasks)
+        raise EmptyOutputError(f"0 label sets written: {summary.empty_reason(unnamed=unnamed)}")
     t3 = time.perf_counter()
     if cfg.shard is not None and merge is None:
         write_shard(

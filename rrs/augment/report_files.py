@@ -39,7 +39,7 @@ def settings_record(cfg: AugmentConfig, s: AugmentSettings) -> dict[str, Any]:
     if lim is None:
         raise ConfigError("settings_record needs settings with the limits filled in")
     rules = s.rules
-    return {
+    record: dict[str, Any] = {
         "method": cfg.method,
         "method_code": METHOD_CODES[cfg.method],
         "K": s.slots,
@@ -61,7 +61,12 @@ def settings_record(cfg: AugmentConfig, s: AugmentSettings) -> dict[str, Any]:
             if cfg.workspace
             else f"EE box of all episodes + {cfg.workspace_margin:g} m",
         },
-        "junction": {"d_max": r.d_max, "theta_max": r.theta_max, "n_steps": r.n_steps},
+        "junction": {
+            "d_max": r.d_max,
+            "d_max_source": "explicit" if cfg.d_max else "diagonal of the EE box of all episodes",
+            "theta_max": r.theta_max,
+            "n_steps": r.n_steps,
+        },
         "checks": {
             "tangent_deg": float(np.degrees(s.checks.tangent)),
             "position": s.checks.position,
@@ -76,6 +81,18 @@ def settings_record(cfg: AugmentConfig, s: AugmentSettings) -> dict[str, Any]:
             "min_distance": rules.min_distance,
         },
     }
+    if s.joint_checks is not None:
+        jc = s.joint_checks
+        record["joint_limits"] = {
+            "velocity": [float(v) for v in jc.velocity],
+            "acceleration": [float(a) for a in jc.acceleration],
+            "source": f"velocity: the URDF; acceleration: p{cfg.percentile:g} of all episodes",
+            "units": "rad/s, rad/s^2 (URDF joints, arm order of the robot entry)",
+            "joint_gap": jc.joint_gap,
+            "ik_residual": jc.ik_residual,
+            "reach": jc.reach,
+        }
+    return record
 
 
 def augmented_meta(

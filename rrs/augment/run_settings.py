@@ -3,8 +3,10 @@
 :class:`AugmentSettings` is one picklable, frozen object, built once in the main process by
 :func:`build_settings` from the user's :class:`~rrs.augment.config.AugmentConfig` and *all*
 episodes of the source (the timing limits are a high percentile of every episode's speeds
-and accelerations: a single demo's are often too tight; the workspace is the demos' box),
-so every worker count and every shard uses the same numbers.
+and accelerations: a single demo's are often too tight; the workspace is the demos' box; the
+junction radius d_max is the workspace scale, the diagonal of that box,
+:func:`workspace_d_max`; joint-absolute datasets add the joint limits), so every worker
+count and every shard uses the same numbers.
 """
 
 from __future__ import annotations
@@ -14,15 +16,18 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
+from numpy.typing import NDArray
 
 from dataset_tools import schema
 from dataset_tools.rain_meta import ActionSpace
 from rrs.augment.config import AugmentConfig
 from rrs.augment.inputs import EpisodeData
+from rrs.augment.joint_space import JointSpace, joint_limits
 from rrs.augment.workspace import Workspace
 from rrs.candidate_types import CandidateRules
 from rrs.limits import cartesian_limits_from_demos
 from rrs.retarget_types import RETARGET_PRESETS, RetargetConfig
+from validators.joint_trajectory import JointTolerances
 from validators.trajectory import TrajectoryTolerances
 
 
@@ -44,6 +49,8 @@ class AugmentSettings:
         alpha: S_dist rate, 1/m.
         workspace: The box approaches must stay in.
         checks: Tolerances of the trajectory checks every label set must pass.
+        joint: The joint layout of a joint-absolute dataset (None: EE-delta).
+        joint_checks: Tolerances of the joint checks (joint-absolute only).
     """
 
     slots: int
@@ -59,21 +66,38 @@ class AugmentSettings:
     alpha: float
     workspace: Workspace
     checks: TrajectoryTolerances
+    joint: JointSpace | None = None
+    joint_checks: JointTolerances | None = None
 
     def object_id(self, name: str) -> int:
         """Instance id of an object name (0 when unknown or empty)."""
         return int(self.objects.get(name, 0))
 
 
+def workspace_d_max(ee: list[NDArray[np.float64]]) -> float:
+    """d_max of Eq. 7 from the data: the diagonal of the EE box of every episode, m."""
+    return Workspace.from_positions(np.concatenate(ee), 0.0).diagonal
+
+
 def build_settings(
-    cfg: AugmentConfig, meta: Any, episodes: list[EpisodeData], fps: float
+    cfg: AugmentConfig,
+    meta: Any,
+    episodes: list[EpisodeData],
+    fps: float,
+    joint: JointSpace | None = None,
 ) -> AugmentSettings:
-    """Settings from the config and every episode of the source."""
+    """Settings from the config and every episode of the source (``joint``: joint-absolute)."""
     ee = [e.ee[:, :3] for e in episodes]
     limits = cfg.limits or cartesian_limits_from_demos(ee, fps, percentile=cfg.percentile)
     workspace = cfg.workspace or Workspace.from_positions(np.concatenate(ee), cfg.workspace_margin)
     params = meta.label_params
-    retarget = dataclasses.replace(RETARGET_PRESETS[cfg.method], limits=limits)
+    d_max = cfg.d_max or workspace_d_max(ee)
+    retarget = dataclasses.replace(RETARGET_PRESETS[cfg.method], limits=limits, d_max=d_max)
+    joint_checks = None
+    if joint is not None:
+        qs = [joint.actions_to_rad(e.actions)[:, :-1] for e in episodes]  # the commands
+        va, joint_checks = joint_limits(joint, qs, fps, percentile=cfg.percentile)
+        retarget = dataclasses.replace(retarget, joint_limits=va)
     checks = TrajectoryTolerances(
         speed=limits.speed,
         acceleration=limits.acceleration,
@@ -98,4 +122,6 @@ def build_settings(
         alpha=float(params.get("alpha", 10.0)),
         workspace=workspace,
         checks=checks,
+        joint=joint,
+        joint_checks=joint_checks,
     )

@@ -30,6 +30,7 @@ class AugmentSummary:
         rejections: Rejections by reason.
         accepted_by_action_type: Label sets by action type.
         annotated: Whether the source was annotated first.
+        annotated_from: What named the subtasks then (registry, recorded table, events).
         seconds: Wall time per stage (annotate, load, augment, write, total), s.
         acceptance_rate: Label sets per rule-passing candidate.
         frames_per_s: Frames per second of the load + augment stages.
@@ -51,6 +52,7 @@ class AugmentSummary:
     rejections: dict[str, int] = field(default_factory=dict)
     accepted_by_action_type: dict[str, int] = field(default_factory=dict)
     annotated: bool = False
+    annotated_from: str = ""
     seconds: dict[str, float] = field(default_factory=dict)
     acceptance_rate: float = 0.0
     frames_per_s: float = 0.0
@@ -76,6 +78,30 @@ class AugmentSummary:
         self.frames_per_s = self.frames / sec if sec > 0 else 0.0
         self.candidates_per_s = self.candidates / sec if sec > 0 else 0.0
 
+    def empty_reason(self, *, unnamed: bool) -> str:
+        """Why no label set was written, in one line (for :class:`EmptyOutputError`).
+
+        Args:
+            unnamed: Whether every subtask target of the source is unnamed (id 0).
+        """
+        top = ", ".join(
+            f"{k} {n}"
+            for k, n in sorted(self.rejections.items(), key=lambda kv: (-kv[1], kv[0]))[:3]
+        )
+        if unnamed:
+            return (
+                "every target is unnamed (no registry, no named subtask table): give "
+                "--registry FILE, or annotate SRC with rrs annotate --registry"
+            )
+        if not self.candidates:
+            return f"no candidates in {self.frames} frames: no episode has a future subtask"
+        if not self.rule_passed:
+            return f"none of {self.candidates} candidates passed the rules ({top})"
+        return (
+            f"all {self.rule_passed} rule-passing candidates were rejected ({top}); see "
+            "--d-max, --percentile"
+        )
+
     def to_text(self) -> str:
         """A one-screen human summary."""
         s = self.seconds
@@ -87,7 +113,8 @@ class AugmentSummary:
             f"rrs augment ({self.method}, K={self.slots}, {self.workers} worker(s)"
             + (f", shard {self.shard}" if self.shard else "")
             + f"): {self.out}",
-            f"  source            : {self.src}" + (" (annotated first)" if self.annotated else ""),
+            f"  source            : {self.src}"
+            + (f" (annotated first from {self.annotated_from})" if self.annotated else ""),
             f"  episodes / frames : {self.episodes} / {self.frames}",
             f"  candidates        : {self.candidates} ({per_frame:.2f} per frame), "
             f"{self.rule_passed} passed the rules",

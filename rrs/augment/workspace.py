@@ -38,6 +38,11 @@ class Workspace:
         lo, hi = p.min(axis=0) - margin, p.max(axis=0) + margin
         return cls(tuple(map(float, lo)), tuple(map(float, hi)))  # type: ignore[arg-type]
 
+    @property
+    def diagonal(self) -> float:
+        """Length of the box's diagonal, m: the farthest apart two points in it can be."""
+        return float(np.linalg.norm(np.asarray(self.hi) - np.asarray(self.lo)))
+
     def outside(self, positions: NDArray[np.float64]) -> float:
         """Largest distance (m) by which ``positions`` (N, 3) leave the box (0: inside)."""
         p = np.asarray(positions, dtype=float)

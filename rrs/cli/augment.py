@@ -2,7 +2,8 @@
 
 ``rrs augment`` composes the two stages of the application: an unlabelled SRC is first
 annotated (:func:`annotators.annotate.annotate`, the code behind ``rrs annotate``, with
-the ``--registry`` given) into a temporary sibling of DST that is removed afterwards, and
+the ``--registry`` given, else from SRC's recorded subtask table when it names every target,
+:func:`recorded_table`) into a temporary sibling of DST that is removed afterwards, and
 that copy is augmented (:func:`annotate_then_augment`). Registered in
 :data:`rrs.cli.COMMANDS`; the stages are imported inside the functions.
 """
@@ -52,6 +53,7 @@ def cmd_augment(args: argparse.Namespace) -> Any:
         shard=ShardSpec.parse(args.shard) if args.shard else None,
         limits=limits,
         percentile=args.percentile,
+        d_max=args.d_max,
         overwrite=args.overwrite,
         progress=not args.quiet,
     )
@@ -115,11 +117,13 @@ def annotate_then_augment(
         )
     from annotators.annotate import AnnotateConfig, annotate
 
+    use_table = registry is None and recorded_table(src)
     tmp = temp_sibling(out, "annotate")  # removed by the next run if this one is killed
     t0 = time.perf_counter()
     try:
         annotate(AnnotateConfig(src=src, out=tmp, registry=registry, boxes=boxes, robot=robot,
                                 action_space=action_space, overwrite=True,
+                                subtask_source="meta" if use_table else "events",
                                 progress=cfg.progress))  # fmt: skip
         seconds = time.perf_counter() - t0
         summary = augment(dataclasses.replace(cfg, src=tmp, out=out, shard=None), merge=merge)
@@ -127,9 +131,29 @@ def annotate_then_augment(
         shutil.rmtree(tmp, ignore_errors=True)
     summary.src = str(cfg.src)
     summary.annotated = True
+    summary.annotated_from = (
+        "meta/rain/subtasks.json"
+        if use_table
+        else (f"registry {registry}" if registry else "gripper events alone")
+    )
     summary.seconds["annotate"] = seconds
     summary.seconds["total"] = summary.seconds.get("total", 0.0) + seconds
     return summary
+
+
+def recorded_table(src: Path) -> bool:
+    """Whether SRC records a subtask table with named targets (``meta/rain/subtasks.json``).
+
+    Such a table (the demo generator's ground truth, say) is what an unlabelled SRC is
+    annotated from when no ``--registry`` is given; without either, the subtasks come from
+    gripper events alone and their targets are unnamed.
+    """
+    from dataset_tools.rain_meta import has_rain_meta, read_rain_meta
+
+    if not has_rain_meta(src):
+        return False
+    rows = read_rain_meta(src).subtasks
+    return bool(rows) and all(r.target and r.target_id > 0 for r in rows)
 
 
 def register_augment(sub: Any) -> None:
@@ -176,6 +200,13 @@ def register_augment(sub: Any) -> None:
         type=float,
         default=99.0,
         help="percentile of the data-derived limits over all episodes (default 99)",
+    )
+    p.add_argument(
+        "--d-max",
+        type=float,
+        metavar="M",
+        help="junction radius of Eq. 7, m (default: the workspace scale, the diagonal of "
+        "the demos' EE box)",
     )
     p.add_argument("--registry", help="task registry for annotating an unlabelled SRC")
     p.add_argument("--boxes", help="mask seed boxes for annotating an unlabelled SRC")

@@ -31,6 +31,7 @@ def test_every_accepted_label_set_passes_the_validators(augmented: Path) -> None
     for name in (
         "label_sets.rules",
         "label_sets.chunks",
+        "label_sets.gripper",
         "label_sets.report",
         "labels.masks",
         "trajectory.limits",
@@ -84,7 +85,9 @@ def test_label_sets_follow_the_synthesised_trajectory(view: DatasetView) -> None
         ref = view.subtask(ep, rep["subtask"][i])
         assert ref is not None
         tail = actions[j : ref.end + 1][: 16 - n]
-        np.testing.assert_array_equal(chunk[n : n + len(tail)], tail)
+        np.testing.assert_array_equal(chunk[n : n + len(tail), :6], tail[:, :6])
+        if c["label.hand_state"][rows][t] == 0:  # the recorded gripper, unless holding
+            np.testing.assert_array_equal(chunk[n : n + len(tail), 6], tail[:, 6])
         goal = ee[ref.interaction_frame]
         dist = np.exp(-10.0 * np.linalg.norm(ee[t, :3] - goal[:3]))  # S_dist, alpha 10 1/m
         assert c[F.DISTANCE][rows][t, k] == pytest.approx(dist, rel=1e-5)
@@ -148,3 +151,32 @@ def test_linear_ablation_rejects_kinks_and_passes_the_validators(
     assert set(methods[valid].tolist()) == {F.METHOD_CODES["linear"]}
     rrs_sets = int((load_view(augmented).columns[F.VALID] > 0.5).sum())
     assert 0 < summary.accepted != rrs_sets
+
+
+def test_close_while_holding_never_drops_the_object(view: DatasetView) -> None:
+    """The demo's close reference was recorded with an open hand; reused while holding, the
+    gripper stays closed over the whole chunk, and a release before the interaction fails
+    the gripper check."""
+    from validators.label_sets import check_gripper, label_sets
+
+    c, closed = view.columns, view.meta.action_space.gripper_closed
+    sets = [
+        s
+        for s in label_sets(view)
+        if s.reference.action_type == "close" and c["label.hand_state"][s.row] == 1
+    ]
+    assert len(sets) >= 3, "the demo has close-while-holding label sets"
+    rows = [view.episode_rows(s.episode) for s in sets]
+    recorded = [c["action"][r][s.junction_frame, 6] for r, s in zip(rows, sets, strict=True)]
+    assert min(recorded) == view.meta.action_space.gripper_open  # what reuse would command
+    for s in sets:
+        np.testing.assert_array_equal(c[F.CHUNK][s.row, s.slot][:, 6], closed)
+    assert check_gripper(view, sets).status is CheckStatus.PASS
+    short = min(sets, key=lambda s: len(s.approach))  # the reused reference within the chunk
+    assert len(short.approach) < 15
+    c[F.CHUNK][short.row, short.slot, 15, 6] = view.meta.action_space.gripper_open
+    try:
+        res = check_gripper(view, sets)
+    finally:
+        c[F.CHUNK][short.row, short.slot, 15, 6] = closed
+    assert res.status is CheckStatus.FAIL and "chunk step 15 commands a release" in res.details

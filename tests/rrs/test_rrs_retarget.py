@@ -130,3 +130,22 @@ def test_joint_retarget_ends_on_the_recorded_joints(
     v_ref = reference_speed(ref.joints, k, ref.fps)
     assert np.linalg.norm(res.timing.velocities[-1]) == pytest.approx(v_ref, rel=1e-6)
     assert np.all(np.abs(res.timing.velocities) <= panda.limits.velocity * 1.001)
+
+
+def test_next_best_junction_when_the_best_cannot_be_timed(ee_reference: Reference) -> None:
+    """k* is the best admissible junction whose approach TOPP-RA can time (ranked by S_k)."""
+    ref = ee_reference
+    state = _state(ref, (0.1, 0.1, 0.0))
+    one = retarget_ee(ref, state, space=SPACE, config=RetargetConfig(junction_tries=1))
+    assert one.status is RetargetStatus.TIMING_FAILED and "not reachable" in one.reason
+    res = retarget_ee(ref, state, space=SPACE, config=RetargetConfig(junction_tries=10))
+    assert res.ok, res.reason
+    best, k = one.junction, res.junction.index
+    assert k != best.index and best.admissible[k]
+    assert res.junction.score < best.score  # a runner-up by Eq. 7's score
+    ranked = np.sort(best.scores[best.admissible])[::-1]
+    assert res.junction.score in ranked[:10]
+    np.testing.assert_array_equal(res.positions[res.approach_steps], ref.positions[k])
+    np.testing.assert_array_equal(res.actions[res.approach_steps :], ref.actions[k:])
+    three = retarget_ee(ref, state, space=SPACE, config=RetargetConfig(junction_tries=3))
+    assert "and at the 2 next-best junctions" in three.reason

@@ -1,0 +1,168 @@
+"""Joint-absolute datasets in ``rrs augment``: the robot, its joints' columns and units.
+
+A joint-absolute dataset records ``action`` as joint targets (the arm joints in the
+dataset's units, e.g. degrees for an SO-101 ``lerobot-record`` session, then the gripper in
+its own units). Augment needs, per episode, the arm joints of ``observation.state`` in URDF
+radians (the IK seed and the reference's joints) and a way back from the synthesised joint
+targets (rad) to the dataset's own action columns. The robot comes from ``meta/rain``'s
+``robot`` entry (:class:`rrs.robots.RobotSpec`); its joints are matched to the features'
+component names (:func:`rrs.joint_names.match_joints`), never by position.
+
+:class:`JointSpace` is frozen and picklable (it is sent to worker processes); its
+:meth:`JointSpace.model` builds the pinocchio model once per process.
+"""
+
+from __future__ import annotations
+
+import functools
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from dataset_tools import schema
+from rrs.errors import DatasetError
+from rrs.robot import RobotModel
+
+
+@dataclass(frozen=True)
+class JointSpace:
+    """How the arm's joints sit in ``observation.state`` and ``action``.
+
+    Attributes:
+        spec: The ``robot`` entry of ``meta/rain`` (JSON-ready dict of a RobotSpec).
+        state_arm: Column of each arm joint in ``observation.state`` (n,).
+        action_arm: Column of each arm joint in ``action`` (n,).
+        action_gripper: Column of the gripper in ``action``.
+        action_dim: Width A of ``action``.
+    """
+
+    spec: dict[str, Any]
+    state_arm: tuple[int, ...]
+    action_arm: tuple[int, ...]
+    action_gripper: int
+    action_dim: int
+
+    @property
+    def robot(self) -> Any:
+        """The :class:`rrs.robots.RobotSpec`."""
+        from rrs.robots import RobotSpec
+
+        return RobotSpec.from_dict(self.spec)
+
+    def model(self) -> RobotModel:
+        """The arm's kinematics (arm joints free, every other joint locked), cached."""
+        return _model(tuple(sorted((k, _hashable(v)) for k, v in self.spec.items())))
+
+    def state_joints(self, state: NDArray[Any]) -> NDArray[np.float64]:
+        """Arm joints of ``observation.state`` rows (T, S) in URDF radians (T, n)."""
+        return self.robot.arm_to_rad(np.asarray(state, np.float64)[:, list(self.state_arm)])
+
+    def actions_to_rad(self, actions: NDArray[Any]) -> NDArray[np.float64]:
+        """``action`` rows (T, A) -> (T, n + 1): arm joint targets (rad), then the gripper."""
+        a = np.asarray(actions, np.float64)
+        arm = self.robot.arm_to_rad(a[:, list(self.action_arm)])
+        return np.hstack([arm, a[:, [self.action_gripper]]])
+
+    def actions_from_rad(self, actions: NDArray[Any]) -> NDArray[np.float64]:
+        """(T, n + 1) joint targets (rad) + gripper -> ``action`` rows (T, A), dataset units."""
+        a = np.asarray(actions, np.float64)
+        out = np.zeros((len(a), self.action_dim))
+        out[:, list(self.action_arm)] = self.robot.arm_from_rad(a[:, :-1])
+        out[:, self.action_gripper] = a[:, -1]
+        return out
+
+
+def _hashable(v: Any) -> Any:
+    return tuple(v) if isinstance(v, list) else v
+
+
+@functools.lru_cache(maxsize=4)
+def _model(items: tuple[tuple[str, Any], ...]) -> RobotModel:
+    from rrs.robots import RobotSpec
+
+    spec = RobotSpec.from_dict({k: list(v) if isinstance(v, tuple) else v for k, v in items})
+    return RobotModel.from_spec(spec)
+
+
+def joint_space_of(info: dict[str, Any], robot: dict[str, Any]) -> JointSpace:
+    """The joint layout of a joint-absolute dataset.
+
+    Args:
+        info: ``meta/info.json`` (the features' component ``names``).
+        robot: ``meta/rain`` ``robot`` entry.
+
+    Raises:
+        DatasetError: No robot entry, or a joint without a component (names both sides).
+    """
+    from rrs.joint_names import match_joints
+    from rrs.robots import RobotSpec
+
+    if not robot:
+        raise DatasetError(
+            "a joint-absolute dataset needs its robot in meta/rain (annotate it with "
+            "rrs annotate --robot panda|so101|URDF)"
+        )
+    spec = RobotSpec.from_dict(robot)
+    feats = info["features"]
+    state = match_joints(spec, _names(feats.get(schema.STATE)), feature=schema.STATE)
+    action = match_joints(
+        spec, _names(feats.get(schema.ACTION)), feature=schema.ACTION, require_gripper=True
+    )
+    if action.gripper is None:
+        raise DatasetError(f"robot {spec.name!r}: action has no gripper component")
+    return JointSpace(
+        spec=spec.to_dict(),
+        state_arm=tuple(state.arm),
+        action_arm=tuple(action.arm),
+        action_gripper=int(action.gripper),
+        action_dim=int(feats[schema.ACTION]["shape"][0]),
+    )
+
+
+def _names(feature: dict[str, Any] | None) -> list[str] | None:
+    if not feature:
+        return None
+    names = feature.get("names")
+    if isinstance(names, dict):  # {"axes": [...]} in some lerobot versions
+        names = next(iter(names.values()), None)
+    return [str(n) for n in names] if names else None
+
+
+def joint_limits(
+    js: JointSpace, joints: list[NDArray[np.float64]], fps: float, *, percentile: float
+) -> tuple[Any, Any]:
+    """Joint TOPP-RA limits and the joint checks' tolerances for a run.
+
+    Velocity: the URDF's limits. Acceleration: the ``percentile`` of every episode's
+    joint accelerations (rad/s^2, per joint) of the recorded commands (the chunk continues
+    them), floored at 10 % of and capped at the robot's acceleration limits
+    (:func:`rrs.limits.joint_limits_from_demos`).
+
+    Args:
+        js: The joint layout.
+        joints: Per episode, the recorded arm commands (T, n), rad.
+        fps: Dataset rate, Hz.
+        percentile: Percentile of the data-derived accelerations.
+
+    Returns:
+        (:class:`rrs.timing.JointLimitsVA`, :class:`validators.joint_trajectory.JointTolerances`).
+    """
+    from rrs.limits import joint_limits_from_demos
+    from rrs.timing import JointLimitsVA
+    from validators.joint_trajectory import JointTolerances
+
+    model = js.model()
+    lim = model.limits
+    robot = JointLimitsVA(lim.velocity, lim.acceleration)
+    data = joint_limits_from_demos(joints, fps, robot=robot, percentile=percentile)
+    va = JointLimitsVA(np.asarray(lim.velocity, float), np.asarray(data.acceleration, float))
+    tol = JointTolerances(
+        lower=np.asarray(lim.lower, float),
+        upper=np.asarray(lim.upper, float),
+        velocity=va.velocity,
+        acceleration=va.acceleration,
+        fps=fps,
+    )
+    return va, tol
