@@ -167,8 +167,8 @@ def main() -> None:
         src = replicate(base, work / f"{base.name}_x{copies}", copies)
         engines = ["local", "ray"] if n == args.ray_size else ["local"]
         for engine in engines:
-            if stage == "annotate" and engine == "ray":
-                continue  # annotate runs in one process (its engine is not wired yet)
+            if stage != "augment" and engine == "ray":
+                continue  # annotate and the write stage run in one process
             print(measure(stage, src, work, engine, args.cap_gib), flush=True)
 
 
