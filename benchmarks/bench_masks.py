@@ -12,8 +12,9 @@ box at frame 0 (from the truth), and ``rrs annotate --boxes`` run without a regi
   (:mod:`examples.mask_eval`);
 - frames/s of the mask stage (episode frames per second, all objects of the frame tracked);
 - naming accuracy of grasp and release targets against the demo's subtask table;
-- ``--augment``: label sets per frame of ``rrs augment`` on the tracked dataset and on the
-  simulator-masked one (both annotated from gripper events, same registry-free rules);
+- ``--augment``: label sets per frame of ``rrs augment`` on the tracked dataset (no registry,
+  targets named from the masks, so no drawer-close subtask) and on the simulator-masked one
+  annotated with the ``tabletop`` registry;
 - ``--sam2-tiny``: frames/s of the SAM 2 tracker with a tiny random checkpoint (the wiring's
   cost; real weights are far slower per frame on CPU).
 """
@@ -106,7 +107,8 @@ def run(res: int, args: argparse.Namespace, tmp: Path) -> None:
     )
     if args.augment:
         sim = tmp / f"sim{res}"
-        annotate(AnnotateConfig(src=src, out=sim, progress=False))
+        # simulator masks need the registry to name targets (no tracked masks to name from)
+        annotate(AnnotateConfig(src=src, out=sim, registry="tabletop", progress=False))
         a_sim = _sets_per_frame(sim, tmp / f"sim_rrs{res}")
         a_trk = _sets_per_frame(out, tmp / f"trk_rrs{res}")
         print(
