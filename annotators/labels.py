@@ -40,7 +40,10 @@ class LabelParams:
 
     @classmethod
     def paper(cls) -> LabelParams:
-        """The RAIN paper's sizes: H = 16, N = 8; alpha 10 1/m, completion window 0.45 s (see annotators.progress)."""
+        """The RAIN paper's sizes H = 16, N = 8 and alpha 10 1/m; completion window 0.45 s.
+
+        The window is this toolkit's (see :mod:`annotators.progress`), not the paper's.
+        """
         return cls()
 
     def to_meta(self) -> dict[str, Any]:
