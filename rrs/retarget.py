@@ -21,6 +21,7 @@ Joint-absolute retargeting is :func:`rrs.retarget_joint.retarget_joint`.
 from __future__ import annotations
 
 import dataclasses
+from collections.abc import Callable
 
 import numpy as np
 from numpy.typing import NDArray
@@ -148,11 +149,35 @@ def retarget_ee(
     limits = config.limits or cartesian_limits_from_demos(
         [reference.positions], reference.fps, percentile=config.percentile
     )
-    failed: list[RetargetResult] = []
     tries = ranked_junctions(junction, reference.positions, config.junction_tries)
+    return first_retarget(
+        tries,
+        lambda cand: _retarget_at(reference, state, cand, limits, space, config),
+        retry=lambda res: res.status is RetargetStatus.TIMING_FAILED,
+    )
+
+
+def first_retarget(
+    tries: list[JunctionResult],
+    attempt: Callable[[JunctionResult], RetargetResult],
+    *,
+    retry: Callable[[RetargetResult], bool],
+) -> RetargetResult:
+    """The first of ``attempt(k)`` over the ranked junctions that ``retry`` does not reject.
+
+    Args:
+        tries: Admissible junctions, best (k*) first.
+        attempt: Retargets through one junction.
+        retry: Whether a result should make way for the next-best junction.
+
+    Returns:
+        The first accepted result; if none, k*'s failure, its reason saying how many
+        runners-up were tried too.
+    """
+    failed: list[RetargetResult] = []
     for cand in tries:
-        res = _retarget_at(reference, state, cand, limits, space, config)
-        if res.status is not RetargetStatus.TIMING_FAILED:
+        res = attempt(cand)
+        if not retry(res):
             return res
         failed.append(res)
     first = failed[0]  # k*'s failure is the one reported

@@ -28,7 +28,13 @@ from rrs.joint_approach import joint_approach
 from rrs.junction import JunctionResult, ranked_junctions
 from rrs.limits import joint_limits_from_demos
 from rrs.orientation import slerp
-from rrs.retarget import approach_geometry, approach_waypoints, reference_speed, reused_actions
+from rrs.retarget import (
+    approach_geometry,
+    approach_waypoints,
+    first_retarget,
+    reference_speed,
+    reused_actions,
+)
 from rrs.retarget_types import (
     DEFAULT_RETARGET,
     ApproachState,
@@ -109,18 +115,12 @@ def retarget_joint(
     limits = config.joint_limits or joint_limits_from_demos(
         [q_cmd], reference.fps, robot=robot_lim, percentile=config.percentile
     )
-    failed: list[RetargetResult] = []
     tries = ranked_junctions(junction, reference.positions, config.junction_tries)
-    for cand in tries:
-        res = _retarget_at(measured, reference, state, robot, cand, limits, config)
-        if res.ok:
-            return res
-        failed.append(res)
-    first = failed[0]  # k*'s failure is the one reported
-    if len(tries) > 1:
-        why = f"{first.reason} (and at the {len(tries) - 1} next-best junctions)"
-        return dataclasses.replace(first, reason=why)
-    return first
+    return first_retarget(
+        tries,
+        lambda cand: _retarget_at(measured, reference, state, robot, cand, limits, config),
+        retry=lambda res: not res.ok,
+    )
 
 
 def _retarget_at(
