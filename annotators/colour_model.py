@@ -119,7 +119,7 @@ def seed_mask(
     band &= ~inside
     if not band.any():  # the box is the whole image
         return inside
-    mask = inside
+    mask: NDArray[np.bool_] = inside
     for _ in range(rounds):
         model = ColourModel.learn(img, mask, band, bins=16, sigma=1.0)
         mask = inside & (model.probability(img) > 0.5)

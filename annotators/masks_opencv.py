@@ -165,7 +165,8 @@ class OpenCVTracker:
         self, cv2: Any, img: NDArray[np.uint8], prob: NDArray[np.float32], st: _State
     ) -> NDArray[np.bool_]:
         """The visible mask (H, W) in one frame; updates ``st``."""
-        shape = prob.shape
+        h, w = prob.shape
+        shape = (h, w)
         tmpl = st.template > 0.5
         colour = prob > 0.5
         if st.weak:  # no colour to search with (a drawer of the cabinet's wood): stay put

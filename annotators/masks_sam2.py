@@ -109,7 +109,7 @@ class Sam2Tracker:
         if not ids or len(set(ids)) != len(ids):
             raise ConfigError(f"SAM 2 needs one prompt per object id, got ids {ids}")
         t, h, w = frames.shape[:3]
-        out = {i: np.zeros((t, h, w), np.float32) for i in ids}
+        out: dict[int, NDArray[np.float32]] = {i: np.zeros((t, h, w), np.float32) for i in ids}
         with torch.inference_mode():
             for f in sorted({p.frame for p in prompts}):
                 self._session(frames, f, [p for p in prompts if p.frame == f], out)

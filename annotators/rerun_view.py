@@ -213,7 +213,7 @@ def _log_frame(log: Any, rr: Any, labels: dict[str, NDArray[Any]], t: int,
                 mask = np.where(ids == target, ids, 0) if target > 0 else np.zeros_like(ids)
                 log(f"cameras/{view}/target", rr.SegmentationImage(mask))
         calib = meta.cameras.get(view) if meta and ee is not None else None
-        if calib is not None:
+        if calib is not None and ee is not None:
             log(f"cameras/{view}/plan", rr.LineStrips2D(_strips(plan, calib, ee)))
             log(f"cameras/{view}/rrs", rr.LineStrips2D(_strips(curves or rrs_plans, calib, ee)))
     if ee is not None:

@@ -90,8 +90,10 @@ def object_overlaps(views: Sequence[NDArray[np.uint16]], ids: Iterable[int], *,
     """
     ids = sorted({int(i) for i in ids if 0 < int(i) <= OBJECT_MASK_IDS})
     frames = len(views[0]) if len(views) else 0
-    areas = {i: np.zeros(frames, np.int64) for i in ids}
-    inter = {(a, b): np.zeros(frames, np.int64) for a in ids for b in ids if a != b}
+    areas: dict[int, NDArray[np.int64]] = {i: np.zeros(frames, np.int64) for i in ids}
+    inter: dict[tuple[int, int], NDArray[np.int64]] = {
+        (a, b): np.zeros(frames, np.int64) for a in ids for b in ids if a != b
+    }
     for v, bits in enumerate(views):
         if len(bits) != frames:
             raise DatasetError(f"{where}: object masks of view {v} have {len(bits)} frames, "

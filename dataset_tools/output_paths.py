@@ -157,7 +157,8 @@ def remove_stale_siblings(out: Path) -> list[Path]:
     Returns:
         The paths removed or restored.
     """
-    parent, done = out.parent, []
+    parent = out.parent
+    done: list[Path] = []
     if not parent.is_dir():
         return done
     me = host_tag()

@@ -41,10 +41,13 @@ def first_frame_boxes(root: str | Path, *, min_pixels: int = 6) -> list[dict[str
     size = int(feats[f"observation.images.{views[0]}"]["shape"][0])
     cols = read_columns(root, ["label.sim_state", "episode_index", "frame_index"], [])
     model = mujoco.MjModel.from_xml_path(str(root / RAIN_DIR / "scene.xml"))
+    from examples.sim import TabletopSim
+
+    Sim: type[TabletopSim] = TabletopSim
     if read_rain_meta(root).robot.get("name") == "so101":
-        from examples.so101_sim import So101Sim as Sim
-    else:
-        from examples.sim import TabletopSim as Sim
+        from examples.so101_sim import So101Sim
+
+        Sim = So101Sim
     rows: list[dict[str, Any]] = []
     with Sim(model=model) as sim:
         episodes, frames = cols["episode_index"].reshape(-1), cols["frame_index"].reshape(-1)

@@ -37,7 +37,7 @@ def interrupts_as_exceptions() -> Iterator[None]:
     if threading.current_thread() is not threading.main_thread():
         yield
         return
-    previous: dict[int, Any] = {s: signal.getsignal(s) for s in SIGNALS}
+    previous: dict[signal.Signals, Any] = {s: signal.getsignal(s) for s in SIGNALS}
     try:
         for s in SIGNALS:
             signal.signal(s, _raise)
