@@ -23,7 +23,7 @@ from validators.joint_trajectory import (
 )
 from validators.label_sets import LabelSetRef
 from validators.loading import DatasetView
-from validators.report import CheckResult, tally
+from validators.report import CheckResult, tally_per_check
 
 
 def _names(view: DatasetView, key: str) -> list[str] | None:
@@ -96,21 +96,7 @@ def check_joint_sets(view: DatasetView, sets: list[LabelSetRef]) -> list[CheckRe
     """The joint checks, one result per check over all label sets."""
     reader = JointReader(view)
     tol = joint_tolerances(view, reader)
-    fails: dict[str, list[str]] = {k: [] for k in JOINT_CHECKS}
-    worst = dict.fromkeys(JOINT_CHECKS, 0.0)
-    for s in sets:
-        res = check_joint_label_set(joint_label_set(view, reader, s), tol, reader.fk)
-        for k, (fig, msg) in res.items():
-            worst[k] = max(worst[k], fig)
-            if msg:
-                fails[k].append(msg)
-    return [
-        tally(
-            f"trajectory.{k}",
-            fails[k],
-            len(sets),
-            what="label sets",
-            figures={"worst": worst[k]} if sets else None,
-        )
-        for k in JOINT_CHECKS
-    ]
+    outcomes = (
+        check_joint_label_set(joint_label_set(view, reader, s), tol, reader.fk) for s in sets
+    )
+    return tally_per_check("trajectory", outcomes, JOINT_CHECKS, what="label sets")

@@ -31,7 +31,7 @@ from dataset_tools import schema
 from dataset_tools.rain_meta import Subtask
 from validators.gripper import GripperRange, gripper_failure, held_actions
 from validators.loading import DatasetView
-from validators.report import CheckResult, tally
+from validators.report import CheckResult, tally, tally_per_check
 from validators.trajectory import CHECKS, LabelSetTrajectory, TrajectoryTolerances, check_trajectory
 
 _METHODS = {code: name for name, code in schema.APPROACH_METHOD_CODES.items()}
@@ -244,22 +244,7 @@ def check_trajectories(
     view: DatasetView, sets: list[LabelSetRef], tol: TrajectoryTolerances
 ) -> list[CheckResult]:
     """The trajectory checks, one result per check over all label sets."""
-    fails: dict[str, list[str]] = {k: [] for k in CHECKS}
-    worst = {k: np.inf if k == "min_distance" else 0.0 for k in CHECKS}
-    for s in sets:
-        for k, (fig, msg) in check_trajectory(
-            trajectory_of(view, s), tol, view.meta.action_space
-        ).items():
-            worst[k] = min(worst[k], fig) if k == "min_distance" else max(worst[k], fig)
-            if msg:
-                fails[k].append(msg)
-    return [
-        tally(
-            f"trajectory.{k}",
-            fails[k],
-            len(sets),
-            what="label sets",
-            figures={"worst": worst[k]} if sets else None,
-        )
-        for k in CHECKS
-    ]
+    outcomes = (check_trajectory(trajectory_of(view, s), tol, view.meta.action_space)
+                for s in sets)  # fmt: skip
+    return tally_per_check("trajectory", outcomes, CHECKS, what="label sets",
+                           lower_is_worse=("min_distance",))  # fmt: skip

@@ -8,8 +8,9 @@ passed (no ``FAIL``), prints a one-screen summary and converts to JSON.
 from __future__ import annotations
 
 import enum
+import math
 from collections import Counter
-from collections.abc import Iterable, Mapping
+from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -152,3 +153,39 @@ class ValidationReport:
             "replay": self.replay,
             "seconds": self.seconds,
         }
+
+
+def tally_per_check(
+    prefix: str,
+    per_item: Iterable[Mapping[str, tuple[float, str]]],
+    checks: Sequence[str],
+    *,
+    what: str,
+    lower_is_worse: Sequence[str] = (),
+) -> list[CheckResult]:
+    """One result per check from per-item ``{check: (figure, failure or "")}`` outcomes.
+
+    Args:
+        prefix: Check-name prefix, e.g. ``"trajectory"``.
+        per_item: Each item's outcomes, keyed by check name.
+        checks: The checks, in report order.
+        what: Plural noun of the items ("label sets").
+        lower_is_worse: Checks whose worst figure is the smallest (a minimum distance);
+            the others report the largest.
+
+    Returns:
+        ``tally`` of every check, with its worst figure attached when items were checked.
+    """
+    fails: dict[str, list[str]] = {k: [] for k in checks}
+    worst = {k: math.inf if k in lower_is_worse else 0.0 for k in checks}
+    n = 0
+    for outcome in per_item:
+        n += 1
+        for k, (fig, msg) in outcome.items():
+            worst[k] = min(worst[k], fig) if k in lower_is_worse else max(worst[k], fig)
+            if msg:
+                fails[k].append(msg)
+    return [
+        tally(f"{prefix}.{k}", fails[k], n, what=what, figures={"worst": worst[k]} if n else None)
+        for k in checks
+    ]
