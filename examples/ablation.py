@@ -28,7 +28,12 @@ VARIANTS: tuple[str, ...] = ("plain", "linear", "rrs")
 
 @dataclass(frozen=True)
 class AblationConfig:
-    """Options of ``rrs ablate`` (see ``rrs ablate --help``)."""
+    """Options of ``rrs ablate`` (see ``rrs ablate --help``).
+
+    ``data`` is the directory of the demo, plain, linear and rrs datasets (default
+    ``out/data``); pointing several seeds' runs at one directory makes the seeds differ in
+    training only (the datasets are made once, by the first run, with its seed).
+    """
 
     out: str
     episodes: int = 15
@@ -43,6 +48,7 @@ class AblationConfig:
     resume: bool = False
     probe: bool = True
     closed_loop: bool = True
+    data: str | None = None
 
     def __post_init__(self) -> None:
         if self.episodes < 1 or self.stage1_steps < 1 or self.stage2_steps < 1:
@@ -74,7 +80,7 @@ class AblationSummary:
 def plan_commands(cfg: AblationConfig) -> list[tuple[str, list[str]]]:
     """``(output path, rrs argv)`` of every step, in order."""
     out, s = Path(cfg.out), str(cfg.seed)
-    data, runs = out / "data", out / "runs"
+    data, runs = Path(cfg.data) if cfg.data else out / "data", out / "runs"
     demo = ["demo-data", "--out", str(data / "demo"), "--episodes", str(cfg.episodes),
             "--seed", s, "--resolution", str(cfg.resolution), "--quiet"]
     cmds = [(str(data / "demo"), demo),
@@ -139,8 +145,8 @@ def _previous(out: Path) -> dict[str, dict[str, Any]]:
 def run_ablation(cfg: AblationConfig) -> AblationSummary:
     """Run (or, with ``resume``, finish) every step and write the report."""
     out = Path(cfg.out)
-    for sub in ("data", "runs"):
-        (out / sub).mkdir(parents=True, exist_ok=True)
+    for sub in (Path(cfg.data) if cfg.data else out / "data", out / "runs"):
+        sub.mkdir(parents=True, exist_ok=True)
     t0, summary, prev = time.perf_counter(), AblationSummary(out=str(out)), _previous(out)
     for target, argv in plan_commands(cfg):
         cmd = "rrs " + shlex.join(argv)
@@ -171,7 +177,8 @@ def _report(cfg: AblationConfig, summary: AblationSummary) -> str:
     rows = sorted(result.rows(), key=lambda r: cfg.variants.index(r.variant))
     known = [c["seconds"] for c in summary.commands if c["seconds"] is not None]
     budget = (
-        f"Budget: {cfg.episodes} demo episodes at {cfg.resolution} px (seed {cfg.seed}); "
+        f"Budget: {cfg.episodes} demo episodes at {cfg.resolution} px "
+        f"({'datasets of ' + cfg.data if cfg.data else f'seed {cfg.seed}'}); "
         f"rain-tiny (random encoder), {cfg.stage1_steps} + {cfg.stage2_steps} steps per "
         f"variant, same seed; CPU: {_cpu()}, one torch thread; wall time of the steps "
         f"{sum(known) / 60:.1f} min."

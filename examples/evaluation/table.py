@@ -101,21 +101,38 @@ def read_table(path: str | Path) -> tuple[list[str], list[TableRow]]:
 def plot_table(path: str | Path, rows: Sequence[TableRow], splits: Sequence[str], *,
                title: str = "closed-loop success") -> Path:  # fmt: skip
     """Grouped bars: success (%) per split and the average, one colour per variant."""
+    series = {r.variant: [100 * r.rate(s) for s in splits] + [100 * r.average(splits)]
+              for r in rows}  # fmt: skip
+    return plot_bars(path, [*splits, "average"], series, title=title)
+
+
+def plot_bars(path: str | Path, groups: Sequence[str], series: Mapping[str, Sequence[float]], *,
+              errors: Mapping[str, Sequence[float]] | None = None,
+              title: str = "closed-loop success", ylabel: str = "success (%)") -> Path:  # fmt: skip
+    """Grouped bar chart (PNG): one bar per series in each group, optional error bars.
+
+    Args:
+        path: PNG to write.
+        groups: Group labels along x (e.g. the splits).
+        series: Values per series (e.g. per variant), one per group, in percent.
+        errors: Half-lengths of the error bars per series (e.g. one standard error).
+        title: Chart title.
+        ylabel: y-axis label.
+    """
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    groups = [*splits, "average"]
-    width = 0.8 / max(len(rows), 1)
+    width = 0.8 / max(len(series), 1)
     fig, ax = plt.subplots(figsize=(1.6 * len(groups) + 2, 3.6))
-    for k, r in enumerate(rows):
-        vals = [100 * r.rate(s) for s in splits] + [100 * r.average(splits)]
-        xs = [g + (k - (len(rows) - 1) / 2) * width for g in range(len(groups))]
-        bars = ax.bar(xs, vals, width, label=r.variant)
+    for k, (name, vals) in enumerate(series.items()):
+        xs = [g + (k - (len(series) - 1) / 2) * width for g in range(len(groups))]
+        err = None if errors is None else list(errors[name])
+        bars = ax.bar(xs, list(vals), width, label=name, yerr=err, capsize=3 if err else 0)
         ax.bar_label(bars, fmt="%.0f", fontsize=7)
-    ax.set_xticks(range(len(groups)), groups)
-    ax.set_ylabel("success (%)")
+    ax.set_xticks(range(len(groups)), list(groups))
+    ax.set_ylabel(ylabel)
     ax.set_ylim(0, 105)
     ax.set_title(title)
     ax.legend(fontsize=8)

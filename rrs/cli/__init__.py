@@ -38,6 +38,7 @@ COMMANDS: tuple[str, ...] = (
     "rrs.cli.validate:register_validate",
     "rrs.cli.evaluate:register_eval",
     "rrs.cli.evaluate:register_ablate",
+    "rrs.cli.evaluate:register_ablate_report",
     "rrs.cli.datasets:register_import_mcap",
     "rrs.cli.datasets:register_info",
     "rrs.cli.datasets:register_merge",

@@ -1,4 +1,4 @@
-"""``rrs eval`` and ``rrs ablate``: argument parsing only (imports stay light)."""
+"""``rrs eval``, ``rrs ablate``, ``rrs ablate-report``: argument parsing only (light imports)."""
 
 from __future__ import annotations
 
@@ -82,7 +82,8 @@ def cmd_ablate(args: argparse.Namespace) -> Any:
                          stage2_steps=args.stage2_steps, variants=tuple(args.variants),
                          splits=tuple(args.split), max_episodes=args.max_episodes,
                          open_loop=not args.no_open_loop, resume=args.resume,
-                         probe=not args.no_probe, closed_loop=not args.no_closed_loop)  # fmt: skip
+                         probe=not args.no_probe, closed_loop=not args.no_closed_loop,
+                         data=args.data)  # fmt: skip
     summary = run_ablation(cfg)
     print(summary.to_text())
     return summary
@@ -112,5 +113,31 @@ def register_ablate(sub: Any) -> None:
     p.add_argument(
         "--resume", action="store_true", help="skip steps whose output already exists in --out"
     )
+    p.add_argument("--data", metavar="DIR",
+                   help="datasets directory (default OUT/data); share one between seeds' runs "
+                   "to vary the training seed only")  # fmt: skip
     add_json_option(p)
     p.set_defaults(func=cmd_ablate)
+
+
+def cmd_ablate_report(args: argparse.Namespace) -> Any:
+    """``rrs ablate-report DIR... --out DIR``."""
+    from examples.evaluation.pooled import pool_ablations, pooled_markdown, write_pooled
+
+    pooled = pool_ablations(args.runs)
+    paths = write_pooled(pooled, args.out)
+    print(pooled_markdown(pooled))
+    print("wrote " + ", ".join(str(p) for p in paths.values()))
+    return pooled.to_dict()
+
+
+def register_ablate_report(sub: Any) -> None:
+    """Add ``rrs ablate-report`` to the subcommand parsers ``sub``."""
+    p = sub.add_parser(
+        "ablate-report",
+        help="pool `rrs ablate` work directories (one per seed): success mean ± standard error",
+    )
+    p.add_argument("runs", nargs="+", help="`rrs ablate --out` directories (or their eval.json)")
+    add_out_option(p, help="directory for pooled.md, pooled.json and pooled.png")
+    add_json_option(p)
+    p.set_defaults(func=cmd_ablate_report)

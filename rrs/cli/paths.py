@@ -15,7 +15,7 @@ from dataset_tools.output_paths import check_no_overlap
 
 #: ``argparse`` destinations that name inputs (files or folders the command reads).
 INPUTS = ("source", "src", "dataset", "datasets", "bags", "config", "registry", "boxes", "merge",
-          "checkpoints", "split", "robot")  # fmt: skip
+          "checkpoints", "split", "robot", "runs")  # fmt: skip
 #: Destinations that name outputs.
 OUTPUTS = ("out", "output_dir", "json", "table", "plot")
 

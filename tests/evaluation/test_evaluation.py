@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 from dataclasses import replace
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -173,6 +174,21 @@ def test_ablation_trains_every_variant_with_one_seed_and_budget(tmp_path):
         assert (opts["--seed"], opts["--stage1-steps"], opts["--stage2-steps"]) == ("3", "7", "5")
     assert [c[c.index("--method") + 1] for c in cmds if c[0] == "augment"] == ["linear", "rrs"]
     assert all(str(tmp_path / "runs" / v) in cmds[-1] for v in ("plain", "linear", "rrs"))
+
+
+def test_ablation_seeds_can_share_one_datasets_directory(tmp_path):
+    from examples.ablation import AblationConfig, plan_commands
+
+    shared = tmp_path / "seed0" / "data"
+    cfg = AblationConfig(out=str(tmp_path / "seed1"), seed=1, data=str(shared))
+    plan = plan_commands(cfg)
+    made = [Path(target) for target, argv in plan if argv[0] in ("demo-data", "annotate",
+                                                                 "augment")]  # fmt: skip
+    assert made == [shared / "demo", shared / "plain", shared / "linear", shared / "rrs"]
+    trains = [argv for _, argv in plan if argv[0] == "train"]
+    assert [t[1] for t in trains] == [str(shared / v) for v in ("plain", "linear", "rrs")]
+    assert all(t[t.index("--out") + 1].startswith(str(tmp_path / "seed1" / "runs"))
+               and t[t.index("--seed") + 1] == "1" for t in trains)  # fmt: skip
 
 
 def test_ablation_report_keeps_variant_order_and_parses_back(tmp_path):
