@@ -20,34 +20,33 @@ import time
 from collections import Counter
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
 
-import numpy as np
 from tqdm import tqdm
 
 from annotators.action_space import detect_action_space
 from annotators.ee_pose import EEPoser, EESource, dataset_robot
+from annotators.episode_job import AnnotateShared, EpisodeJob, annotate_episode
 from annotators.gripper import GripperConfig
-from annotators.labels import LabelParams, episode_labels
+from annotators.labels import LabelParams
 from annotators.mask_stage import MaskMode, build_masks, check_seeds, naming_view
 from annotators.masks import load_tracker
 from annotators.motion import MotionConfig
 from annotators.registry import TaskRegistry, load_registry
 from annotators.report import AnnotateSummary, compare_subtasks
 from annotators.seeds import BoxSeed, load_seeds
-from annotators.signals import GripperSource, episode_signals, gripper_source, sim_joint_source
+from annotators.signals import gripper_source
 from annotators.source import EpisodeSpan, SourceDataset
-from annotators.subtasks import (
-    Segmentation,
-    rules_from_events,
-    segment_episode,
-    segmentation_from_table,
-)
-from annotators.target_naming import name_targets
 from dataset_tools import schema
-from dataset_tools.label_output import write_with_labels
+from dataset_tools.engine import Engine, run_ordered
+from dataset_tools.label_output import labelled_output
 from dataset_tools.lerobot_io import check_output_path
-from dataset_tools.rain_meta import RainMeta, Subtask, has_rain_meta, read_rain_meta
+from dataset_tools.rain_meta import (
+    RainMeta,
+    Subtask,
+    has_rain_meta,
+    read_rain_meta,
+    write_rain_meta,
+)
 from rrs.errors import ConfigError, choice_error
 from rrs.robots import RobotSpec
 
@@ -79,6 +78,7 @@ class AnnotateConfig:
             with the most seed boxes; use a fixed camera, not the wrist).
         overwrite: Replace an existing ``out``.
         progress: Show progress bars.
+        engine: Where the episodes run (:class:`dataset_tools.engine.Engine`).
     """
 
     src: Path
@@ -98,6 +98,7 @@ class AnnotateConfig:
     naming_view: str | None = None
     overwrite: bool = False
     progress: bool = True
+    engine: Engine = field(default_factory=Engine)
 
     def __post_init__(self) -> None:
         if self.subtask_source not in SUBTASK_SOURCES:
@@ -124,26 +125,14 @@ class _Objects:
                 self.ids[name] = max(self.ids.values(), default=0) + 1
 
 
-def _segment(
-    src: SourceDataset,
-    span: EpisodeSpan,
-    meta: RainMeta,
-    cfg: AnnotateConfig,
-    registry: TaskRegistry | None,
-    objects: _Objects,
-    joints: Any,
-    grip: GripperSource,
-) -> Segmentation:
-    if cfg.subtask_source == "meta":
-        return segmentation_from_table(meta.episode_subtasks(span.index), span.length)
-    sig = episode_signals(src, span, grip, gripper=cfg.gripper, motion=cfg.motion, joints=joints)
-    rules = (
-        registry.resolve(span.task, episode=span.index)
-        if registry
-        else rules_from_events(sig.events)
-    )
-    objects.add([n for r in rules for n in (r.target, r.held_object or "")])
-    return segment_episode(sig, rules, objects=objects.ids)
+def _assign_objects(objects: _Objects, registry: TaskRegistry | None,
+                    spans: list[EpisodeSpan]) -> None:  # fmt: skip
+    """Ids for every object the registry's rules name, in episode order (before the jobs)."""
+    if registry is None:
+        return  # rules from gripper events name no object
+    for span in spans:
+        rules = registry.resolve(span.task, episode=span.index)
+        objects.add([n for r in rules for n in (r.target, r.held_object or "")])
 
 
 def annotate(cfg: AnnotateConfig) -> AnnotateSummary:
@@ -160,7 +149,7 @@ def annotate(cfg: AnnotateConfig) -> AnnotateSummary:
     recorded = has_rain_meta(cfg.src)
     meta = read_rain_meta(cfg.src) if recorded else RainMeta()
     robot = dataset_robot(cfg.robot, meta.robot, src.robot_type)
-    poser = EEPoser(cfg.ee, robot, src.state_names)
+    EEPoser(cfg.ee, robot, src.state_names)  # a missing robot or joint fails here, once
     space = detect_action_space(
         given=cfg.action_space,
         recorded=meta.action_space if recorded else None,
@@ -178,8 +167,6 @@ def annotate(cfg: AnnotateConfig) -> AnnotateSummary:
     if registry is not None:
         registry.check_names(objects.ids if objects.fixed else (), types)
     grip = gripper_source(src, robot, space)
-    joints = sim_joint_source(src, meta)
-    parts: dict[str, list[Any]] = {}
     rows: list[Subtask] = []
     summary = AnnotateSummary(src=str(cfg.src), out=str(Path(cfg.out).absolute()))
     summary.robot = robot.name if robot is not None else ""
@@ -198,56 +185,54 @@ def annotate(cfg: AnnotateConfig) -> AnnotateSummary:
     )
     summary.seconds["masks"] = time.perf_counter() - t1
     naming = naming_view(masks, seeds, cfg.naming_view)
-    for span in tqdm(src.episodes, desc="annotate", unit="ep", disable=not cfg.progress):
-        seg = _segment(src, span, meta, cfg, registry, objects, joints, grip)
-        if naming is not None:
-            ep_masks = naming.episode_masks(span.start, span.stop, objects.ids)
-            seg = name_targets(seg, ep_masks, objects.ids)
-        ee = poser(src.episode(span, schema.STATE))
-        labels = episode_labels(
-            ee,
-            seg,
-            src.episode(span, schema.ACTION),
-            action_types=types,
-            fps=src.fps,
-            params=cfg.labels,
-        )
-        for k, v in labels.items():
-            parts.setdefault(k, []).append(v)
-        rows.extend(seg.subtasks)
-        summary.trailing_frames += seg.trailing
-    all_labels = {k: np.concatenate(v) for k, v in parts.items()}
+    if cfg.subtask_source == "events":
+        _assign_objects(objects, registry, src.episodes)
+    shared = AnnotateShared(
+        subtask_source=cfg.subtask_source, meta=meta, registry=registry,
+        objects=dict(objects.ids), action_types=types, grip=grip, ee=cfg.ee, robot=robot,
+        state_names=src.state_names, gripper=cfg.gripper, motion=cfg.motion, labels=cfg.labels,
+    )  # fmt: skip
     features = schema.frame_label_features(
         src.action_dim, chunk=cfg.labels.chunk, plan=cfg.labels.plan
     )
-    summary.seconds["open"] = t_open - t0
-    summary.seconds["labels"] = time.perf_counter() - t_open - summary.seconds["masks"]
-    all_labels.update(masks.labels)
     features += masks.features
     summary.masks = masks.status
-    t2 = time.perf_counter()
-    out_meta = dataclasses.replace(
-        meta,
-        action_types=types,
-        action_space=space,
-        robot=robot.to_dict() if robot is not None else dict(meta.robot),
-        objects={i: n for n, i in objects.ids.items()},
-        shapes={**meta.shapes, **schema.logical_shapes(features)},
-        label_params=cfg.labels.to_meta(),
-        subtasks=rows,
-    )
-    spans = [(s.index, s.start, s.stop) for s in src.episodes]
-    write_with_labels(
-        src.lerobot,
-        Path(cfg.out),
-        features=features,
-        labels=all_labels,
-        episodes=spans,
-        meta=out_meta,
-        overwrite=cfg.overwrite,
-        inputs=cfg.inputs(),
-    )
-    summary.seconds["write"] = time.perf_counter() - t2
+    jobs = (
+        EpisodeJob(span, src.episode_columns(span),
+                   naming.episode_masks(span.start, span.stop, objects.ids) if naming else None)
+        for span in src.episodes
+    )  # fmt: skip
+    bar = tqdm(total=len(src.episodes), desc="annotate", unit="ep", disable=not cfg.progress)
+    t2, writing = time.perf_counter(), 0.0
+    with labelled_output(src.lerobot, Path(cfg.out), features=features,
+                         overwrite=cfg.overwrite, inputs=cfg.inputs()) as stream:  # fmt: skip
+        results = run_ordered(annotate_episode, jobs, shared, engine=cfg.engine,
+                              on_done=lambda _: bar.update(1))  # fmt: skip
+        for span, res in zip(src.episodes, results, strict=True):
+            tracked = {k: v[span.start : span.stop] for k, v in masks.labels.items()}
+            ep_labels = {**res.labels, **tracked}
+            t = time.perf_counter()
+            stream.add_episode(span.index, ep_labels)
+            writing += time.perf_counter() - t
+            rows.extend(res.subtasks)
+            summary.trailing_frames += res.trailing
+        bar.close()
+        out_meta = dataclasses.replace(
+            meta,
+            action_types=types,
+            action_space=space,
+            robot=robot.to_dict() if robot is not None else dict(meta.robot),
+            objects={i: n for n, i in objects.ids.items()},
+            shapes={**meta.shapes, **schema.logical_shapes(features)},
+            label_params=cfg.labels.to_meta(),
+            subtasks=rows,
+        )
+        write_rain_meta(stream.root, out_meta)
+        t = time.perf_counter()
+    summary.seconds["open"] = t_open - t0
+    summary.seconds["write"] = writing + time.perf_counter() - t  # streamed with the labels
+    summary.seconds["labels"] = time.perf_counter() - t2 - summary.seconds["write"]
+    spans = src.episodes
     summary.episodes, summary.frames, summary.subtasks = (
         len(spans),
         len(src.columns["action"]),

@@ -9,7 +9,7 @@ from typing import Any
 from annotators.gripper import GripperConfig, command_events, follower_events
 from annotators.motion import MotionConfig, still_frames
 from annotators.sim_joint import SimJointReader
-from annotators.source import EpisodeSpan, SourceDataset
+from annotators.source import EpisodeColumns, EpisodeSpan, SourceDataset
 from annotators.subtasks import EpisodeSignals
 from dataset_tools import schema
 from dataset_tools.rain_meta import ActionSpace, RainMeta
@@ -19,7 +19,7 @@ from rrs.robots import RobotSpec
 JointSource = Callable[[], SimJointReader]
 
 
-def sim_joint_source(src: SourceDataset, meta: RainMeta) -> JointSource | None:
+def sim_joint_source(src: SourceDataset | EpisodeColumns, meta: RainMeta) -> JointSource | None:
     """A lazily built :class:`SimJointReader` when SRC carries simulator states, else ``None``.
 
     The scene is loaded only if a registry rule asks for a joint.
@@ -64,7 +64,7 @@ def gripper_source(src: SourceDataset, robot: RobotSpec | None, space: ActionSpa
     return GripperSource(robot, state, action, space)
 
 
-def episode_signals(src: SourceDataset, span: EpisodeSpan, grip: GripperSource, *,
+def episode_signals(src: SourceDataset | EpisodeColumns, span: EpisodeSpan, grip: GripperSource, *,
                     gripper: GripperConfig, motion: MotionConfig,
                     joints: JointSource | None) -> EpisodeSignals:  # fmt: skip
     """Gripper events (from the follower's gripper state), arm holds, scene joints.

@@ -43,6 +43,30 @@ def feature_names(info: dict[str, Any]) -> list[str] | None:
     return [str(n) for n in names] if isinstance(names, list) else None
 
 
+@dataclass(frozen=True)
+class EpisodeColumns:
+    """One episode's columns, standing in for :class:`SourceDataset` in a per-episode job.
+
+    Attributes:
+        root: Dataset root.
+        fps: Frame rate, Hz.
+        action_dim: Size of ``action``.
+        features: lerobot feature entries.
+        columns: ``observation.state``, ``action`` (and the simulator state where stored),
+            this episode's rows only.
+    """
+
+    root: Path
+    fps: float
+    action_dim: int
+    features: dict[str, Any]
+    columns: dict[str, NDArray[Any]]
+
+    def episode(self, span: EpisodeSpan, key: str) -> NDArray[Any]:
+        """Column ``key`` of this episode (``span`` is the episode these columns are of)."""
+        return self.columns[key]
+
+
 class SourceDataset:
     """A LeRobot dataset opened for annotation.
 
@@ -114,6 +138,11 @@ class SourceDataset:
     def episode(self, span: EpisodeSpan, key: str) -> NDArray[Any]:
         """Rows of column ``key`` for one episode."""
         return self.columns[key][span.start : span.stop]
+
+    def episode_columns(self, span: EpisodeSpan) -> EpisodeColumns:
+        """One episode's columns, detached from the dataset (what a worker needs)."""
+        cols = {k: v[span.start : span.stop] for k, v in self.columns.items()}
+        return EpisodeColumns(self.root, self.fps, self.action_dim, self.features, cols)
 
     def has_segmentation(self, view: str) -> bool:
         """Whether the dataset carries ``label.segmentation.<view>``."""

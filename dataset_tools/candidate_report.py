@@ -115,6 +115,15 @@ class CandidateRows:
         for k, v in other.cols.items():
             self.cols[k].extend(v)
 
+    def by_episode(self) -> dict[int, CandidateRows]:
+        """The rows split by episode (in order of first appearance)."""
+        per: dict[int, CandidateRows] = {}
+        for i, e in enumerate(self.cols["episode"]):
+            part = per.setdefault(int(e), CandidateRows())
+            for k, col in self.cols.items():
+                part.cols[k].append(col[i])
+        return per
+
     def reasons(self) -> Counter[str]:
         """Rejections by reason."""
         return Counter(
@@ -164,6 +173,31 @@ class CandidateRows:
         """Write the rows as an episode table (sorted keys: the same rows give the same bytes)."""
         text = json.dumps(self.episode_docs(), sort_keys=True, separators=(",", ":"))
         Path(path).write_text(text + "\n")
+
+
+class ReportFile:
+    """The episode table of :meth:`CandidateRows.write`, appended one block at a time.
+
+    The bytes equal those :meth:`CandidateRows.write` gives for all rows at once.
+    """
+
+    def __init__(self, path: Path) -> None:
+        self.path = Path(path)
+        self.path.write_text("[")
+        self._first = True
+
+    def add(self, rows: CandidateRows) -> None:
+        """Append the next rows (whole episodes, in order)."""
+        with self.path.open("a") as f:
+            for doc in rows.episode_docs():
+                text = json.dumps(doc, sort_keys=True, separators=(",", ":"))
+                f.write(("" if self._first else ",") + text)
+                self._first = False
+
+    def close(self) -> None:
+        """End the table."""
+        with self.path.open("a") as f:
+            f.write("]\n")
 
 
 def read_report(path: Path) -> CandidateRows:

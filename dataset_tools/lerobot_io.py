@@ -30,7 +30,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from dataset_tools.integrity import check_files
-from dataset_tools.label_columns import add_label_columns
+from dataset_tools.label_columns import LabelStream
 from dataset_tools.output_paths import (  # noqa: F401  (re-exported: one policy for every writer)
     atomic_output_dir,
     check_output_path,
@@ -66,8 +66,10 @@ class DatasetWriter:
         overwrite: Replace an existing ``out`` (an earlier output of ours).
         inputs: Files and folders the run reads (``out`` must not overlap them).
         id_maps: Per-pixel label features (``schema.segmentation_feature``) not in
-            ``features``; every frame carries them as (H, W) arrays. They are held in
-            memory and added after ``finalize()`` (flat uint8 columns, per-id statistics).
+            ``features``; every frame carries them as (H, W) arrays. Each episode's maps
+            are spilled to a scratch ``.npy`` file beside the output and streamed into
+            the data files after ``finalize()`` (flat uint8 columns, per-id statistics),
+            so memory holds one episode's maps.
     """
 
     def __init__(self, out: str | Path, *, fps: int, features: dict[str, dict[str, Any]],
@@ -81,7 +83,7 @@ class DatasetWriter:
         self.frames = 0
         self._ds: Any = None
         self._id_maps = id_maps
-        self._held: dict[str, list[NDArray[Any]]] = {f.name: [] for f in id_maps}
+        self._spill = temp_sibling(self.out, "idmaps")
         self._spans: list[tuple[int, int, int]] = []
 
     def __enter__(self) -> DatasetWriter:
@@ -91,6 +93,9 @@ class DatasetWriter:
         os.environ.setdefault("SVT_LOG", "1")
         require("datasets").disable_progress_bars()
         self.root = prepare_temp(self.out, create=False)
+        if self._id_maps:
+            shutil.rmtree(self._spill, ignore_errors=True)
+            self._spill.mkdir(parents=True)
         self._ds = lerobot_dataset.LeRobotDataset.create(
             root=self.root, use_videos=True, video_backend=VIDEO_BACKEND, **self._args
         )
@@ -99,6 +104,7 @@ class DatasetWriter:
     def add_episode(self, frames: Iterable[dict[str, Any]], task: str) -> None:
         """Add one episode: ``frames`` (iterated once) are feature dicts without ``task``."""
         count = 0
+        held: dict[str, list[NDArray[Any]]] = {f.name: [] for f in self._id_maps}
         for frame in frames:
             row = dict(frame)
             for f in self._id_maps:
@@ -108,12 +114,14 @@ class DatasetWriter:
                         f"episode {self.episodes} frame {count}: {f.name} has shape "
                         f"{ids.shape}, expected {f.shape}"
                     )
-                self._held[f.name].append(ids)
+                held[f.name].append(ids)
             self._ds.add_frame({**row, "task": task})
             count += 1
         if count == 0:
             raise DatasetError("refusing to write an empty episode")
         self._ds.save_episode()
+        for i, f in enumerate(self._id_maps):
+            np.save(self._spill / f"{self.episodes}-{i}.npy", np.stack(held[f.name]))
         self._spans.append((self.episodes, self.frames, self.frames + count))
         self.episodes += 1
         self.frames += count
@@ -126,6 +134,7 @@ class DatasetWriter:
         finally:
             if exc_type is not None or self.episodes == 0:
                 shutil.rmtree(self.root, ignore_errors=True)
+                shutil.rmtree(self._spill, ignore_errors=True)
         if exc_type is not None:
             return
         if self.episodes == 0:
@@ -137,19 +146,23 @@ class DatasetWriter:
         replace_dir(self.root, self.out)
 
     def _add_id_maps(self) -> None:
-        """Rewrite ``root`` with the held per-pixel maps added (and ``meta/rain`` kept)."""
+        """Rewrite ``root`` with the spilled per-pixel maps added (and ``meta/rain`` kept)."""
         final = temp_sibling(self.out, "maps")
         shutil.rmtree(final, ignore_errors=True)
         try:
-            labels = {k: np.stack(v) for k, v in self._held.items()}
-            self._held.clear()
-            add_label_columns(self.root, final, features=self._id_maps,
-                              labels=labels, episodes=self._spans)  # fmt: skip
+            stream = LabelStream(self.root, final, features=self._id_maps)
+            for e, _, _ in self._spans:
+                maps = {f.name: np.load(self._spill / f"{e}-{i}.npy")
+                        for i, f in enumerate(self._id_maps)}  # fmt: skip
+                stream.add_episode(e, maps)
+            stream.close()
             shutil.rmtree(final / "images", ignore_errors=True)
         except BaseException:
             shutil.rmtree(final, ignore_errors=True)
             shutil.rmtree(self.root, ignore_errors=True)
             raise
+        finally:
+            shutil.rmtree(self._spill, ignore_errors=True)
         shutil.rmtree(self.root)
         os.replace(final, self.root)
 

@@ -1,4 +1,4 @@
-"""Label columns onto a LeRobot v3 dataset with pyarrow, one data file at a time.
+"""Label columns onto a LeRobot v3 dataset with pyarrow, streamed data file by data file.
 
 The copy lerobot's ``add_features`` makes goes through pandas and ``Dataset.from_dict``:
 every value of every column becomes a Python object on the way (about 9 GB at 77k frames
@@ -6,22 +6,27 @@ for augment's label sets). This writer keeps the data as Arrow arrays instead:
 
 1. the source tree is copied except ``data/`` (videos file by file, never re-encoded;
    ``meta/episodes``, tasks and statistics as they are);
-2. each ``data/chunk-*/file-*.parquet`` is read as one Arrow table (lerobot caps a data
-   file at ~100 MB), the replaced columns dropped, the new ones built from the NumPy
-   label arrays without Python objects, the table cast to the Arrow schema lerobot derives
-   from ``info.json`` (``get_hf_features_from_features``), and written with lerobot's own
-   parquet settings (snappy, dictionary encoding) to the same chunk/file path;
-3. ``meta/info.json`` gets the new feature entries.
+2. the caller appends label rows in data order (:meth:`LabelColumnWriter.append`, e.g.
+   one episode at a time); as soon as the rows of a *group* are in, the group's source
+   rows are read, the replaced columns dropped, the new ones built from the NumPy label
+   arrays without Python objects, the table cast to the Arrow schema lerobot derives from
+   ``info.json`` (``get_hf_features_from_features``), and written with lerobot's own
+   parquet settings (snappy, dictionary encoding) to the same chunk/file path. A group is
+   a whole data file (one ``write_table``, one row group per file as before) unless the
+   file's rows exceed ``group_bytes`` (uncompressed source + labels); then the file is
+   written as several row groups of at most that size;
+3. ``meta/info.json`` gets the new feature entries (:meth:`LabelColumnWriter.close`).
 
-Peak memory is one data file plus the label arrays the caller holds. The result loads
-with ``LeRobotDataset`` like a dataset ``add_features`` wrote. Statistics of the added
-features are the caller's (:mod:`dataset_tools.stats`).
+Peak memory is one group plus one appended block, whatever the dataset's size. The result
+loads with ``LeRobotDataset`` like a dataset ``add_features`` wrote. Statistics of the
+added features are the caller's (:mod:`dataset_tools.stats`).
 """
 
 from __future__ import annotations
 
 import json
 import shutil
+from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
@@ -50,12 +55,171 @@ def _arrow_column(values: NDArray[Any], arrow_type: Any, name: str) -> Any:
     return pa.array(arr.reshape(-1), type=arrow_type)
 
 
+#: Uncompressed bytes (source row + label row) of the rows written as one row group.
+GROUP_BYTES = 256 * 2**20
+
+
+def _row_groups(path: Path, keep: list[str], group_rows: int) -> Iterator[Any]:
+    """The ``keep`` columns of a data file as tables of ``group_rows`` rows (the last fewer)."""
+    pa, pq = require("pyarrow"), require("pyarrow.parquet")
+    pending: list[Any] = []
+    held = 0
+    for batch in pq.ParquetFile(path).iter_batches(batch_size=group_rows, columns=keep):
+        pending.append(batch)
+        held += batch.num_rows
+        while held >= group_rows:
+            table = pa.Table.from_batches(pending)
+            yield table.slice(0, group_rows)
+            rest = table.slice(group_rows)
+            pending, held = rest.to_batches(), rest.num_rows
+    if held:
+        yield pa.Table.from_batches(pending)
+
+
+class LabelColumnWriter:
+    """Copy dataset ``src`` to the new directory ``dst`` with label columns added or replaced.
+
+    Rows are appended in data order (any block size); call :meth:`close` after the last.
+
+    Args:
+        src: Source dataset root (only read).
+        dst: Destination root; must not exist.
+        infos: Feature name -> lerobot feature entry (dtype, shape, names) of each column.
+        group_bytes: Largest row group, in uncompressed bytes of source and label row.
+    """
+
+    def __init__(self, src: Path, dst: Path, *, infos: dict[str, dict[str, Any]],
+                 group_bytes: int = GROUP_BYTES) -> None:  # fmt: skip
+        pq = require("pyarrow.parquet")
+        utils = require("lerobot.datasets.utils")
+        self.src, self.dst = Path(src), Path(dst)
+        info = json.loads((self.src / "meta" / "info.json").read_text())
+        top = self.src
+        shutil.copytree(top, self.dst, ignore=lambda d, _n: ["data"] if Path(d) == top else [])
+        features = {**info["features"], **{k: dict(v) for k, v in infos.items()}}
+        for entry in features.values():
+            entry["shape"] = list(entry["shape"])
+        info["features"] = features
+        self._info = info
+        self._schema = utils.get_hf_features_from_features(_lerobot_features(info)).arrow_schema
+        self._names = list(infos)
+        label_bytes = sum(
+            int(np.prod(infos[k]["shape"])) * np.dtype(infos[k]["dtype"]).itemsize for k in infos
+        )
+        self._files: list[tuple[Path, int, int]] = []  # path, rows, rows per group
+        for path in sorted((self.src / "data").glob("*/*.parquet")):
+            meta = pq.ParquetFile(path).metadata
+            rows = meta.num_rows
+            size = sum(meta.row_group(i).total_byte_size for i in range(meta.num_row_groups))
+            per_row = size / max(rows, 1) + label_bytes
+            self._files.append((path, rows, max(1, min(rows, int(group_bytes // per_row)))))
+        self.total = int(info["total_frames"])
+        self.written = 0
+        self._buf: dict[str, list[NDArray[Any]]] = {k: [] for k in self._names}
+        self._held = 0
+        self._file = 0  # index into _files of the file being written
+        self._groups: Iterator[Any] | None = None
+        self._writer: Any = None
+        self._file_rows = 0  # rows of the current file written
+
+    def append(self, columns: dict[str, NDArray[Any]]) -> None:
+        """Append the next rows: feature name -> values (n,) or (n, D), one n for all.
+
+        Raises:
+            DatasetError: A feature is missing, unknown, or its length differs.
+        """
+        if sorted(columns) != sorted(self._names):
+            raise DatasetError(
+                f"{self.src}: label rows for {sorted(columns)}, expected {sorted(self._names)}"
+            )
+        n = len(columns[self._names[0]])
+        for name in self._names:
+            if len(columns[name]) != n:
+                raise DatasetError(
+                    f"{self.src}: {name} has {len(columns[name])} rows in a block of {n}"
+                )
+            self._buf[name].append(np.asarray(columns[name]))
+        self._held += n
+        self._drain()
+
+    def _take(self, n: int) -> dict[str, NDArray[Any]]:
+        """The first ``n`` buffered rows of every column (removed from the buffer)."""
+        out = {}
+        for name in self._names:
+            parts = self._buf[name]
+            whole = parts[0] if len(parts) == 1 else np.concatenate(parts)
+            out[name] = whole[:n]
+            self._buf[name] = [whole[n:]] if n < len(whole) else []
+        self._held -= n
+        return out
+
+    def _drain(self) -> None:
+        """Write every group whose label rows are all buffered."""
+        pq = require("pyarrow.parquet")
+        while self._file < len(self._files):
+            path, rows, group = self._files[self._file]
+            need = min(group, rows - self._file_rows)
+            if self._held < need:
+                return
+            out = self.dst / path.relative_to(self.src)
+            out.parent.mkdir(parents=True, exist_ok=True)
+            labels = self._take(need)
+            if group >= rows:  # the whole file at once, exactly as it always was written
+                table = self._table(pq.read_table(path), labels)
+                pq.write_table(table, out, compression="snappy", use_dictionary=True)
+            else:
+                if self._groups is None:
+                    keep = [c for c in pq.ParquetFile(path).schema_arrow.names
+                            if c not in self._buf]  # fmt: skip
+                    self._groups = _row_groups(path, keep, group)
+                    self._writer = pq.ParquetWriter(out, self._schema, compression="snappy",
+                                                    use_dictionary=True)  # fmt: skip
+                self._writer.write_table(self._table(next(self._groups), labels))
+            self._file_rows += need
+            self.written += need
+            if self._file_rows == rows:
+                if self._writer is not None:
+                    self._writer.close()
+                self._writer, self._groups = None, None
+                self._file, self._file_rows = self._file + 1, 0
+
+    def _table(self, source: Any, labels: dict[str, NDArray[Any]]) -> Any:
+        """Source rows without the replaced columns, plus ``labels``, in lerobot's schema."""
+        table = source.select([c for c in source.column_names if c not in labels])
+        if table.num_rows != len(labels[self._names[0]]):
+            raise DatasetError(f"{self.src}: a data file has {table.num_rows} rows, labels "
+                               f"{len(labels[self._names[0]])}")  # fmt: skip
+        for name in self._names:
+            col = _arrow_column(labels[name], self._schema.field(name).type, name)
+            table = table.append_column(name, col)
+        return table.select(self._schema.names).cast(self._schema)
+
+    def close(self) -> None:
+        """Check every row was written and write ``meta/info.json``.
+
+        Raises:
+            DatasetError: Fewer or more label rows than the dataset has.
+        """
+        if self._writer is not None:
+            self._writer.close()
+        rows = sum(r for _, r, _ in self._files)
+        if self._held or self.written != rows:
+            raise DatasetError(
+                f"{self.src}: {self.written + self._held} label rows for a dataset of {rows}"
+            )
+        if rows != self.total:
+            raise DatasetError(f"{self.src}: data/ holds {rows} rows, meta/info.json says "
+                               f"{self.total}")  # fmt: skip
+        require("lerobot.datasets.utils").write_info(self._info, self.dst)
+
+
 def write_label_columns(
     src: Path,
     dst: Path,
     *,
     infos: dict[str, dict[str, Any]],
     columns: dict[str, NDArray[Any]],
+    group_bytes: int = GROUP_BYTES,
 ) -> None:
     """Copy dataset ``src`` to the new directory ``dst`` with label columns added or replaced.
 
@@ -65,38 +229,15 @@ def write_label_columns(
         infos: Feature name -> lerobot feature entry (dtype, shape, names) of each column.
         columns: Feature name -> values for every row of ``src`` in data order, shape
             (N,) or (N, D) with D the entry's flat size.
+        group_bytes: See :class:`LabelColumnWriter`.
 
     Raises:
         DatasetError: A column's length or width does not match the dataset.
     """
-    pq = require("pyarrow.parquet")
-    utils = require("lerobot.datasets.utils")
-    info = json.loads((src / "meta" / "info.json").read_text())
-    shutil.copytree(src, dst, ignore=lambda d, _names: ["data"] if Path(d) == src else [])
-    features = {**info["features"], **{k: dict(v) for k, v in infos.items()}}
-    for entry in features.values():
-        entry["shape"] = list(entry["shape"])
-    info["features"] = features
-    hf = utils.get_hf_features_from_features(_lerobot_features(info))
-    schema = hf.arrow_schema
-    total = int(info["total_frames"])
+    total = int(json.loads((Path(src) / "meta" / "info.json").read_text())["total_frames"])
     for name, values in columns.items():
         if len(values) != total:
             raise DatasetError(f"{src}: {name} has {len(values)} rows, the dataset {total}")
-    row = 0
-    for path in sorted((src / "data").glob("*/*.parquet")):
-        table = pq.read_table(path)
-        keep = [c for c in table.column_names if c not in columns]
-        table = table.select(keep)
-        n = table.num_rows
-        for name, values in columns.items():
-            col = _arrow_column(values[row : row + n], schema.field(name).type, name)
-            table = table.append_column(name, col)
-        table = table.select(schema.names).cast(schema)
-        out = dst / path.relative_to(src)
-        out.parent.mkdir(parents=True, exist_ok=True)
-        pq.write_table(table, out, compression="snappy", use_dictionary=True)
-        row += n
-    if row != total:
-        raise DatasetError(f"{src}: data/ holds {row} rows, meta/info.json says {total}")
-    utils.write_info(info, dst)
+    writer = LabelColumnWriter(src, dst, infos=infos, group_bytes=group_bytes)
+    writer.append(columns)
+    writer.close()

@@ -13,6 +13,8 @@ Example::
 
     maps = read_segmentation(root, "agentview")                 # (N, H, W) uint8, all rows
     ep = read_segmentation(root, "wrist", start=a, stop=b)      # rows a..b-1
+    for top, wrist in iter_id_maps(root, [seg_top, seg_wrist], lengths):  # episode by episode
+        ...
     mask = maps == target_id                                    # (N, H, W) bool
     ids = id_maps(item["label.segmentation.wrist"][None], (64, 64))  # a lerobot item
 """
@@ -20,7 +22,7 @@ Example::
 from __future__ import annotations
 
 import json
-from collections.abc import Mapping, Sequence
+from collections.abc import Iterable, Iterator, Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -130,6 +132,63 @@ def read_id_maps(
     if not parts:
         return np.zeros((0, h, w), dtype=np.uint8)
     return np.concatenate(parts)
+
+
+def iter_id_maps(
+    root: str | Path, names: Sequence[str], lengths: Iterable[int], *, batch_rows: int = 1024
+) -> Iterator[list[NDArray[Any]]]:
+    """Consecutive row blocks of per-pixel features, streamed: one list per block.
+
+    The files are read ``batch_rows`` rows at a time, so memory holds one block (e.g. one
+    episode) plus one batch, whatever the dataset's size.
+
+    Args:
+        root: Dataset root.
+        names: Per-pixel features.
+        lengths: Rows of each block, in data order from row 0 (e.g. episode lengths).
+        batch_rows: Rows read at a time.
+
+    Yields:
+        Per block, the (T, H, W) maps of each of ``names``, in that order.
+
+    Raises:
+        DatasetError: Missing feature or shape, unreadable file, too few rows.
+    """
+    pa, pq = require("pyarrow"), require("pyarrow.parquet")
+    root = Path(root)
+    shapes = [map_shape(root, n) for n in names]
+
+    def batches() -> Iterator[tuple[Path, Any]]:
+        for path in _files(root):
+            try:
+                for batch in pq.ParquetFile(path).iter_batches(batch_size=batch_rows,
+                                                               columns=list(names)):  # fmt: skip
+                    yield path, batch
+            except (pa.ArrowInvalid, OSError, KeyError) as exc:
+                raise DatasetError(f"{path}: cannot read {list(names)}: {exc}") from exc
+
+    source = batches()
+    held: list[Any] = []
+    rows = 0
+    path = root
+    for n in lengths:
+        while rows < n:
+            got = next(source, None)
+            if got is None:
+                raise DatasetError(f"{root}: data/ ends {n - rows} rows before the last episode")
+            path, batch = got
+            held.append(batch)
+            rows += batch.num_rows
+        table = pa.Table.from_batches(held) if held else None
+        block = []
+        for name, shape in zip(names, shapes, strict=True):
+            col = table.column(name).slice(0, n).combine_chunks() if table is not None else None
+            flat = np.asarray(col.flatten()) if col is not None else np.zeros(0, np.uint8)
+            block.append(id_maps(flat.reshape(n, -1), shape, name=f"{path}: {name}"))
+        rest = table.slice(n) if table is not None else None
+        held = rest.to_batches() if rest is not None and rest.num_rows else []
+        rows -= n
+        yield block
 
 
 def read_segmentation(

@@ -7,6 +7,9 @@ writes them).
 Episode ``i`` is of family ``families[i % len(families)]``; its task and layout come from
 ``SeedSequence([seed, i, attempt])``, so the dataset depends only on the seed and a failed
 attempt (judged by the simulator, discarded and counted) never shifts later episodes.
+Episodes are jobs (:mod:`examples.demo_jobs`) on the engine: ``workers`` local processes
+or Ray tasks record them in parallel, and the one writer stores them in episode order,
+so the dataset is the same bytes for any engine.
 """
 
 from __future__ import annotations
@@ -17,19 +20,18 @@ from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any
 
-import numpy as np
 from tqdm import tqdm
 
 from dataset_tools import schema
+from dataset_tools.engine import Engine, run_ordered
 from dataset_tools.lerobot_io import DatasetWriter, check_output_path
 from dataset_tools.rain_meta import RAIN_DIR, RainMeta, Subtask, write_rain_meta
 from examples import scene
-from examples.cameras import camera_calibration
+from examples.demo_jobs import DemoJobs, demo_episode, lend
 from examples.demo_rig import RIGS, Rig, get_rig
-from examples.demonstrator import DemoStatus, Episode
+from examples.demonstrator import Episode
 from examples.sim import STATE_SPEC
-from examples.tasks import make_task
-from rrs.errors import ConfigError, RainError, choice_error
+from rrs.errors import ConfigError, choice_error
 
 ROBOTS: tuple[str, ...] = tuple(RIGS)
 ACTION_SPACES: tuple[str, ...] = ("ee_delta", "joint")
@@ -68,6 +70,7 @@ class DemoDataConfig:
     robot: str = "panda"
     action_space: str | None = None
     like_recording: bool = False
+    engine: Engine = field(default_factory=Engine)
 
     def __post_init__(self) -> None:
         if self.robot not in ROBOTS:
@@ -164,7 +167,8 @@ def _frames(ep: Episode, cameras: tuple[str, ...], segmentation: bool) -> list[d
     return rows
 
 
-def _meta(sim: Any, rig: Rig, episodes: list[Episode], cfg: DemoDataConfig) -> RainMeta:
+def _meta(cameras: dict[str, Any], rig: Rig, episodes: list[Episode], cfg: DemoDataConfig
+          ) -> RainMeta:  # fmt: skip
     subtasks = [
         Subtask(episode=i, index=j, start=s.start, end=s.end,
                 interaction_frame=s.interaction_frame, action_type=s.spec.action_type,
@@ -179,7 +183,7 @@ def _meta(sim: Any, rig: Rig, episodes: list[Episode], cfg: DemoDataConfig) -> R
         action_space=rig.action_space(cfg.kind),
         robot=rig.robot.to_dict(),
         shapes={} if real else schema.logical_shapes(segmentation_features(rig, res)),
-        cameras={} if real else camera_calibration(sim, res, rig.cameras, rig.ee_body),
+        cameras={} if real else cameras,
         extra={
             "source": "simulation",
             **({} if real else {
@@ -202,48 +206,46 @@ def generate(cfg: DemoDataConfig) -> DemoDataSummary:
     out = check_output_path(cfg.out, overwrite=cfg.overwrite)
     t0 = time.perf_counter()
     rig = get_rig(cfg.robot)
-    families = cfg.families or rig.families
+    jobs = DemoJobs(robot=cfg.robot, resolution=cfg.resolution, kind=cfg.kind, seed=cfg.seed,
+                    families=tuple(cfg.families or rig.families),
+                    max_attempts=cfg.max_attempts)  # fmt: skip
     discarded: Counter[str] = Counter()
+    busy = render = 0.0
     with rig.new_sim() as sim:
         summary = DemoDataSummary(out=str(out), fps=sim.fps)
-        demo = rig.new_demonstrator(sim, cfg.resolution, rig.action_space(cfg.kind))
+        in_process = cfg.engine.kind == "local" and cfg.engine.workers == 1
+        demo = rig.new_demonstrator(sim, cfg.resolution, rig.action_space(cfg.kind)) if (
+            in_process) else None  # fmt: skip
         state_size, seg = len(sim.get_state()), not cfg.like_recording
         feats = features(rig, cfg.resolution, state_size, joint=cfg.kind == "joint")
         written: list[Episode] = []
+        cameras: dict[str, Any] = {}
         bar = tqdm(total=cfg.episodes, desc="demo episodes", unit="ep", disable=not cfg.progress)
         with DatasetWriter(out, fps=sim.fps, features=feats,
                            repo_id=f"rain/{out.name}", robot_type=rig.robot_type,
                            overwrite=cfg.overwrite,
                            id_maps=segmentation_features(rig, cfg.resolution) if seg else (),
-                           ) as writer:  # fmt: skip
-            for i in range(cfg.episodes):
-                fam = families[i % len(families)]
-                for attempt in range(cfg.max_attempts):
-                    rng = np.random.default_rng(np.random.SeedSequence([cfg.seed, i, attempt]))
-                    task, layout = make_task(fam, rng), rig.sample_layout(rng)
-                    ep = demo.run(task, layout)
-                    summary.attempts += 1
-                    if ep.status is DemoStatus.SUCCESS:
-                        break
-                    discarded[ep.status.value] += 1
-                else:
-                    raise RainError(f"episode {i} ({fam}): {cfg.max_attempts} attempts failed; "
-                                    f"last: {ep.reason}")  # fmt: skip
+                           ) as writer, lend(jobs, sim, demo):  # fmt: skip
+            for got in run_ordered(demo_episode, range(cfg.episodes), jobs, engine=cfg.engine):
+                summary.attempts += got.attempts
+                discarded.update(got.discarded)
+                busy, render = busy + got.seconds, render + got.render_s
                 tw = time.perf_counter()
-                writer.add_episode(_frames(ep, rig.cameras, seg), task.instruction)
+                writer.add_episode(_frames(got.episode, rig.cameras, seg),
+                                   got.episode.task.instruction)  # fmt: skip
                 summary.seconds["write"] = summary.seconds.get("write", 0.0) + (
                     time.perf_counter() - tw)
-                written.append(ep)
+                written.append(got.episode)
+                cameras = got.cameras  # as the simulator stood after the last episode
                 bar.update(1)
-            write_rain_meta(writer.root, _meta(sim, rig, written, cfg))
+            write_rain_meta(writer.root, _meta(cameras, rig, written, cfg))
             scene.export_scene(writer.root / RAIN_DIR, rig.scene_spec())
         bar.close()
-        summary.seconds["render"] = demo.render_seconds
     summary.episodes = len(written)
     summary.frames = sum(len(ep.frames) for ep in written)
     summary.discarded = dict(discarded)
     summary.per_family = dict(Counter(ep.task.family for ep in written))
     summary.seconds["total"] = time.perf_counter() - t0
-    summary.seconds["physics"] = (summary.seconds["total"] - summary.seconds["render"]
-                                  - summary.seconds.get("write", 0.0))  # fmt: skip
+    summary.seconds["render"] = render  # summed over the workers
+    summary.seconds["physics"] = busy - render
     return summary

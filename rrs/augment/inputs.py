@@ -4,12 +4,17 @@ Only the columns augment needs are read from ``data/*/*.parquet`` through the co
 layer's column reader (:mod:`dataset_tools.columns`; videos are never decoded):
 ``label.ee_pose``, ``label.hand_state``, ``label.subtask``, ``action``, and the
 ``label.segmentation.<view>`` id maps through the contract's
-:func:`~dataset_tools.segmentation.read_segmentation`. Every failure is a
-:class:`~rrs.errors.DatasetError` naming the file, feature or episode.
+:func:`~dataset_tools.segmentation.iter_id_maps`. :func:`load_episodes` reads the small
+per-frame columns of every episode (the settings need all of them); :func:`with_maps`
+then streams the id maps episode by episode, so the maps of one episode at a time are in
+memory. Every failure is a :class:`~rrs.errors.DatasetError` naming the file, feature or
+episode.
 """
 
 from __future__ import annotations
 
+import dataclasses
+from collections.abc import Iterator
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -20,7 +25,7 @@ from numpy.typing import NDArray
 from dataset_tools import schema
 from dataset_tools.columns import lerobot_info, read_columns
 from dataset_tools.rain_meta import RainMeta, Subtask
-from dataset_tools.segmentation import read_id_maps, read_segmentation
+from dataset_tools.segmentation import iter_id_maps
 from rrs._optional import require
 from rrs.errors import DatasetError
 
@@ -93,7 +98,7 @@ def check_videos(root: Path, info: dict[str, Any]) -> None:
 def load_episodes(
     root: Path, meta: RainMeta, views: list[str], *, joints: Any = None
 ) -> list[EpisodeData]:
-    """Every episode's inputs, in episode order.
+    """Every episode's inputs without the id maps (see :func:`with_maps`), in data order.
 
     Args:
         root: Dataset root.
@@ -106,9 +111,6 @@ def load_episodes(
     if joints is not None:
         numeric.append(schema.STATE)
     cols = read_columns(root, numeric, [])
-    maps = [read_segmentation(root, v) for v in views]
-    names = [k for k in lerobot_info(root)["features"] if k.startswith(schema.OBJECT_MASKS_PREFIX)]
-    bits = [read_id_maps(root, k) for k in sorted(names)]
     ep_col = cols["episode_index"].reshape(-1)
     starts = np.flatnonzero(np.r_[True, ep_col[1:] != ep_col[:-1]])
     stops = np.r_[starts[1:], len(ep_col)]
@@ -133,11 +135,33 @@ def load_episodes(
                 hand=cols[schema.HAND_STATE][a:b].reshape(-1).astype(np.int64),
                 subtask=cols[schema.SUBTASK][a:b].reshape(-1).astype(np.int64),
                 subtasks=rows,
-                segmentation=tuple(m[a:b] for m in maps),
-                object_masks=tuple(m[a:b] for m in bits),
+                segmentation=(),
                 joints=None if joints is None else joints.state_joints(cols[schema.STATE][a:b]),
             )
         )
     if len({e.episode for e in out}) != len(out):
         raise DatasetError(f"{root}: rows of an episode are not contiguous in data/")
     return out
+
+
+def with_maps(root: Path, episodes: list[EpisodeData], views: list[str]) -> Iterator[EpisodeData]:
+    """``episodes`` (all of :func:`load_episodes`, in data order) with their id maps, streamed.
+
+    Args:
+        root: Dataset root.
+        episodes: What :func:`load_episodes` returned.
+        views: Camera views with segmentation.
+
+    Yields:
+        Each episode with ``segmentation`` and (where stored) ``object_masks`` filled.
+    """
+    seg = [f"{schema.SEGMENTATION_PREFIX}{v}" for v in views]
+    bits = sorted(k for k in lerobot_info(root)["features"]
+                  if k.startswith(schema.OBJECT_MASKS_PREFIX))  # fmt: skip
+    blocks = iter_id_maps(root, [*seg, *bits], [e.length for e in episodes])
+    for ep, maps in zip(episodes, blocks, strict=True):
+        for name, m in zip(seg, maps, strict=False):
+            if m.dtype != np.uint8:
+                raise DatasetError(f"{root}: {name} is {m.dtype}, expected uint8")
+        yield dataclasses.replace(ep, segmentation=tuple(maps[: len(seg)]),
+                                  object_masks=tuple(maps[len(seg) :]))  # fmt: skip

@@ -2,12 +2,15 @@
 
 1. check that SRC carries the labels (an unlabelled SRC is annotated first by the
    application layer, :func:`rrs.cli.augment.annotate_then_augment`, not here);
-2. read the labels, the subtask table and the segmentation PNGs; derive the timing limits
-   and the workspace from *all* episodes (unless given);
-3. run :func:`rrs.augment.episode.augment_episode` per episode over worker processes,
-   in episode order;
-4. write DST (:func:`dataset_tools.label_output.write_with_labels`) with the report under
-   ``meta/rain/``, or, for ``--shard I/N``, a shard directory (:mod:`rrs.augment.shards`).
+2. read the small per-frame labels and the subtask table of every episode; derive the
+   timing limits and the workspace from *all* episodes (unless given);
+3. stream the episodes, each with its segmentation maps, through
+   :func:`rrs.augment.episode.augment_episode` on the engine (worker processes or Ray), the
+   results back in episode order;
+4. write each result into DST as it arrives (:func:`dataset_tools.label_output.labelled_output`:
+   label columns data file by data file, per-episode statistics; the candidate report
+   under ``meta/rain/``, :class:`rrs.augment.report_files.ReportStream`), so memory does not
+   grow with the dataset; or, for ``--shard I/N``, a shard directory (:mod:`rrs.augment.shards`).
    A full run (or merge) with 0 label sets writes nothing and raises
    :class:`~rrs.errors.EmptyOutputError` saying why in one line.
 """
@@ -15,7 +18,7 @@
 from __future__ import annotations
 
 import time
-from collections.abc import Callable, Iterator
+from collections.abc import Callable, Iterable, Iterator
 from pathlib import Path
 from typing import Any
 
@@ -26,16 +29,23 @@ from dataset_tools.candidate_report import CandidateRows
 from dataset_tools.columns import lerobot_info
 from dataset_tools.engine import run_ordered
 from dataset_tools.integrity import check_dataset
-from dataset_tools.label_output import write_with_labels
+from dataset_tools.label_output import labelled_output
 from dataset_tools.lerobot_io import check_output_path
-from dataset_tools.rain_meta import read_rain_meta
+from dataset_tools.rain_meta import RAIN_DIR, read_rain_meta, write_rain_meta
 from dataset_tools.segmentation import segmentation_views
 from rrs.augment import features as F
 from rrs.augment.config import AugmentConfig
 from rrs.augment.episode import EpisodeResult, augment_episode
-from rrs.augment.inputs import REQUIRED_LABELS, EpisodeData, check_videos, has_labels, load_episodes
+from rrs.augment.inputs import (
+    REQUIRED_LABELS,
+    EpisodeData,
+    check_videos,
+    has_labels,
+    load_episodes,
+    with_maps,
+)
 from rrs.augment.joint_space import joint_space_of
-from rrs.augment.report_files import augmented_meta, report_writer, settings_record
+from rrs.augment.report_files import ReportStream, augmented_meta, settings_record
 from rrs.augment.run_settings import AugmentSettings, build_settings
 from rrs.augment.shards import Block, read_shards, source_fingerprint, write_shard
 from rrs.augment.summary import AugmentSummary
@@ -50,6 +60,16 @@ def _collect(results: Iterator[EpisodeResult], eps: list[EpisodeData]) -> Block:
             labels.setdefault(k, []).append(v)
         rows.extend(res.rows)
     return Block([e.episode for e in eps], {k: np.concatenate(v) for k, v in labels.items()}, rows)
+
+
+def _block_results(block: Block, chosen: list[EpisodeData]) -> Iterator[EpisodeResult]:
+    """A merged block as per-episode results (in ``chosen`` order, which is the block's)."""
+    rows = block.rows.by_episode()
+    row = 0
+    for ep in chosen:
+        labels = {k: v[row : row + ep.length] for k, v in block.labels.items()}
+        row += ep.length
+        yield EpisodeResult(ep.episode, labels, rows.get(ep.episode, CandidateRows()))
 
 
 def augment(cfg: AugmentConfig, *, merge: list[Path] | None = None) -> AugmentSummary:
@@ -93,6 +113,7 @@ def augment(cfg: AugmentConfig, *, merge: list[Path] | None = None) -> AugmentSu
     summary.seconds["load"] = time.perf_counter() - t1
     t2 = time.perf_counter()
     chosen = cfg.shard.select(episodes) if cfg.shard and merge is None else episodes
+    summary.episodes = len(chosen)
     if merge is not None:
         block = read_shards(
             merge,
@@ -100,68 +121,67 @@ def augment(cfg: AugmentConfig, *, merge: list[Path] | None = None) -> AugmentSu
             settings=record,
             episodes=[e.episode for e in episodes],
         )
+        results: Iterator[EpisodeResult] = _block_results(block, chosen)
     else:
-        block = _run(chosen, settings, cfg)
-    summary.seconds["augment"] = time.perf_counter() - t2
-    summary.episodes = len(chosen)
-    _check_finite(block, chosen)
-    valid = block.labels[F.VALID]
-    summary.count(block.rows, len(valid), int((valid.sum(axis=1) > 0).sum()))
-    if summary.accepted == 0 and (cfg.shard is None or merge is not None):
-        unnamed = all(s.target_id <= 0 for e in episodes for s in e.subtasks)
-        raise EmptyOutputError(f"0 label sets written: {summary.empty_reason(unnamed=unnamed)}")
-    t3 = time.perf_counter()
+        wanted = {e.episode for e in chosen}
+        jobs = (e for e in with_maps(src, episodes, views) if e.episode in wanted)
+        results = _run(jobs, sum(e.length for e in chosen), settings, cfg)
+    checked = (_counted(r, summary) for r in results)
     if cfg.shard is not None and merge is None:
-        write_shard(
-            out,
-            block,
-            {
-                "source": source_fingerprint(src),
-                "settings": record,
-                "shard": [cfg.shard.index, cfg.shard.count],
-            },
-            overwrite=cfg.overwrite,
-            inputs=inputs,
-        )
+        block = _collect(checked, chosen)
+        t3 = time.perf_counter()
+        summary.seconds["augment"] = t3 - t2
+        manifest = {"source": source_fingerprint(src), "settings": record,
+                    "shard": [cfg.shard.index, cfg.shard.count]}  # fmt: skip
+        write_shard(out, block, manifest, overwrite=cfg.overwrite, inputs=inputs)
+        summary.seconds["write"] = time.perf_counter() - t3
     else:
-        _write(src, out, block, episodes, meta, settings, record, cfg, inputs)
-    summary.seconds["write"] = time.perf_counter() - t3
+        empty = lambda: _check_empty(summary, episodes)  # noqa: E731
+        write_s = _write(src, out, checked, episodes, meta, settings, record, cfg, inputs, empty)
+        summary.seconds["augment"] = time.perf_counter() - t2 - write_s
+        summary.seconds["write"] = write_s
     summary.seconds["total"] = time.perf_counter() - t0
     summary.finish()
     return summary
 
 
-def _check_finite(block: Block, chosen: list[EpisodeData]) -> None:
+def _counted(res: EpisodeResult, summary: AugmentSummary) -> EpisodeResult:
+    """Check one result is finite and add it to the summary's counts."""
+    _check_finite(res)
+    valid = res.labels[F.VALID]
+    summary.count(res.rows, len(valid), int((valid.sum(axis=1) > 0).sum()))
+    return res
+
+
+def _check_empty(summary: AugmentSummary, episodes: list[EpisodeData]) -> None:
+    """A full run (or merge) that made 0 label sets raises :class:`EmptyOutputError`."""
+    if summary.accepted == 0:
+        unnamed = all(s.target_id <= 0 for e in episodes for s in e.subtasks)
+        raise EmptyOutputError(f"0 label sets written: {summary.empty_reason(unnamed=unnamed)}")
+
+
+def _check_finite(res: EpisodeResult) -> None:
     """Never write a non-finite number (the sentinel of an empty slot is -1, D2)."""
-    starts = np.cumsum([0] + [e.length for e in chosen])
-    for key, values in block.labels.items():
+    for key, values in res.labels.items():
         v = np.asarray(values)
         if not np.issubdtype(v.dtype, np.floating):
             continue
         bad = ~np.isfinite(v.reshape(len(v), -1)).all(axis=1)
         if bad.any():
-            row = int(np.flatnonzero(bad)[0])
-            i = int(np.searchsorted(starts, row, side="right")) - 1
-            ep = chosen[i].episode if 0 <= i < len(chosen) else "?"
             raise DatasetError(
-                f"augment produced a non-finite {key} at episode {ep} frame "
-                f"{row - starts[max(i, 0)]}; nothing was written"
+                f"augment produced a non-finite {key} at episode {res.episode} frame "
+                f"{int(np.flatnonzero(bad)[0])}; nothing was written"
             )
 
 
-def _run(chosen: list[EpisodeData], settings: AugmentSettings, cfg: AugmentConfig) -> Block:
-    bar = tqdm(
-        total=sum(e.length for e in chosen),
-        desc=f"augment ({cfg.method})",
-        unit="frame",
-        disable=not cfg.progress,
-    )
+def _run(jobs: Iterable[EpisodeData], frames: int, settings: AugmentSettings,
+         cfg: AugmentConfig) -> Iterator[EpisodeResult]:  # fmt: skip
+    bar = tqdm(total=frames, desc=f"augment ({cfg.method})", unit="frame",
+               disable=not cfg.progress)  # fmt: skip
     done: Callable[[EpisodeResult], None] = lambda r: bar.update(len(r.labels[F.VALID]))  # noqa: E731
     try:
-        return _collect(
-            run_ordered(augment_episode, chosen, settings, engine=cfg.engine_spec(), on_done=done),
-            chosen,
-        )
+        yield from run_ordered(augment_episode, jobs, settings, engine=cfg.engine_spec(),
+                               on_done=done)  # fmt: skip
     finally:
         bar.close()
 
@@ -169,26 +189,34 @@ def _run(chosen: list[EpisodeData], settings: AugmentSettings, cfg: AugmentConfi
 def _write(
     src: Path,
     out: Path,
-    block: Block,
+    results: Iterable[EpisodeResult],
     episodes: list[EpisodeData],
     meta: Any,
     settings: AugmentSettings,
     record: dict[str, Any],
     cfg: AugmentConfig,
     inputs: list[Path],
-) -> None:
+    finish: Callable[[], None],
+) -> float:
+    """Write DST while the results arrive; returns the seconds spent writing.
+
+    ``finish`` runs after the last result, before DST is renamed into place; what it
+    raises leaves nothing behind.
+    """
     feats = F.augment_features(
         episodes[0].actions.shape[1], settings.slots, chunk=settings.chunk, plan=settings.plan
     )
-    spans = [(e.episode, e.row_start, e.row_start + e.length) for e in episodes]
-    write_with_labels(
-        src,
-        out,
-        features=feats,
-        labels=block.labels,
-        episodes=spans,
-        meta=augmented_meta(meta, feats, record),
-        extra=report_writer(block.rows, record),
-        overwrite=cfg.overwrite,
-        inputs=inputs,
-    )
+    writing = 0.0
+    with labelled_output(src, out, features=feats, overwrite=cfg.overwrite,
+                         inputs=inputs) as stream:  # fmt: skip
+        report = ReportStream(stream.root / RAIN_DIR, record)
+        for res in results:
+            t = time.perf_counter()
+            stream.add_episode(res.episode, res.labels)
+            report.add(res.rows)
+            writing += time.perf_counter() - t
+        finish()
+        t = time.perf_counter()
+        report.close()
+        write_rain_meta(stream.root, augmented_meta(meta, feats, record))
+    return writing + time.perf_counter() - t

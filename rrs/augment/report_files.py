@@ -15,13 +15,12 @@ from __future__ import annotations
 
 import dataclasses
 import json
-from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from dataset_tools.candidate_report import REPORT_FILE, SUMMARY_FILE, CandidateRows
+from dataset_tools.candidate_report import REPORT_FILE, SUMMARY_FILE, CandidateRows, ReportFile
 from dataset_tools.rain_meta import RainMeta
 from dataset_tools.schema import LabelFeature, logical_shapes
 from rrs.augment.config import AugmentConfig
@@ -110,27 +109,23 @@ def augmented_meta(
     )
 
 
-def report_document(rows: CandidateRows, record: dict[str, Any]) -> dict[str, Any]:
-    """The content of ``rrs_report.json``: settings and per-episode counts."""
-    per: dict[int, CandidateRows] = {}
-    for i, e in enumerate(rows.cols["episode"]):
-        part = per.setdefault(int(e), CandidateRows())
-        for k, col in rows.cols.items():
-            part.cols[k].append(col[i])
-    episodes = [
-        {
-            "episode": e,
-            "candidates": len(r),
-            "accepted": int(sum(r.cols["accepted"])),
-            "rejected_by_reason": dict(sorted(r.reasons().items())),
-            "accepted_by_action_type": dict(sorted(r.accepted_by("action_type").items())),
-        }
-        for e, r in sorted(per.items())
-    ]
+def episode_counts(episode: int, rows: CandidateRows) -> dict[str, Any]:
+    """One episode's entry of ``rrs_report.json``."""
+    return {
+        "episode": episode,
+        "candidates": len(rows),
+        "accepted": int(sum(rows.cols["accepted"])),
+        "rejected_by_reason": dict(sorted(rows.reasons().items())),
+        "accepted_by_action_type": dict(sorted(rows.accepted_by("action_type").items())),
+    }
+
+
+def report_document(episodes: list[dict[str, Any]], record: dict[str, Any]) -> dict[str, Any]:
+    """The content of ``rrs_report.json``: settings and the per-episode counts."""
     return {
         "version": REPORT_VERSION,
         "settings": record,
-        "episodes": episodes,
+        "episodes": sorted(episodes, key=lambda e: int(e["episode"])),
         "candidates_file": REPORT_FILE,
     }
 
@@ -152,13 +147,27 @@ def report_totals(doc: dict[str, Any]) -> dict[str, Any]:
     return out
 
 
-def report_writer(rows: CandidateRows, record: dict[str, Any]) -> Callable[[Path], None]:
-    """A function writing the report files into a ``meta/rain`` directory."""
+class ReportStream:
+    """``rrs_candidates.json`` and ``rrs_report.json`` of a ``meta/rain`` directory, streamed.
 
-    def write(rain_dir: Path) -> None:
+    Args:
+        rain_dir: The output's ``meta/rain`` directory.
+        record: The settings record.
+    """
+
+    def __init__(self, rain_dir: Path, record: dict[str, Any]) -> None:
         rain_dir.mkdir(parents=True, exist_ok=True)
-        rows.write(rain_dir / REPORT_FILE)
-        doc = report_document(rows, record)
-        (rain_dir / SUMMARY_FILE).write_text(json.dumps(doc, indent=1, sort_keys=True) + "\n")
+        self._dir, self._record = rain_dir, record
+        self._file = ReportFile(rain_dir / REPORT_FILE)
+        self._episodes: list[dict[str, Any]] = []
 
-    return write
+    def add(self, rows: CandidateRows) -> None:
+        """The next episodes' rows, in data order."""
+        self._file.add(rows)
+        self._episodes += [episode_counts(e, r) for e, r in rows.by_episode().items()]
+
+    def close(self) -> None:
+        """End the candidates file; write the report."""
+        self._file.close()
+        doc = report_document(self._episodes, self._record)
+        (self._dir / SUMMARY_FILE).write_text(json.dumps(doc, indent=1, sort_keys=True) + "\n")

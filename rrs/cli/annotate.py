@@ -9,7 +9,13 @@ import argparse
 from pathlib import Path
 from typing import Any
 
-from rrs.cli.options import add_json_option, add_out_option, add_overwrite_option, add_quiet_option
+from rrs.cli.options import (
+    add_engine_options,
+    add_json_option,
+    add_out_option,
+    add_overwrite_option,
+    add_quiet_option,
+)
 from rrs.cli.robot_options import add_robot_options, robot_from_args
 
 
@@ -20,6 +26,7 @@ def cmd_annotate(args: argparse.Namespace) -> Any:
     from annotators.labels import LabelParams
     from annotators.mask_stage import MaskMode
     from annotators.progress import ProgressParams
+    from dataset_tools.engine import Engine
 
     ee = EESource(
         kind="state" if args.ee_from_state is not None else "fk",
@@ -46,6 +53,7 @@ def cmd_annotate(args: argparse.Namespace) -> Any:
         naming_view=args.naming_view,
         overwrite=args.overwrite,
         progress=not args.quiet,
+        engine=Engine(kind=args.engine, workers=args.workers, ray_address=args.ray_address),
     )
     summary = annotate(cfg)
     print(summary.to_text())
@@ -109,6 +117,8 @@ def register_annotate(sub: Any) -> None:
         action="store_true",
         help="track seeded cameras even where simulator segmentation exists",
     )
+    p.add_argument("--workers", type=int, default=1, help="worker processes (default 1)")
+    add_engine_options(p)
     add_overwrite_option(p)
     add_quiet_option(p)
     add_json_option(p)

@@ -6,11 +6,18 @@ import argparse
 from pathlib import Path
 from typing import Any
 
-from rrs.cli.options import add_json_option, add_out_option, add_overwrite_option, add_quiet_option
+from rrs.cli.options import (
+    add_engine_options,
+    add_json_option,
+    add_out_option,
+    add_overwrite_option,
+    add_quiet_option,
+)
 
 
 def cmd_demo_data(args: argparse.Namespace) -> Any:
     """``rrs demo-data``: scripted MuJoCo demonstrations -> LeRobot v3 dataset."""
+    from dataset_tools.engine import Engine
     from examples.demo_data import DemoDataConfig, generate
 
     cfg = DemoDataConfig(
@@ -18,6 +25,7 @@ def cmd_demo_data(args: argparse.Namespace) -> Any:
         families=tuple(args.families) if args.families else (),
         overwrite=args.overwrite, progress=not args.quiet, robot=args.robot,
         action_space=args.action_space, like_recording=args.like_recording,
+        engine=Engine(kind=args.engine, workers=args.workers, ray_address=args.ray_address),
     )  # fmt: skip
     summary = generate(cfg)
     print(summary.to_text())
@@ -47,6 +55,9 @@ def register_demo_data(sub: Any) -> None:
     demo.add_argument("--like-recording", action="store_true",
                       help="no simulator segmentation or subtask table (like a real recording);"
                            " label.sim_state and the scene stay for physics replay")
+    demo.add_argument("--workers", type=int, default=1,
+                      help="worker processes recording episodes in parallel (default 1)")
+    add_engine_options(demo)
     add_overwrite_option(demo)
     add_quiet_option(demo)
     add_json_option(demo)

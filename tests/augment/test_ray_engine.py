@@ -117,3 +117,31 @@ def test_physics_replay_on_ray_and_on_workers_equals_one_process(
     assert len(one) == 10 and sum(o.success for o in one) >= 8  # type: ignore[attr-defined]
     assert replay(Engine(kind="ray", workers=2)) == one  # same outcomes, same order
     assert replay(Engine(workers=2)) == one
+
+
+def test_annotate_on_ray_equals_local(local_ray: None, demo_dataset: Path, labelled: Path,
+                                      tmp_path: Path) -> None:  # fmt: skip
+    from annotators.annotate import AnnotateConfig, annotate
+
+    out = tmp_path / "annotated_on_ray"
+    annotate(AnnotateConfig(src=demo_dataset, out=out, registry="tabletop", progress=False,
+                            engine=Engine(kind="ray", workers=2)))  # fmt: skip
+    assert tree(out) == tree(labelled)  # byte for byte the one-process output
+
+
+def test_demo_data_on_ray_and_on_two_workers_equals_one_process(
+    local_ray: None, tmp_path: Path
+) -> None:
+    from examples.demo_data import DemoDataConfig, generate
+
+    def demo(name: str, engine: Engine) -> dict[str, str]:
+        out = tmp_path / name
+        summary = generate(DemoDataConfig(out=out, episodes=2, seed=3, resolution=64,
+                                          progress=False, engine=engine))  # fmt: skip
+        assert summary.episodes == 2
+        return tree(out)
+
+    one = demo("one", Engine())
+    assert any(k.startswith("videos/") for k in one) and "meta/rain/info.json" in one
+    assert demo("ray", Engine(kind="ray", workers=2)) == one
+    assert demo("two", Engine(workers=2)) == one

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from dataset_tools.lerobot_io import DatasetWriter, open_dataset
-from dataset_tools.parquet_labels import write_label_columns
+from dataset_tools.parquet_labels import LabelColumnWriter, write_label_columns
 from rrs.errors import DatasetError
 
 LENGTHS = (5, 7)
@@ -96,3 +96,38 @@ def test_a_column_of_the_wrong_length_names_the_feature(source: Path, tmp_path: 
     cols = _columns(sum(LENGTHS) - 1, 1)
     with pytest.raises(DatasetError, match="label.subtask has 11 rows, the dataset 12"):
         write_label_columns(source, tmp_path / "bad", infos=LABELS, columns=cols)
+
+
+def _tree(root: Path) -> dict[str, bytes]:
+    files = sorted(p for p in root.rglob("*") if p.is_file())
+    return {str(p.relative_to(root)): p.read_bytes() for p in files}
+
+
+def test_streamed_blocks_give_the_bytes_of_one_write_and_small_groups_the_same_values(
+    source: Path, tmp_path: Path
+) -> None:
+    pq = pytest.importorskip("pyarrow.parquet")
+    n = sum(LENGTHS)
+    cols = _columns(n, 3)
+    write_label_columns(source, tmp_path / "whole", infos=LABELS, columns=cols)
+    streamed = LabelColumnWriter(source, tmp_path / "streamed", infos=LABELS)
+    for a, b in ((0, 1), (1, 5), (5, n)):  # blocks that do not follow the episodes
+        streamed.append({k: v[a:b] for k, v in cols.items()})
+    streamed.close()
+    assert _tree(tmp_path / "streamed") == _tree(tmp_path / "whole")
+    # a 1-byte budget: every data file is written as one row group per row
+    write_label_columns(source, tmp_path / "groups", infos=LABELS, columns=cols, group_bytes=1)
+    files = sorted((tmp_path / "groups/data").glob("*/*.parquet"))
+    groups = [pq.ParquetFile(f).metadata.num_row_groups for f in files]
+    assert sum(groups) == n  # one row per group at a 1-byte budget
+    whole, small = _loaded(tmp_path / "whole"), _loaded(tmp_path / "groups")
+    assert sorted(whole) == sorted(small)
+    for k in whole:
+        np.testing.assert_array_equal(small[k], whole[k], err_msg=k)
+
+
+def test_too_few_streamed_rows_name_the_counts(source: Path, tmp_path: Path) -> None:
+    writer = LabelColumnWriter(source, tmp_path / "short", infos=LABELS)
+    writer.append({k: v[:4] for k, v in _columns(sum(LENGTHS), 1).items()})
+    with pytest.raises(DatasetError, match="4 label rows for a dataset of 12"):
+        writer.close()

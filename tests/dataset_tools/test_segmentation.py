@@ -12,7 +12,12 @@ import pytest
 from dataset_tools import schema
 from dataset_tools.lerobot_io import DatasetWriter, open_dataset
 from dataset_tools.rain_meta import RAIN_DIR, RainMeta, write_rain_meta
-from dataset_tools.segmentation import map_shape, read_segmentation, segmentation_views
+from dataset_tools.segmentation import (
+    iter_id_maps,
+    map_shape,
+    read_segmentation,
+    segmentation_views,
+)
 from dataset_tools.stats import aggregate, coverage, id_map_stats
 from rrs.augment.features import VALID, augment_features, empty_slots
 from rrs.errors import DatasetError
@@ -119,6 +124,16 @@ def test_writer_stores_a_flat_uint8_feature_and_the_reader_round_trips(tiny) -> 
     assert stats["count"].tolist() == [8]
     with pytest.raises(DatasetError, match="rows 6..9"):
         read_segmentation(root, "cam", start=6, stop=9)
+
+
+def test_streamed_blocks_are_the_rows_in_order_across_read_batches(tiny) -> None:
+    root, maps = tiny
+    name = "label.segmentation.cam"
+    blocks = list(iter_id_maps(root, [name], [1, 4, 3], batch_rows=2))
+    assert [b[0].shape for b in blocks] == [(1, H, W), (4, H, W), (3, H, W)]
+    np.testing.assert_array_equal(np.concatenate([b[0] for b in blocks]), maps)
+    with pytest.raises(DatasetError, match="ends 2 rows before"):
+        list(iter_id_maps(root, [name], [5, 5]))
 
 
 def test_no_policy_takes_segmentation_as_an_input(tiny) -> None:
