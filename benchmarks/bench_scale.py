@@ -14,15 +14,23 @@ Printed per stage, engine and size: frames, wall time, frames/s, and peak reside
 of the driver and of the largest worker (local worker processes, or Ray workers sampled
 every 50 ms).
 
+``--max-retargets N`` caps the candidates each augment episode retargets at N (the rest
+are reported as ``bench_cap`` rejections): the label columns written are the same size,
+only the retarget work (and the number of label sets) shrinks, so a 300k-frame run fits
+a shared 2-core machine. Every line it affects says ``cap N``; frames/s with a cap is not
+augment's throughput.
+
 Usage::
 
     MUJOCO_GL=egl python benchmarks/bench_scale.py [--work DIR] [--sizes 30000 100000 300000]
-        [--annotate-sizes 30000 100000] [--ray-size 30000]
+        [--annotate-sizes 30000 100000] [--ray-size 30000] [--write-sizes ...]
+        [--max-retargets N]
 """
 
 from __future__ import annotations
 
 import argparse
+import functools
 import json
 import os
 import resource
@@ -32,6 +40,7 @@ import tempfile
 import threading
 import time
 from pathlib import Path
+from typing import Any
 
 from bench_augment import make_demo, replicate
 
@@ -50,7 +59,28 @@ def _ray_worker_peak(stop: threading.Event, peak: list[float]) -> None:
         time.sleep(0.05)
 
 
-def child(stage: str, src: Path, out: Path, engine: str, cap_gib: float) -> dict[str, float]:
+def capped_episode(cap: int, ep: Any, settings: Any) -> Any:
+    """``augment_episode`` retargeting at most ``cap`` candidates (the rest: ``bench_cap``)."""
+    import rrs.augment.episode as episode
+
+    real = episode._try
+    tried = [0]
+
+    def _try(*args: Any) -> Any:
+        tried[0] += 1
+        if tried[0] > cap:
+            return None, "bench_cap", f"benchmark cap of {cap} retargets per episode"
+        return real(*args)
+
+    episode._try = _try
+    try:
+        return episode.augment_episode(ep, settings)
+    finally:
+        episode._try = real
+
+
+def child(stage: str, src: Path, out: Path, engine: str, cap_gib: float,
+          max_retargets: int) -> dict[str, float]:  # fmt: skip
     """One run in this (fresh) process; figures as a dict."""
     cap = int(cap_gib * 2**30)
     resource.setrlimit(resource.RLIMIT_DATA, (cap, cap))
@@ -62,14 +92,19 @@ def child(stage: str, src: Path, out: Path, engine: str, cap_gib: float) -> dict
     if stage in ("write", "write-lerobot"):
         frames = _write(src, out, lerobot=stage == "write-lerobot")
     elif stage == "augment":
+        import rrs.augment.pipeline as pipeline
         from rrs.augment import AugmentConfig, augment
 
+        if max_retargets > 0:
+            pipeline.augment_episode = functools.partial(capped_episode, max_retargets)
         s = augment(AugmentConfig(src=src, out=out, engine=engine, workers=2, progress=False))
         frames = s.frames
     else:
         from annotators.annotate import AnnotateConfig, annotate
+        from dataset_tools.engine import Engine
 
-        a = annotate(AnnotateConfig(src=src, out=out, registry="tabletop", progress=False))
+        a = annotate(AnnotateConfig(src=src, out=out, registry="tabletop", progress=False,
+                                    engine=Engine(kind=engine, workers=2)))  # fmt: skip
         frames = a.frames
     wall = time.perf_counter() - t0
     stop.set()
@@ -116,9 +151,12 @@ def _write(src: Path, out: Path, *, lerobot: bool) -> int:
     return n
 
 
-def measure(stage: str, src: Path, work: Path, engine: str, cap_gib: float) -> str:
+def measure(stage: str, src: Path, work: Path, engine: str, cap_gib: float,
+            max_retargets: int) -> str:  # fmt: skip
     out = work / f"out_{stage}_{src.name}_{engine}"
-    cmd = [sys.executable, __file__, "--child", stage, str(src), str(out), engine, str(cap_gib)]
+    cap = max_retargets if stage == "augment" else 0
+    cmd = [sys.executable, __file__, "--child", stage, str(src), str(out), engine, str(cap_gib),
+           str(cap)]  # fmt: skip
     res = subprocess.run(cmd, capture_output=True, text=True)
     subprocess.run(["rm", "-rf", str(out)], check=False)
     if res.returncode != 0:
@@ -127,7 +165,7 @@ def measure(stage: str, src: Path, work: Path, engine: str, cap_gib: float) -> s
     r = json.loads(res.stdout.strip().splitlines()[-1])
     return (
         f"{stage:8} {engine:6} {r['frames']:9.0f} {r['wall_s']:8.1f} {r['frames_per_s']:9.0f}"
-        f" {r['driver_mib']:10.0f} {r['worker_mib']:10.0f}"
+        f" {r['driver_mib']:10.0f} {r['worker_mib']:10.0f}" + (f"  cap {cap}" if cap else "")
     )
 
 
@@ -140,16 +178,18 @@ def main() -> None:
     ap.add_argument(
         "--write-sizes",
         type=int,
-        nargs="+",
+        nargs="*",
         default=[30_000, 100_000],
         help="sizes of the write-stage comparison (pyarrow vs lerobot add_features)",
     )
     ap.add_argument("--cap-gib", type=float, default=16.0, help="data-segment cap per run")
-    ap.add_argument("--child", nargs=5, help=argparse.SUPPRESS)
+    ap.add_argument("--max-retargets", type=int, default=0,
+                    help="augment: retarget at most N candidates per episode (0: no cap)")
+    ap.add_argument("--child", nargs=6, help=argparse.SUPPRESS)
     args = ap.parse_args()
     if args.child:
-        stage, src, out, engine, cap = args.child
-        print(json.dumps(child(stage, Path(src), Path(out), engine, float(cap))))
+        stage, src, out, engine, cap, retargets = args.child
+        print(json.dumps(child(stage, Path(src), Path(out), engine, float(cap), int(retargets))))
         return
     os.environ.setdefault("MUJOCO_GL", "egl")
     work = args.work or Path(tempfile.mkdtemp(prefix="bench_scale_"))
@@ -167,9 +207,9 @@ def main() -> None:
         src = replicate(base, work / f"{base.name}_x{copies}", copies)
         engines = ["local", "ray"] if n == args.ray_size else ["local"]
         for engine in engines:
-            if stage != "augment" and engine == "ray":
-                continue  # annotate and the write stage run in one process
-            print(measure(stage, src, work, engine, args.cap_gib), flush=True)
+            if stage.startswith("write") and engine == "ray":
+                continue  # the write stage runs in one process
+            print(measure(stage, src, work, engine, args.cap_gib, args.max_retargets), flush=True)
 
 
 if __name__ == "__main__":
