@@ -1,7 +1,8 @@
 """Record a MuJoCo demonstration as a ROS 2 bag (rosbag2, MCAP storage), like a real robot's.
 
-One scripted Panda episode (``place_one``, :mod:`examples.demonstrator`) is published the
-way a ROS 2 driver stack records it:
+One scripted Panda episode (``place_two``, :mod:`examples.demonstrator`: two objects on
+two plates, so ``rrs augment`` has a later grasp and a later release to retarget to) is
+published the way a ROS 2 driver stack records it:
 
 - ``/joint_states`` (``sensor_msgs/JointState``) at 100 Hz from the physics: the seven arm
   joints and both finger joints, positions (rad, m) and velocities;
@@ -37,7 +38,8 @@ from rrs.errors import RainError
 START_NS = 1_750_000_000 * 10**9
 JOINT_RATE_HZ = 100
 IMAGE_SIZE = 64
-JPEG_QUALITY = 80
+JPEG_QUALITY = 60  # keeps the 354-frame place_two bag (1.7 MB) under 2 MB
+FAMILY = "place_two"
 LATENCY_NS = 1_000_000  # log time - header stamp
 JOINT_NAMES = (*scene.ARM_JOINTS, *scene.FINGER_JOINTS)
 TOPICS = {cam: f"/{cam}/image_raw/compressed" for cam in CAMERAS}
@@ -68,13 +70,14 @@ class _RecordingSim(TabletopSim):
             self._n += 1
 
 
-def record_episode(seed: int, *, max_attempts: int = 5) -> tuple[Episode, _RecordingSim]:
-    """One successful ``place_one`` demonstration (attempts seeded like ``rrs demo-data``)."""
+def record_episode(seed: int, *, family: str = FAMILY,
+                   max_attempts: int = 5) -> tuple[Episode, _RecordingSim]:  # fmt: skip
+    """One successful demonstration of ``family`` (attempts seeded like ``rrs demo-data``)."""
     sim = _RecordingSim()
     demo = Demonstrator(sim, render_size=IMAGE_SIZE)
     for attempt in range(max_attempts):
         rng = np.random.default_rng(np.random.SeedSequence([seed, 0, attempt]))
-        ep = demo.run(make_task("place_one", rng), sample_layout(rng))
+        ep = demo.run(make_task(family, rng), sample_layout(rng))
         if ep.status is DemoStatus.SUCCESS:
             return ep, sim
     sim.close()
@@ -161,10 +164,11 @@ def write_demo_bag(dest: Path, *, seed: int) -> dict[str, Any]:
     finally:
         sim.close()
     task = ep.task.instruction
-    items = [s.target for s in ep.task.subtasks]
+    items = list(dict.fromkeys(s.target for s in ep.task.subtasks))
     (dest / "mapping.yaml").write_text(yaml.safe_dump(mapping(task), sort_keys=True))
     (dest / "boxes.yaml").write_text(
-        yaml.safe_dump({"boxes": seed_boxes(ep, items)}, sort_keys=False))
+        yaml.safe_dump({"boxes": seed_boxes(ep, items)}, sort_keys=False)
+    )
     size = sum(p.stat().st_size for p in (dest / "bag").iterdir())
     truth = {"task": task, "frames": len(ep.frames), "joint_states": len(sim.samples),
              "bag_bytes": size, "seed": seed,

@@ -2,12 +2,13 @@
 
 ``tests/data/ros2_demo/`` holds a rosbag2 (MCAP storage, written with ``rosbags`` by
 ``python -m examples.ros2_demo_bag tests/data/ros2_demo --seed 3``): one Panda
-``place_one`` demonstration as a driver stack records it (``/joint_states`` at 100 Hz,
-two JPEG cameras at 20 Hz; no segmentation, no simulator state), the ``rrs import-mcap``
-mapping, the box seeds a user draws on the first frame and the demonstrator's subtask
-boundaries (``truth.json``). The bag goes through ``rrs import-mcap``, ``rrs annotate``
-(robot preset, the tabletop registry, the seeds), ``rrs augment``, ``rrs validate`` and
-``rrs train --preset rain-tiny`` for a few steps.
+``place_two`` demonstration (two objects on two plates, so augment has a later grasp and
+a later release to retarget to) as a driver stack records it (``/joint_states`` at
+100 Hz, two JPEG cameras at 20 Hz; no segmentation, no simulator state), the ``rrs
+import-mcap`` mapping, the box seeds a user draws on the first frame and the
+demonstrator's subtask boundaries (``truth.json``). The bag goes through ``rrs
+import-mcap``, ``rrs annotate`` (robot preset, the tabletop registry, the seeds), ``rrs
+augment``, ``rrs validate`` and ``rrs train --preset rain-tiny`` for a few steps.
 """
 
 from __future__ import annotations
@@ -18,9 +19,11 @@ from pathlib import Path
 import numpy as np
 import pyarrow.parquet as pq
 import pytest
+from engine_steps import JOINT_CHECKS, train_rain_tiny, urdf_limits
 
 from dataset_tools.rain_meta import read_rain_meta
 from rrs.cli import main
+from rrs.robots import PRESETS
 
 pytestmark = pytest.mark.slow
 
@@ -48,6 +51,15 @@ def labelled(imported: Path, work: Path) -> Path:
     argv = ["annotate", str(imported), "--out", str(out), "--robot", "panda",
             "--registry", "tabletop", "--boxes", str(DATA / "boxes.yaml"), "--quiet",
             "--json", str(work / "annotate.json")]  # fmt: skip
+    assert main(argv) == 0
+    return out
+
+
+@pytest.fixture(scope="module")
+def augmented(labelled: Path, work: Path) -> Path:
+    out = work / "rrs"
+    argv = ["augment", str(labelled), "--out", str(out), "--quiet",
+            "--json", str(work / "augment.json")]  # fmt: skip
     assert main(argv) == 0
     return out
 
@@ -96,3 +108,36 @@ def test_the_script_regenerates_the_bag_byte_for_byte(tmp_path: Path) -> None:
     write_demo_bag(tmp_path, seed=truth["seed"])
     for name in ("bag/bag.mcap", "bag/metadata.yaml", "mapping.yaml", "boxes.yaml", "truth.json"):
         assert (tmp_path / name).read_bytes() == (DATA / name).read_bytes(), name
+
+
+def test_augment_writes_joint_label_sets_inside_the_panda_limits(augmented: Path,
+                                                                 work: Path) -> None:  # fmt: skip
+    """The later grasp and the later release are retargeted to: joint-absolute chunks in
+    the bag's units (rad, finger width in m) inside the URDF's joint limits."""
+    summary = json.loads((work / "augment.json").read_text())
+    assert summary["accepted"] >= 10 and set(summary["accepted_by_action_type"]) == {
+        "grasp", "release"}  # fmt: skip
+    assert read_rain_meta(augmented).action_space.kind == "joint_absolute"
+    valid = _column(augmented, "label.rrs.valid") > 0.5  # (N, K)
+    chunks = _column(augmented, "label.rrs.action_chunk").reshape(*valid.shape, 16, 8)
+    sets = chunks[valid]
+    assert len(sets) == summary["accepted"]
+    panda = PRESETS["panda"]
+    lower, upper = urdf_limits(panda.urdf_path(), panda.arm_joints)
+    assert np.all(sets[..., :7] >= lower - 1e-6) and np.all(sets[..., :7] <= upper + 1e-6)
+    assert sets[..., 7].min() >= 0.0 and sets[..., 7].max() <= 0.0801  # finger width, m
+
+
+def test_validate_passes_every_joint_check(augmented: Path, work: Path) -> None:
+    """No simulator state in a bag: every check but the physics replay."""
+    summary = work / "validate.json"
+    assert main(["validate", str(augmented), "--quiet", "--json", str(summary)]) == 0
+    by_name = {r["name"]: r for r in json.loads(summary.read_text())["results"]}
+    accepted = json.loads((work / "augment.json").read_text())["accepted"]
+    for name in JOINT_CHECKS:
+        assert by_name[name]["status"] == "pass" and by_name[name]["checked"] == accepted, name
+
+
+def test_rain_tiny_trains_on_the_bag(augmented: Path, work: Path) -> None:
+    _, policy = train_rain_tiny(augmented, work / "run")
+    assert policy.config.model.views == ("agentview", "wrist")

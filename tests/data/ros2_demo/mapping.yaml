@@ -26,4 +26,4 @@ robot:
   ee_frame: panda_hand_tcp
   name: panda
   urdf: example-robot-data:panda_description/urdf/panda.urdf
-task: place the blue block on the left plate
+task: place the red cube on the left plate, then the green cylinder on the right plate
