@@ -49,6 +49,7 @@ class AblationConfig:
     probe: bool = True
     closed_loop: bool = True
     data: str | None = None
+    groups_per_batch: int | None = None
 
     def __post_init__(self) -> None:
         if self.episodes < 1 or self.stage1_steps < 1 or self.stage2_steps < 1:
@@ -95,7 +96,8 @@ def plan_commands(cfg: AblationConfig) -> list[tuple[str, list[str]]]:
             "train", str(data / v), "--preset", "rain-tiny", "--random-encoder",
             "--out", str(runs / v), "--overwrite", "--seed", s,
             "--stage1-steps", str(cfg.stage1_steps), "--stage2-steps", str(cfg.stage2_steps),
-            "--num-workers", "0", "--device", "cpu", "--json", str(runs / f"{v}.json")]))
+            "--num-workers", "0", "--device", "cpu", "--json", str(runs / f"{v}.json"),
+            *(["--groups-per-batch", str(cfg.groups_per_batch)] if cfg.groups_per_batch else [])]))
     ev = ["eval", *(str(runs / v) for v in cfg.variants), "--variants", *cfg.variants,
           "--split", *cfg.splits, "--render-size", str(cfg.resolution), "--quiet",
           "--json", str(out / "eval.json"), "--table", str(out / "eval_table.md"),
@@ -180,7 +182,8 @@ def _report(cfg: AblationConfig, summary: AblationSummary) -> str:
         f"Budget: {cfg.episodes} demo episodes at {cfg.resolution} px "
         f"({'datasets of ' + cfg.data if cfg.data else f'seed {cfg.seed}'}); "
         f"rain-tiny (random encoder), {cfg.stage1_steps} + {cfg.stage2_steps} steps per "
-        f"variant, same seed; CPU: {_cpu()}, one torch thread; wall time of the steps "
+        f"variant ({cfg.groups_per_batch or 2} groups of 4 frames a batch), "
+        f"training seed {cfg.seed}; CPU: {_cpu()}, one torch thread; wall time of the steps "
         f"{sum(known) / 60:.1f} min."
     )
     cmds = "```\n" + "\n".join(c["command"] for c in summary.commands) + "\n```"

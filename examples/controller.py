@@ -10,8 +10,12 @@ table, a closed drawer) winds the commanded pose up, and later opposite actions 
 the accumulated error (a policy once drove the commanded z 15 cm below the table while the
 TCP sat on it). Free-space tracking error is ~2 mm and contact pushes ~1 cm, so the bound
 leaves recorded replays unchanged. Damped least-squares IK (pinocchio, warm-started) turns
-the commanded pose into joint targets, which are interpolated over the frame's physics
-steps with a constant velocity feed-forward. Replaying a demonstration's actions from its
+the commanded pose into joint targets, its nullspace pulled toward the same posture as the
+demonstrator's planner (``scene.HOME_Q``): the Panda is redundant, and with the warm start as
+the posture the replayed joints drifted up to 0.5 rad from the recorded ones while the TCP
+followed, so a policy that reads the joint state saw states it was never trained on. The
+joint targets are interpolated over the frame's physics steps with a constant velocity
+feed-forward. Replaying a demonstration's actions from its
 first frame therefore repeats the demonstration; replaying a retarget label set executes
 the synthesised motion.
 """
@@ -25,6 +29,7 @@ from numpy.typing import NDArray
 from scipy.spatial.transform import Rotation
 
 from dataset_tools.rain_meta import ActionSpace
+from examples import scene
 from examples.sim import TabletopSim
 from rrs.errors import ConfigError
 from rrs.ik import IKConfig, solve_ik
@@ -73,17 +78,24 @@ class EEDeltaController:
         space: The action convention of the dataset.
         max_drift: Bound on |commanded - measured| TCP position, m (``inf``: no bound).
         max_rot_drift: Bound on the commanded-to-measured rotation angle, rad.
+        posture: Nullspace posture of the IK, (nq,) rad (default ``scene.HOME_Q``, the
+            demonstrator's).
     """
 
     def __init__(self, sim: TabletopSim, robot: RobotModel | None = None,
                  space: ActionSpace | None = None, *, max_drift: float = MAX_DRIFT,
-                 max_rot_drift: float = MAX_ROT_DRIFT) -> None:  # fmt: skip
+                 max_rot_drift: float = MAX_ROT_DRIFT,
+                 posture: NDArray[np.float64] | None = None) -> None:  # fmt: skip
         if not (max_drift > 0 and max_rot_drift > 0):
             raise ConfigError(f"max_drift={max_drift} m and max_rot_drift={max_rot_drift} rad "
                               "must be positive")  # fmt: skip
         self.max_drift, self.max_rot_drift = float(max_drift), float(max_rot_drift)
         self.sim = sim
         self.robot = robot or RobotModel.panda()
+        self.posture = np.asarray(scene.HOME_Q if posture is None else posture, dtype=float)
+        if self.posture.shape != (self.robot.nq,):
+            raise ConfigError(f"posture has shape {self.posture.shape}; the robot has "
+                              f"{self.robot.nq} joints")  # fmt: skip
         self.space = space or ActionSpace()
         if self.space.kind != "ee_delta":
             raise ConfigError(f"EEDeltaController needs an ee_delta action space, got "
@@ -114,7 +126,8 @@ class EEDeltaController:
         self._bound_to_measured()
         self._pos = self._pos + a[:3] * self.space.pos_scale
         self._rot = Rotation.from_rotvec(a[3:6] * self.space.rot_scale) * self._rot
-        ik = solve_ik(self.robot, self._pos, self._rot.as_quat(), self._q, config=_IK)
+        ik = solve_ik(self.robot, self._pos, self._rot.as_quat(), self._q, config=_IK,
+                      q_posture=self.posture)  # fmt: skip
         n = self.sim.substeps
         qd = (ik.q - self._q) * self.sim.fps
         grip = self._gripper(a[6])

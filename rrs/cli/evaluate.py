@@ -83,7 +83,7 @@ def cmd_ablate(args: argparse.Namespace) -> Any:
                          splits=tuple(args.split), max_episodes=args.max_episodes,
                          open_loop=not args.no_open_loop, resume=args.resume,
                          probe=not args.no_probe, closed_loop=not args.no_closed_loop,
-                         data=args.data)  # fmt: skip
+                         data=args.data, groups_per_batch=args.groups_per_batch)  # fmt: skip
     summary = run_ablation(cfg)
     print(summary.to_text())
     return summary
@@ -100,6 +100,11 @@ def register_ablate(sub: Any) -> None:
     p.add_argument("--seed", type=int, default=0, help="demo, augment and training seed")
     p.add_argument("--stage1-steps", type=int, default=300)
     p.add_argument("--stage2-steps", type=int, default=100)
+    p.add_argument(
+        "--groups-per-batch",
+        type=int,
+        help="subtask groups of 4 frames per batch (default 2, the preset's)",
+    )
     p.add_argument("--variants", nargs="+", default=list(VARIANTS), choices=VARIANTS)
     p.add_argument("--split", nargs="+", default=["all"])
     p.add_argument("--max-episodes", type=int, help="only the first N episodes of each split")

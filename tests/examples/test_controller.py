@@ -33,6 +33,22 @@ def test_replaying_recorded_actions_repeats_each_demo(demo_dataset: Path) -> Non
                     assert sim.subtask_done(s.action_type, s.target, s.held_object), (ep, s)
 
 
+def test_replayed_joints_stay_near_the_recorded_ones(demo_dataset: Path) -> None:
+    """The IK's nullspace posture is the demonstrator's, so the redundant arm's joints follow
+    the recorded ones, not only its TCP (with the warm start as the posture: max 0.49 rad,
+    mean 0.10 rad on these episodes; a policy reading the joint state then leaves its data)."""
+    dev = []
+    with TabletopSim() as sim:
+        for _, d in _episodes(demo_dataset):
+            sim.set_state(np.asarray(d.iloc[0]["label.sim_state"]))
+            c = EEDeltaController(sim)
+            states = np.stack(d["observation.state"].values)
+            for k, a in enumerate(np.stack(d["action"].values)[:-1]):
+                c.step(a)
+                dev.append(np.abs(sim.arm_q - states[k + 1][:7]).max())
+    assert max(dev) < 0.35 and float(np.mean(dev)) < 0.05
+
+
 def test_a_displaced_object_makes_the_replay_fail(demo_dataset: Path) -> None:
     meta = read_rain_meta(demo_dataset)
     ep, d = next(iter(_episodes(demo_dataset)))
@@ -80,3 +96,5 @@ def test_drift_bound_is_a_projection_onto_the_ball() -> None:
     np.testing.assert_allclose(bound_drift(m + [0.01, 0, 0], m, 0.02), m + [0.01, 0, 0])
     with TabletopSim() as sim, pytest.raises(ConfigError, match="max_drift"):
         EEDeltaController(sim, max_drift=0.0)
+    with TabletopSim() as sim, pytest.raises(ConfigError, match="posture has shape"):
+        EEDeltaController(sim, posture=np.zeros(6))
