@@ -11,8 +11,8 @@ replaced by random values of the same shapes) with this toolkit's pyarrow writer
 lerobot's ``remove_feature`` + ``add_features``, the path it replaced.
 
 Printed per stage, engine and size: frames, wall time, frames/s, and peak resident memory
-of the driver and of the largest worker (local worker processes, or Ray workers sampled
-every 50 ms).
+of the driver (``getrusage``) and of the largest worker (2 local worker processes, or the
+Ray workers of a 2-CPU local instance, sampled every 50 ms).
 
 ``--max-retargets N`` caps the candidates each augment episode retargets at N (the rest
 are reported as ``bench_cap`` rejections): the label columns written are the same size,
@@ -47,15 +47,23 @@ from bench_augment import make_demo, replicate
 EPISODE_FRAMES = 385  # the replicated episode's length (demo seed 0, place_two)
 
 
-def _ray_worker_peak(stop: threading.Event, peak: list[float]) -> None:
+def _worker_peak(stop: threading.Event, peak: list[float]) -> None:
+    """Largest RSS (MiB) of a worker: a spawned local worker or a Ray worker (``ray::``).
+
+    Sampled every 50 ms: ``getrusage(RUSAGE_CHILDREN)`` would report the driver's own
+    size for spawned children (the fork before their exec counts).
+    """
     import psutil
 
+    me = psutil.Process()
     while not stop.is_set():
-        for proc in psutil.process_iter(["cmdline", "memory_info"]):
-            cmd = " ".join(proc.info["cmdline"] or ())
-            mem = proc.info["memory_info"]
-            if cmd.startswith("ray::") and mem is not None:
-                peak[0] = max(peak[0], mem.rss / 2**20)
+        for proc in me.children(recursive=True):  # this run's processes only
+            try:
+                cmd = " ".join(proc.cmdline())
+                if cmd.startswith("ray::") or "spawn_main" in cmd:
+                    peak[0] = max(peak[0], proc.memory_info().rss / 2**20)
+            except psutil.Error:  # it ended between the listing and the reading
+                continue
         time.sleep(0.05)
 
 
@@ -84,10 +92,9 @@ def child(stage: str, src: Path, out: Path, engine: str, cap_gib: float,
     """One run in this (fresh) process; figures as a dict."""
     cap = int(cap_gib * 2**30)
     resource.setrlimit(resource.RLIMIT_DATA, (cap, cap))
-    stop, ray_peak = threading.Event(), [0.0]
-    sampler = threading.Thread(target=_ray_worker_peak, args=(stop, ray_peak), daemon=True)
-    if engine == "ray":
-        sampler.start()
+    stop, worker_peak = threading.Event(), [0.0]
+    sampler = threading.Thread(target=_worker_peak, args=(stop, worker_peak), daemon=True)
+    sampler.start()
     t0 = time.perf_counter()
     if stage in ("write", "write-lerobot"):
         frames = _write(src, out, lerobot=stage == "write-lerobot")
@@ -108,13 +115,12 @@ def child(stage: str, src: Path, out: Path, engine: str, cap_gib: float,
         frames = a.frames
     wall = time.perf_counter() - t0
     stop.set()
-    workers = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss / 1024
     return {
         "frames": frames,
         "wall_s": wall,
         "frames_per_s": frames / wall,
         "driver_mib": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024,
-        "worker_mib": max(workers, ray_peak[0]),
+        "worker_mib": worker_peak[0],
     }
 
 

@@ -13,8 +13,8 @@ for augment's label sets). This writer keeps the data as Arrow arrays instead:
    ``info.json`` (``get_hf_features_from_features``), and written with lerobot's own
    parquet settings (snappy, dictionary encoding) to the same chunk/file path. A group is
    a whole data file (one ``write_table``, one row group per file as before) unless the
-   file's rows exceed ``group_bytes`` (uncompressed source + labels); then the file is
-   written as several row groups of at most that size;
+   file's rows exceed ``group_bytes`` (decoded source + label bytes, 32 MiB); then the file
+   is written as several row groups of at most that size (same values, other bytes);
 3. ``meta/info.json`` gets the new feature entries (:meth:`LabelColumnWriter.close`).
 
 Peak memory is one group plus one appended block, whatever the dataset's size. The result
@@ -55,8 +55,36 @@ def _arrow_column(values: NDArray[Any], arrow_type: Any, name: str) -> Any:
     return pa.array(arr.reshape(-1), type=arrow_type)
 
 
-#: Uncompressed bytes (source row + label row) of the rows written as one row group.
-GROUP_BYTES = 256 * 2**20
+#: Decoded (in-memory Arrow) bytes of source + label rows written as one row group.
+GROUP_BYTES = 32 * 2**20
+
+#: Rows decoded at a time, and the read buffer, when a file is read in pieces: without
+#: them pyarrow decodes a whole row group (a 30k-row file: 700 MB for 320 MB of data).
+READ_ROWS, READ_BUFFER = 1024, 2**20
+
+
+def _decoded_row_bytes(pf: Any) -> float:
+    """In-memory bytes per row of a parquet file's columns once decoded.
+
+    Fixed-width columns (scalars, fixed-size lists) are exact; others (strings, images)
+    take the file's uncompressed column-chunk size per row. The file's own metadata
+    understates segmentation maps about 8 x (dictionary and run-length encoded).
+    """
+    pa = require("pyarrow")
+    meta = pf.metadata
+    rows = max(meta.num_rows, 1)
+    other = 0.0
+    total = 0.0
+    for j, field in enumerate(pf.schema_arrow):
+        t, width = field.type, 1
+        while pa.types.is_fixed_size_list(t):
+            width, t = width * t.list_size, t.value_type
+        try:
+            total += width * t.bit_width / 8
+        except ValueError:  # not fixed-width
+            other += sum(meta.row_group(i).column(j).total_uncompressed_size
+                         for i in range(meta.num_row_groups)) / rows  # fmt: skip
+    return total + other
 
 
 def _row_groups(path: Path, keep: list[str], group_rows: int) -> Iterator[Any]:
@@ -64,7 +92,8 @@ def _row_groups(path: Path, keep: list[str], group_rows: int) -> Iterator[Any]:
     pa, pq = require("pyarrow"), require("pyarrow.parquet")
     pending: list[Any] = []
     held = 0
-    for batch in pq.ParquetFile(path).iter_batches(batch_size=group_rows, columns=keep):
+    source = pq.ParquetFile(path, buffer_size=READ_BUFFER)
+    for batch in source.iter_batches(batch_size=min(group_rows, READ_ROWS), columns=keep):
         pending.append(batch)
         held += batch.num_rows
         while held >= group_rows:
@@ -108,10 +137,9 @@ class LabelColumnWriter:
         )
         self._files: list[tuple[Path, int, int]] = []  # path, rows, rows per group
         for path in sorted((self.src / "data").glob("*/*.parquet")):
-            meta = pq.ParquetFile(path).metadata
-            rows = meta.num_rows
-            size = sum(meta.row_group(i).total_byte_size for i in range(meta.num_row_groups))
-            per_row = size / max(rows, 1) + label_bytes
+            pf = pq.ParquetFile(path)
+            rows = pf.metadata.num_rows
+            per_row = _decoded_row_bytes(pf) + label_bytes
             self._files.append((path, rows, max(1, min(rows, int(group_bytes // per_row)))))
         self.total = int(info["total_frames"])
         self.written = 0

@@ -161,8 +161,8 @@ def iter_id_maps(
     def batches() -> Iterator[tuple[Path, Any]]:
         for path in _files(root):
             try:
-                for batch in pq.ParquetFile(path).iter_batches(batch_size=batch_rows,
-                                                               columns=list(names)):  # fmt: skip
+                source = pq.ParquetFile(path, buffer_size=2**20)  # no whole row group
+                for batch in source.iter_batches(batch_size=batch_rows, columns=list(names)):
                     yield path, batch
             except (pa.ArrowInvalid, OSError, KeyError) as exc:
                 raise DatasetError(f"{path}: cannot read {list(names)}: {exc}") from exc
