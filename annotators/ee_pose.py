@@ -115,8 +115,10 @@ class EEPoser:
             out = np.concatenate([state[:, o : o + 3], quat], axis=1)
         else:
             out = np.empty((len(state), 7))
+            rot = np.empty((len(state), 3, 3))
             for t, q in enumerate(self.joints_rad(state)):
-                pos, quat = self.model.fk(q)
-                out[t, :3], out[t, 3:] = pos, quat
+                out[t, :3], rot[t] = self.model.fk_se3(q)
+            if len(state):  # one conversion for the episode, not one per frame
+                out[:, 3:] = Rotation.from_matrix(rot).as_quat()
         out[:, 3:] = continuous_quaternions(out[:, 3:])
         return out

@@ -7,6 +7,7 @@ machine's paths.
 
 from __future__ import annotations
 
+import functools
 import importlib.metadata
 from pathlib import Path
 
@@ -15,8 +16,9 @@ from rrs.errors import ConfigError, DependencyError
 ERD_PREFIX = "example-robot-data:"
 
 
+@functools.cache
 def example_robot_data_dir() -> Path:
-    """The installed ``example-robot-data`` share directory (holds ``robots/``).
+    """The installed ``example-robot-data`` share directory (holds ``robots/``), looked up once.
 
     Raises:
         DependencyError: The package is not installed.
