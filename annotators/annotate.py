@@ -26,6 +26,7 @@ from tqdm import tqdm
 from annotators.action_space import detect_action_space
 from annotators.ee_pose import EEPoser, EESource, dataset_robot
 from annotators.episode_job import AnnotateShared, EpisodeJob, annotate_episode
+from annotators.frames import episode_frames
 from annotators.gripper import GripperConfig
 from annotators.labels import LabelParams
 from annotators.mask_stage import MaskMode, build_masks, check_seeds, naming_view
@@ -197,9 +198,10 @@ def annotate(cfg: AnnotateConfig) -> AnnotateSummary:
     )
     features += masks.features
     summary.masks = masks.status
-    jobs = (
+    jobs = (  # unnamed targets are named from the naming camera's masks and frames
         EpisodeJob(span, src.episode_columns(span),
-                   naming.episode_masks(span.start, span.stop, objects.ids) if naming else None)
+                   naming.episode_masks(span.start, span.stop, objects.ids) if naming else None,
+                   episode_frames(src.lerobot, span.index, naming.view) if naming else None)
         for span in src.episodes
     )  # fmt: skip
     bar = tqdm(total=len(src.episodes), desc="annotate", unit="ep", disable=not cfg.progress)

@@ -61,11 +61,13 @@ class AnnotateShared:
 
 @dataclass(frozen=True)
 class EpisodeJob:
-    """One episode: its span, its columns, and the naming camera's masks (or None)."""
+    """One episode: its span, its columns, and the naming camera's masks (name -> (T, H, W))
+    and RGB frames (T, H, W, 3) uint8, or None (targets are not named from the data)."""
 
     span: EpisodeSpan
     source: EpisodeColumns
     masks: dict[str, NDArray[Any]] | None = None
+    frames: NDArray[Any] | None = None
 
 
 @dataclass
@@ -93,8 +95,8 @@ def annotate_episode(job: EpisodeJob, shared: AnnotateShared) -> EpisodeAnnotati
             else rules_from_events(sig.events)
         )
         seg = segment_episode(sig, rules, objects=shared.objects)
-    if job.masks is not None:
-        seg = name_targets(seg, job.masks, shared.objects)
+    if job.masks is not None and job.frames is not None:
+        seg = name_targets(seg, job.masks, job.frames, shared.objects)
     poser = EEPoser(shared.ee, shared.robot, shared.state_names)
     ee = poser(src.episode(span, schema.STATE))
     labels = episode_labels(ee, seg, src.episode(span, schema.ACTION),

@@ -70,11 +70,13 @@ class ViewMasks:
     """Tracked masks of one camera for every dataset row.
 
     Attributes:
+        view: Camera name.
         ids: Instance-id maps (N, H, W) uint8 (overlaps resolved by :func:`compose_ids`).
         bits: Per-object masks (N, H, W) uint16, bit id-1 per object (they may overlap), or
             ``None`` when an id is above 16.
     """
 
+    view: str
     ids: NDArray[np.uint8]
     bits: NDArray[np.uint16] | None
 
@@ -128,7 +130,7 @@ def track_view(
             bits[span.start : span.stop] = object_bits(masks)
         if progress is not None:
             progress()
-    return ViewMasks(ids, bits)
+    return ViewMasks(view, ids, bits)
 
 
 def build_masks(source: SourceDataset, seeds: Iterable[BoxSeed], objects: dict[str, int],

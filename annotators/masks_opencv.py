@@ -17,7 +17,12 @@ each frame, in both directions from the seed:
 4. otherwise the object is *lost* (hidden or out of view): its mask is what matches its
    colour at the predicted position (usually nothing), and the search window doubles each
    frame until it covers the image, so the object is picked up again wherever it reappears
-   (re-seeding on loss).
+   (re-seeding on loss); where it was last seen whole is tried in every frame too, so an
+   object the arm hid comes back there rather than on a look-alike met meanwhile.
+
+An object whose colours are those around it (a drawer of the cabinet's wood on a table of
+the same tan) is seeded by its outline instead (:mod:`annotators.outline_seed`) and held
+where it is, only pixels clearly of something else (the arm) cut out.
 
 Measured by ``benchmarks/bench_masks.py`` on the demo scene against the simulator's
 segmentation (pooled mean IoU of visible-only masks, boxes at frame 0 only).
@@ -32,14 +37,17 @@ import numpy as np
 from numpy.typing import NDArray
 
 from annotators.colour_model import ColourModel, seed_mask
+from annotators.grabcut_refine import refine_grabcut
+from annotators.outline_seed import outline_mask
 from rrs._optional import require
 from rrs.errors import ConfigError
 
 
 @dataclass
 class _State:
-    """Where the object is: template (h, w), top-left (y, x) px, velocity (px/frame), and
-    the colour posterior above which a pixel of the template is visible."""
+    """Where the object is: template (h, w), top-left (y, x) px, velocity (px/frame), the
+    colour posterior above which a pixel of the template is visible, and the top-left where
+    it was last seen whole (``anchor``)."""
 
     template: NDArray[np.float32]
     pos: NDArray[np.float64]
@@ -47,6 +55,7 @@ class _State:
     threshold: float
     weak: bool = False
     lost: int = 0
+    anchor: NDArray[np.float64] | None = None
 
 
 def _crop(mask: NDArray[np.bool_]) -> tuple[NDArray[np.float32], NDArray[np.float64]]:
@@ -75,6 +84,11 @@ class OpenCVTracker:
         search: Search radius per frame, as a fraction of the larger image side (>= 3 px).
         min_found: Fraction of the template's pixels that must match its colour to count
             the object as found.
+        confident: Fraction of the template's pixels matching its colour at which the object
+            counts as seen whole; the position where it was last seen whole is tried again
+            in every later frame and taken when the object is whole there again and
+            matches better than the best match of the search (an object hidden by the
+            arm reappears where it was, not on a look-alike the widening search met).
         stay: Score penalty, in template areas, of a displacement of one search radius
             from the predicted position (quadratic): still objects stay put when an
             object of their colour passes by.
@@ -87,6 +101,9 @@ class OpenCVTracker:
         grabcut: GrabCut iterations refining small objects' masks (0: none).
         grabcut_below: Template area (px) below which GrabCut refines (a few dozen pixels:
             the border is most of the mask).
+        outline_above: Box area (px) from which an object whose colours do not stand out
+            is seeded by its outline (:func:`~annotators.outline_seed.outline_mask`);
+            in a smaller box the edges are blurred over most of it, and the box is kept.
         small: Objects whose seed mask covers less than this fraction of the image (a
             cube, not a plate) learn their colours as seen; larger ones also in shadow.
         shading: Brightness factors a large object's colours are also learnt at.
@@ -95,6 +112,7 @@ class OpenCVTracker:
 
     search: float = 0.08
     min_found: float = 0.2
+    confident: float = 0.9
     stay: float = 0.5
     damping: float = 0.5
     threshold: float = 0.25
@@ -102,6 +120,7 @@ class OpenCVTracker:
     grow_below: int = 10**9
     grabcut: int = 1
     grabcut_below: int = 100
+    outline_above: int = 100
     small: float = 0.005
     shading: tuple[float, ...] = (1.0, 0.75, 0.5)
     bins: int = 16
@@ -128,6 +147,9 @@ class OpenCVTracker:
         frames = np.ascontiguousarray(frames)
         seed = seed_mask(frames[seed_frame], box)
         weak = int(seed.sum()) == (box[2] - box[0]) * (box[3] - box[1])
+        if weak and seed.sum() >= self.outline_above:  # colours of the surround: outline
+            outline = outline_mask(frames[seed_frame], box)
+            seed = seed if outline is None else outline
         grown = cv2.dilate(seed.astype(np.uint8), np.ones((5, 5), np.uint8)) > 0
         small = seed.sum() < self.small * seed.size
         model = ColourModel.learn(frames[seed_frame], seed, ~grown, bins=self.bins,
@@ -173,7 +195,15 @@ class OpenCVTracker:
             here = _paste(shape, tmpl, int(round(st.pos[0])), int(round(st.pos[1])))
             return here & (prob > st.threshold)
         by, bx = self._locate(cv2, prob, st)
-        if (_paste(shape, tmpl, by, bx) & colour).sum() < max(2.0, self.min_found * tmpl.sum()):
+        seen = int((_paste(shape, tmpl, by, bx) & colour).sum())
+        if st.anchor is not None:  # hidden objects come back where they were last seen whole
+            ay, ax = int(st.anchor[0]), int(st.anchor[1])
+            there = int((_paste(shape, tmpl, ay, ax) & colour).sum())
+            if there > seen and there >= self.confident * tmpl.sum():
+                by, bx, seen = ay, ax, there
+        if seen >= self.confident * tmpl.sum():
+            st.anchor = np.array([by, bx], dtype=np.float64)
+        if seen < max(2.0, self.min_found * tmpl.sum()):
             st.lost += 1  # hidden or gone: look wider next frame
             st.vel = np.zeros(2)
             return _paste(shape, tmpl, int(round(st.pos[0])), int(round(st.pos[1]))) & colour
@@ -190,41 +220,3 @@ class OpenCVTracker:
         if self.grabcut and area < self.grabcut_below and visible.sum() >= 4:
             visible = refine_grabcut(cv2, img, visible, prob, iterations=self.grabcut)
         return visible
-
-
-def refine_grabcut(
-    cv2: Any,
-    img: NDArray[np.uint8],
-    visible: NDArray[np.bool_],
-    prob: NDArray[np.float32],
-    *,
-    iterations: int,
-) -> NDArray[np.bool_]:
-    """GrabCut around a small object's mask (H, W); the mask itself if it leaks or vanishes.
-
-    Probable foreground: ``visible``; certain foreground: its pixels of posterior > 0.9;
-    probable background: a 6-px ring; background beyond. The result is kept within 2 px of
-    ``visible`` and between 0.6 and 1.6 times its area.
-    """
-    k = np.ones((3, 3), np.uint8)
-    v8 = visible.astype(np.uint8)
-    near = cv2.dilate(v8, k, iterations=2) > 0
-    ring = cv2.dilate(v8, k, iterations=6) > 0
-    ys, xs = np.nonzero(ring)
-    y0, y1, x0, x1 = ys.min(), ys.max() + 1, xs.min(), xs.max() + 1
-    gc = np.full((y1 - y0, x1 - x0), cv2.GC_BGD, np.uint8)
-    gc[ring[y0:y1, x0:x1]] = cv2.GC_PR_BGD
-    gc[visible[y0:y1, x0:x1]] = cv2.GC_PR_FGD
-    gc[(visible & (prob > 0.9))[y0:y1, x0:x1]] = cv2.GC_FGD
-    bgd, fgd = np.zeros((1, 65)), np.zeros((1, 65))
-    cv2.setRNGSeed(0)  # GrabCut's k-means draws from OpenCV's global RNG: deterministic
-    try:
-        cv2.grabCut(np.ascontiguousarray(img[y0:y1, x0:x1]), gc, None, bgd, fgd, iterations,
-                    cv2.GC_INIT_WITH_MASK)  # fmt: skip
-    except cv2.error:  # degenerate window (one colour): keep the mask
-        return visible
-    fg = np.zeros_like(visible)
-    fg[y0:y1, x0:x1] = (gc == cv2.GC_FGD) | (gc == cv2.GC_PR_FGD)
-    fg &= near
-    a, b = int(fg.sum()), int(visible.sum())
-    return fg if 0.6 * b <= a <= 1.6 * b else visible

@@ -3,18 +3,22 @@
 Run: ``MUJOCO_GL=egl python benchmarks/bench_masks.py [--resolutions 64 128 224]
 [--episodes 3] [--dataset-dir DIR] [--sam2-tiny] [--augment]``.
 
-Per resolution a demo dataset (seed 0) is generated (not timed; reused from
-``--dataset-dir`` when there), its segmentation removed, every object seeded by its tight
-box at frame 0 (from the truth), and ``rrs annotate --boxes`` run without a registry. Printed:
+Per resolution two demo datasets of the same episodes (seed 0) are generated (not timed;
+reused from ``--dataset-dir`` when there): ``rrs demo-data`` (the truth: segmentation and
+subtask table) and ``rrs demo-data --like-recording`` (what a recording has: no
+segmentation, no objects, no subtask table). The recording gets the boxes a user would draw
+around every object on each episode's first frame (:func:`examples.sim_boxes.first_frame_boxes`)
+and the full ``rrs annotate --boxes`` pipeline runs on it without a registry. Printed:
 
 - pooled mean IoU of visible-only masks over every object-frame where the simulator shows
   the object with >= 4 pixels, and per kind (grasped object, plate, drawer)
   (:mod:`examples.mask_eval`);
-- frames/s of the mask stage (episode frames per second, all objects of the frame tracked);
+- frames/s of the mask stage (episode frames per second, every object of the frame tracked);
 - naming accuracy of grasp and release targets against the demo's subtask table;
-- ``--augment``: label sets per frame of ``rrs augment`` on the tracked dataset (no registry,
-  targets named from the masks, so no drawer-close subtask) and on the simulator-masked one
-  annotated with the ``tabletop`` registry;
+- ``--augment``: label sets per frame of ``rrs augment`` with simulator masks (the demo,
+  annotated with the ``tabletop`` registry) and with tracked masks (the recording, annotated
+  from the boxes with the same registry), and the ratio; and from the boxes alone (no
+  registry: targets named from the masks, no drawer-close subtask);
 - ``--sam2-tiny``: frames/s of the SAM 2 tracker with a tiny random checkpoint (the wiring's
   cost; real weights are far slower per frame on CPU).
 """
@@ -22,7 +26,6 @@ box at frame 0 (from the truth), and ``rrs annotate --boxes`` run without a regi
 from __future__ import annotations
 
 import argparse
-import shutil
 import tempfile
 import time
 from pathlib import Path
@@ -33,31 +36,21 @@ import yaml
 from annotators.annotate import AnnotateConfig, annotate
 from annotators.source import SourceDataset
 from dataset_tools.lerobot_io import open_dataset
-from dataset_tools.rain_meta import RAIN_DIR, read_rain_meta
-from dataset_tools.segmentation import read_segmentation
-from examples.mask_eval import mask_scores, naming_scores, seed_boxes
+from dataset_tools.rain_meta import read_rain_meta
+from examples.mask_eval import mask_scores, naming_scores
+from examples.sim_boxes import ITEMS, first_frame_boxes
 
-OBJECTS = {1: "red_cube", 2: "green_cylinder", 3: "blue_block", 4: "left_plate",
-           5: "right_plate", 6: "drawer"}  # fmt: skip
 VIEW = "agentview"
 
 
-def _demo(root: Path, resolution: int, episodes: int) -> Path:
+def _demo(root: Path, resolution: int, episodes: int, *, like_recording: bool) -> Path:
     from examples.demo_data import DemoDataConfig, generate
 
     if not (root / "meta" / "info.json").is_file():
         generate(DemoDataConfig(out=root, episodes=episodes, seed=0, resolution=resolution,
-                                progress=False, overwrite=True))  # fmt: skip
+                                progress=False, overwrite=True,
+                                like_recording=like_recording))  # fmt: skip
     return root
-
-
-def _strip(src: Path, out: Path) -> Path:
-    from lerobot.datasets.dataset_tools import remove_feature
-
-    segs = [k for k in open_dataset(src).meta.features if k.startswith("label.segmentation.")]
-    remove_feature(open_dataset(src), segs, output_dir=out, repo_id="bench/no_seg")
-    shutil.copytree(src / RAIN_DIR, out / RAIN_DIR)
-    return out
 
 
 def _sets_per_frame(src: Path, out: Path) -> float:
@@ -85,47 +78,46 @@ def _sam2_fps(frames: np.ndarray, prompts: list, tmp: Path) -> str:
 def run(res: int, args: argparse.Namespace, tmp: Path) -> None:
     """Benchmark one resolution and print its figures."""
     base = args.dataset_dir or tmp
-    src = _demo(base / f"demo{res}", res, args.episodes)
-    bare = _strip(src, tmp / f"bare{res}")
-    rows, spans = [], []
-    for span in SourceDataset(src).episodes:
-        truth = read_segmentation(src, VIEW, start=span.start, stop=span.stop)
-        rows += seed_boxes(truth, OBJECTS, episode=span.index, view=VIEW)
-        spans.append((span.start, span.stop))
+    truth = _demo(base / f"demo{res}_e{args.episodes}", res, args.episodes, like_recording=False)
+    rec = _demo(base / f"rec{res}_e{args.episodes}", res, args.episodes, like_recording=True)
+    rows = [r for r in first_frame_boxes(rec) if r["view"] == VIEW]
     boxes = tmp / f"boxes{res}.yaml"
     boxes.write_text(yaml.safe_dump({"boxes": rows}))
     out = tmp / f"tracked{res}"
-    summary = annotate(AnnotateConfig(src=bare, out=out, boxes=str(boxes), progress=False))
+    summary = annotate(AnnotateConfig(src=rec, out=out, boxes=str(boxes), progress=False))
+    spans = [(s.start, s.stop) for s in SourceDataset(rec).episodes]
     frames = sum(b - a for a, b in spans)
-    scores = mask_scores(src, out, VIEW, OBJECTS, spans=spans)
-    ok, total, bad = naming_scores(read_rain_meta(src), read_rain_meta(out))
+    scores = mask_scores(truth, out, VIEW, ITEMS, spans=spans)
+    ok, total, bad = naming_scores(read_rain_meta(truth), read_rain_meta(out))
     fps = frames / summary.seconds["masks"]
     print(f"{res:>4} px  IoU {scores.to_text()}")
     print(
         f"        opencv tracking {fps:.1f} frames/s ({len(rows) / len(spans):.0f} objects "
-        f"per frame, {frames} frames)  naming {ok}/{total}" + (f"  wrong: {bad}" if bad else "")
+        f"per frame, {frames} frames, {len(spans)} episodes)  naming {ok}/{total} "
+        f"({100 * ok / max(total, 1):.1f} %)" + (f"  wrong: {bad}" if bad else "")
     )
     if args.augment:
-        sim = tmp / f"sim{res}"
-        # simulator masks need the registry to name targets (no tracked masks to name from)
-        annotate(AnnotateConfig(src=src, out=sim, registry="tabletop", progress=False))
+        sim, trk = tmp / f"sim{res}", tmp / f"trk{res}"
+        annotate(AnnotateConfig(src=truth, out=sim, registry="tabletop", progress=False))
+        annotate(AnnotateConfig(src=rec, out=trk, registry="tabletop", boxes=str(boxes),
+                                progress=False))  # fmt: skip
         a_sim = _sets_per_frame(sim, tmp / f"sim_rrs{res}")
-        a_trk = _sets_per_frame(out, tmp / f"trk_rrs{res}")
+        a_trk = _sets_per_frame(trk, tmp / f"trk_rrs{res}")
+        a_box = _sets_per_frame(out, tmp / f"box_rrs{res}")
         print(
-            f"        augment label sets/frame: tracked {a_trk:.3f}, simulator {a_sim:.3f} "
-            f"({100 * a_trk / max(a_sim, 1e-9):.0f} %)"
+            f"        augment label sets/frame (tabletop registry on both): simulator masks "
+            f"{a_sim:.3f}, tracked masks {a_trk:.3f} ({100 * a_trk / max(a_sim, 1e-9):.0f} %); "
+            f"boxes only, no registry {a_box:.3f} ({100 * a_box / max(a_sim, 1e-9):.0f} %)"
         )
     if args.sam2_tiny and res == min(args.resolutions):
         from annotators.frames import episode_frames
         from annotators.masks import ObjectPrompt
 
-        clip = episode_frames(open_dataset(src), 0, VIEW)
-        prompts = [ObjectPrompt(OBJECTS_IDS[r["object"]], 0, tuple(r["box"]))
+        ids = {n: i for i, n in read_rain_meta(out).objects.items()}
+        clip = episode_frames(open_dataset(rec), 0, VIEW)
+        prompts = [ObjectPrompt(ids[r["object"]], 0, tuple(r["box"]))
                    for r in rows if r["episode"] == 0]  # fmt: skip
         print(f"        sam2 tracking {_sam2_fps(clip, prompts, tmp)}")
-
-
-OBJECTS_IDS = {n: i for i, n in OBJECTS.items()}
 
 
 def main() -> None:

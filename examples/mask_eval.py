@@ -19,7 +19,7 @@ from pathlib import Path
 
 import numpy as np
 
-from dataset_tools.rain_meta import RainMeta
+from dataset_tools.rain_meta import RainMeta, read_rain_meta
 from dataset_tools.segmentation import read_segmentation
 
 #: Object kind per demo object name.
@@ -70,24 +70,31 @@ class MaskScores:
         return f"pooled {self.pooled:.3f}  {kinds}"
 
 
-def mask_scores(truth_root: Path, out_root: Path, view: str, objects: dict[int, str], *,
+def mask_scores(truth_root: Path, out_root: Path, view: str, names: Sequence[str], *,
                 spans: Sequence[tuple[int, int]], min_pixels: int = 4) -> MaskScores:  # fmt: skip
     """IoU of ``out_root``'s id maps against ``truth_root``'s, per object-frame.
+
+    Objects are matched by name: each dataset's ``meta/rain`` objects give its ids (an
+    annotated recording numbers its objects in the order it meets them).
 
     Args:
         truth_root: The dataset with simulator segmentation.
         out_root: The annotated copy (tracked ``label.segmentation.<view>``).
         view: Camera name.
-        objects: Instance id -> name of the scored objects (same ids in both).
-        spans: (start, stop) dataset rows of the scored episodes.
+        names: Names of the scored objects.
+        spans: (start, stop) dataset rows of the scored episodes (the same in both).
         min_pixels: An object-frame counts when the truth shows this many pixels.
     """
+    t_ids = {n: i for i, n in read_rain_meta(truth_root).objects.items()}
+    o_ids = {n: i for i, n in read_rain_meta(out_root).objects.items()}
     res = MaskScores()
     for a, b in spans:
         truth = read_segmentation(truth_root, view, start=a, stop=b)
         got = read_segmentation(out_root, view, start=a, stop=b)
-        for oid, name in objects.items():
-            t, g = truth == oid, got == oid
+        for name in names:
+            if name not in t_ids:
+                continue
+            t, g = truth == t_ids[name], got == o_ids.get(name, -1)
             seen = t.sum(axis=(1, 2)) >= min_pixels
             if not seen.any():
                 continue

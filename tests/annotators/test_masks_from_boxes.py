@@ -1,7 +1,9 @@
-"""The demo without its segmentation, annotated from boxes at frame 0 only (no registry)."""
+"""The demo written like a recording (no segmentation, objects or subtask table), annotated
+from boxes at frame 0 only, against the simulator's own segmentation and subtasks."""
 
 from __future__ import annotations
 
+import dataclasses
 import shutil
 from pathlib import Path
 
@@ -12,16 +14,23 @@ import yaml
 from annotators.annotate import AnnotateConfig, annotate
 from annotators.source import SourceDataset
 from dataset_tools.lerobot_io import open_dataset
-from dataset_tools.rain_meta import RAIN_DIR, read_rain_meta
+from dataset_tools.rain_meta import RAIN_DIR, read_rain_meta, write_rain_meta
 from dataset_tools.segmentation import read_id_maps, read_segmentation
 from examples.mask_eval import mask_scores, naming_scores, seed_boxes
+from examples.scene import INSTANCE_IDS
+from examples.sim_boxes import ITEMS
 
-OBJECTS = {1: "red_cube", 2: "green_cylinder", 3: "blue_block", 4: "left_plate",
-           5: "right_plate", 6: "drawer"}  # fmt: skip
+OBJECTS = {INSTANCE_IDS[n]: n for n in ITEMS}
+
+
+def _valid_per_frame(root: Path) -> float:
+    valid = open_dataset(root).hf_dataset.select_columns(["label.rrs.valid"]).with_format("numpy")
+    return float(np.asarray(valid[:]["label.rrs.valid"]).sum() / len(valid))
 
 
 @pytest.fixture(scope="module")
-def from_boxes(demo_dataset: Path, tmp_path_factory: pytest.TempPathFactory) -> Path:
+def recording(demo_dataset: Path, tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """``demo_dataset`` as a recording has it, and the frame-0 boxes beside it."""
     from lerobot.datasets.dataset_tools import remove_feature
 
     tmp = tmp_path_factory.mktemp("from_boxes")
@@ -29,22 +38,31 @@ def from_boxes(demo_dataset: Path, tmp_path_factory: pytest.TempPathFactory) -> 
     segs = ["label.segmentation.agentview", "label.segmentation.wrist"]
     remove_feature(open_dataset(demo_dataset), segs, output_dir=bare, repo_id="test/no_seg")
     shutil.copytree(demo_dataset / RAIN_DIR, bare / RAIN_DIR)
+    meta = dataclasses.replace(read_rain_meta(demo_dataset), objects={}, subtasks=[])
+    write_rain_meta(bare, dataclasses.replace(meta, shapes={}, cameras={}))
     rows = []
     for span in SourceDataset(demo_dataset).episodes:
         truth = read_segmentation(demo_dataset, "agentview", start=span.start, stop=span.stop)
         rows += seed_boxes(truth, OBJECTS, episode=span.index, view="agentview")
     (tmp / "boxes.yaml").write_text(yaml.safe_dump({"boxes": rows}))
-    out = tmp / "labelled"
-    annotate(AnnotateConfig(src=bare, out=out, boxes=str(tmp / "boxes.yaml"), progress=False))
+    return bare
+
+
+@pytest.fixture(scope="module")
+def from_boxes(recording: Path) -> Path:
+    out = recording.parent / "labelled"
+    boxes = recording.parent / "boxes.yaml"
+    annotate(AnnotateConfig(src=recording, out=out, boxes=str(boxes), progress=False))
     return out
 
 
 @pytest.mark.slow
-def test_tracked_masks_reach_iou_06_at_64_px(demo_dataset: Path, from_boxes: Path) -> None:
+def test_tracked_masks_reach_iou_07_at_64_px(demo_dataset: Path, from_boxes: Path) -> None:
     spans = [(s.start, s.stop) for s in SourceDataset(demo_dataset).episodes]
-    scores = mask_scores(demo_dataset, from_boxes, "agentview", OBJECTS, spans=spans)
-    assert scores.pooled >= 0.6, scores.to_text()
+    scores = mask_scores(demo_dataset, from_boxes, "agentview", ITEMS, spans=spans)
+    assert scores.pooled >= 0.7, scores.to_text()  # issue target 0.6; 0.774 measured
     assert set(scores.by_kind) == {"object", "plate", "drawer"}
+    assert min(np.mean(v) for v in scores.by_kind.values()) >= 0.55, scores.to_text()
 
 
 @pytest.mark.slow
@@ -61,7 +79,21 @@ def test_per_object_masks_are_stored_and_cover_the_id_maps(from_boxes: Path) -> 
     ids = read_segmentation(from_boxes, "agentview")
     bits = read_id_maps(from_boxes, "label.object_masks.agentview")
     assert bits.dtype == np.uint16 and bits.shape == ids.shape
-    for oid in OBJECTS:
+    for oid in read_rain_meta(from_boxes).objects:
         own = (bits >> np.uint16(oid - 1)) & 1 > 0
         assert own[ids == oid].all()  # the composed map shows an object only inside its mask
     assert "label.object_masks.wrist" not in open_dataset(from_boxes).meta.features
+
+
+@pytest.mark.slow
+def test_augment_from_tracked_masks_keeps_the_label_sets(recording: Path, augmented: Path,
+                                                         tmp_path: Path) -> None:  # fmt: skip
+    """Same registry as ``augmented`` (the simulator's masks): >= 80 % of its label sets."""
+    from rrs.augment import AugmentConfig, augment
+
+    boxes = recording.parent / "boxes.yaml"
+    annotate(AnnotateConfig(src=recording, out=tmp_path / "lab", registry="tabletop",
+                            boxes=str(boxes), progress=False))  # fmt: skip
+    augment(AugmentConfig(src=tmp_path / "lab", out=tmp_path / "rrs", progress=False))
+    sim, tracked = _valid_per_frame(augmented), _valid_per_frame(tmp_path / "rrs")
+    assert sim > 0 and tracked >= 0.8 * sim, (tracked, sim)

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from annotators.subtasks import Segmentation
-from annotators.target_naming import grasped_object, name_targets, region_under
+from annotators.target_naming import grasped_object, name_targets, placed_on, region_under
 from dataset_tools.rain_meta import Subtask
 
 T, H, W = 40, 32, 48
@@ -27,12 +27,45 @@ def _clip() -> dict[str, np.ndarray]:
     return {"cube": cube, "left_plate": left, "right_plate": right}
 
 
+COLOURS = {"left_plate": (230, 220, 60), "right_plate": (240, 240, 240), "cube": (200, 30, 30)}
+
+
+def _frames(masks: dict[str, np.ndarray]) -> np.ndarray:
+    """The clip rendered (T, H, W, 3): tan table, plates, the cube on top; a grey arm over
+    the left plate in frames 15..20 and over the right one in frames 33..34."""
+    img = np.empty((T, H, W, 3), np.uint8)
+    img[:] = (170, 140, 100)
+    for name in ("left_plate", "right_plate", "cube"):
+        img[masks[name]] = COLOURS[name]
+    img[15:21, 20:26, 2:9] = (90, 90, 90)
+    img[33:35, 20:26, 26:38] = (90, 90, 90)
+    return img
+
+
 def test_the_grasped_object_is_the_one_that_leaves_with_the_gripper() -> None:
     masks = _clip()
-    assert grasped_object(masks, 10, 30) == "cube"
+    frames = _frames(masks)
+    lost = {**masks, "cube": masks["cube"].copy()}
+    lost["cube"][12:] = False  # the tracker lost the cube in the fingers: its place tells
+    for m in (masks, lost):
+        assert grasped_object(m, frames, 10, 30) == "cube"
+    # the left plate is hidden by the arm for the first half of the hold only
+    pair = {k: masks[k] for k in ("left_plate", "right_plate")}
+    assert grasped_object(pair, frames, 10, 30) in pair  # neither left: no crash
     still = {k: np.repeat(v[:1], T, axis=0) for k, v in masks.items()}
     still["cube"] = masks["cube"]
-    assert grasped_object(still, 0, 9) in still  # nothing moved yet: some object, no crash
+    assert grasped_object(still, frames, 0, 9) in still  # nothing moved yet: some object
+
+
+def test_a_release_whose_held_object_was_lost_is_named_from_the_image() -> None:
+    masks = _clip()
+    frames = _frames(masks)
+    lost = {**masks, "cube": masks["cube"].copy()}
+    lost["cube"][12:] = False
+    assert region_under(lost, "cube", 30) == "left_plate"  # no held mask: a blind guess
+    # the cube lies on the right plate from frame 30; the arm over it at 33..34 passes
+    assert placed_on(lost, frames, "cube", since=10, frame=30, until=39) == "right_plate"
+    assert placed_on(masks, frames, "cube", since=10, frame=30, until=39) == "right_plate"
 
 
 def test_the_release_target_is_the_region_under_the_held_object() -> None:
@@ -52,10 +85,10 @@ def test_name_targets_fills_only_unnamed_rows_and_the_held_object() -> None:
     )
     seg = Segmentation(rows, np.r_[np.zeros(10), np.ones(20), np.zeros(10)].astype(np.int64), 0)
     ids = {"cube": 1, "left_plate": 4, "right_plate": 5}
-    named = name_targets(seg, _clip(), ids)
+    named = name_targets(seg, _clip(), _frames(_clip()), ids)
     g, r = named.subtasks
     assert (g.target, g.target_id, g.held_object) == ("cube", 1, "")
     assert (r.target, r.target_id, r.held_object) == ("right_plate", 5, "cube")
     kept = Segmentation((rows[0], Subtask(0, 1, 13, 39, 30, "release", "left_plate", 4)),
                         seg.hand_state, 0)  # fmt: skip
-    assert name_targets(kept, _clip(), ids).subtasks[1].target == "left_plate"
+    assert name_targets(kept, _clip(), _frames(_clip()), ids).subtasks[1].target == "left_plate"

@@ -1,0 +1,47 @@
+"""GrabCut around a small tracked object's mask: the border of a few-dozen-pixel mask is
+most of it, and GrabCut's colour models and smoothness place it better than a threshold."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+
+def refine_grabcut(
+    cv2: Any,
+    img: NDArray[np.uint8],
+    visible: NDArray[np.bool_],
+    prob: NDArray[np.float32],
+    *,
+    iterations: int,
+) -> NDArray[np.bool_]:
+    """GrabCut around a small object's mask (H, W); the mask itself if it leaks or vanishes.
+
+    Probable foreground: ``visible``; certain foreground: its pixels of posterior > 0.9;
+    probable background: a 6-px ring; background beyond. The result is kept within 2 px of
+    ``visible`` and between 0.6 and 1.6 times its area.
+    """
+    k = np.ones((3, 3), np.uint8)
+    v8 = visible.astype(np.uint8)
+    near = cv2.dilate(v8, k, iterations=2) > 0
+    ring = cv2.dilate(v8, k, iterations=6) > 0
+    ys, xs = np.nonzero(ring)
+    y0, y1, x0, x1 = ys.min(), ys.max() + 1, xs.min(), xs.max() + 1
+    gc = np.full((y1 - y0, x1 - x0), cv2.GC_BGD, np.uint8)
+    gc[ring[y0:y1, x0:x1]] = cv2.GC_PR_BGD
+    gc[visible[y0:y1, x0:x1]] = cv2.GC_PR_FGD
+    gc[(visible & (prob > 0.9))[y0:y1, x0:x1]] = cv2.GC_FGD
+    bgd, fgd = np.zeros((1, 65)), np.zeros((1, 65))
+    cv2.setRNGSeed(0)  # GrabCut's k-means draws from OpenCV's global RNG: deterministic
+    try:
+        cv2.grabCut(np.ascontiguousarray(img[y0:y1, x0:x1]), gc, None, bgd, fgd, iterations,
+                    cv2.GC_INIT_WITH_MASK)  # fmt: skip
+    except cv2.error:  # degenerate window (one colour): keep the mask
+        return visible
+    fg = np.zeros_like(visible)
+    fg[y0:y1, x0:x1] = (gc == cv2.GC_FGD) | (gc == cv2.GC_PR_FGD)
+    fg &= near
+    a, b = int(fg.sum()), int(visible.sum())
+    return fg if 0.6 * b <= a <= 1.6 * b else visible
