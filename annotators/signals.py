@@ -64,7 +64,7 @@ def gripper_source(src: SourceDataset, robot: RobotSpec | None, space: ActionSpa
     return GripperSource(robot, state, action, space)
 
 
-def episode_signals(src: SourceDataset | EpisodeColumns, span: EpisodeSpan, grip: GripperSource, *,
+def episode_signals(src: EpisodeColumns, span: EpisodeSpan, grip: GripperSource, *,
                     gripper: GripperConfig, motion: MotionConfig,
                     joints: JointSource | None) -> EpisodeSignals:  # fmt: skip
     """Gripper events (from the follower's gripper state), arm holds, scene joints.
@@ -75,7 +75,7 @@ def episode_signals(src: SourceDataset | EpisodeColumns, span: EpisodeSpan, grip
     the commanded arm motion: EE-delta action norms, or joint-target steps in radians.
 
     Args:
-        src: The dataset.
+        src: The episode's columns.
         span: The episode.
         grip: The robot's components and the action space.
         gripper: Gripper-event thresholds (fractions of the open..closed range).

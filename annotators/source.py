@@ -98,8 +98,6 @@ class SourceDataset:
         self.action_dim = int(feats[schema.ACTION]["shape"][0])
         self.episodes = self._spans()
         cols = [schema.STATE, schema.ACTION, "episode_index"]
-        if schema.SIM_STATE in feats:
-            cols.append(schema.SIM_STATE)
         table = self.lerobot.hf_dataset.select_columns(cols).with_format("numpy")[:]
         self.columns: dict[str, NDArray[Any]] = {k: np.asarray(table[k]) for k in cols}
         self._check_rows()
@@ -136,12 +134,15 @@ class SourceDataset:
                     )
 
     def episode(self, span: EpisodeSpan, key: str) -> NDArray[Any]:
-        """Rows of column ``key`` for one episode."""
+        """Rows of column ``key`` (state, action, episode index) for one episode."""
         return self.columns[key][span.start : span.stop]
 
     def episode_columns(self, span: EpisodeSpan) -> EpisodeColumns:
         """One episode's columns, detached from the dataset (what a worker needs)."""
         cols = {k: v[span.start : span.stop] for k, v in self.columns.items()}
+        if schema.SIM_STATE in self.features:  # wide (hundreds of values): read per episode
+            rows = self.lerobot.hf_dataset.select_columns([schema.SIM_STATE]).with_format("numpy")
+            cols[schema.SIM_STATE] = np.asarray(rows[span.start : span.stop][schema.SIM_STATE])
         return EpisodeColumns(self.root, self.fps, self.action_dim, self.features, cols)
 
     def has_segmentation(self, view: str) -> bool:
