@@ -34,7 +34,7 @@ MARKER_TEXT = (
 )
 #: Tags of temporary siblings: being written, replaced output, staging copy, annotate-first,
 #: a dataset being rewritten with its id maps.
-TEMP_TAGS = ("tmp", "old", "stage", "annotate", "maps")
+TEMP_TAGS = ("tmp", "old", "stage", "annotate", "maps", "idmaps")
 _TEMP = re.compile(
     r"^\..*\.(?P<tag>" + "|".join(TEMP_TAGS) + r")-(?P<host>.+)-(?P<pid>\d+)(?:-[a-z]+)?$"
 )  # an optional suffix: the staging copies writers make beside their temp (``-stage``)

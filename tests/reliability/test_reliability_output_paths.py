@@ -100,14 +100,15 @@ def test_temp_names_carry_host_and_pid(tmp_path: Path) -> None:
 def test_stale_siblings_of_dead_processes_are_removed(tmp_path: Path) -> None:
     out, dead = tmp_path / "out", _dead_pid()
     stale = tmp_path / f".out.tmp-{host_tag()}-{dead}"
+    spill = tmp_path / f".out.idmaps-{host_tag()}-{dead}"  # DatasetWriter's per-episode maps
     live = tmp_path / f".out.tmp-{host_tag()}-{os.getpid()}-x"  # not our pattern: kept
     mine = tmp_path / f".out.tmp-{host_tag()}-{os.getppid()}"  # a live process: kept
     remote = tmp_path / f".out.tmp-other-host-{dead}"  # another machine: never stale
-    for p in (stale, live, mine, remote):
+    for p in (stale, spill, live, mine, remote):
         (p / "data").mkdir(parents=True)
     with atomic_output_dir(out) as tmp:
         (tmp / "x").write_text("1")
-    assert not stale.exists()
+    assert not stale.exists() and not spill.exists()
     assert live.exists() and mine.exists() and remote.exists()
     assert (out / "x").read_text() == "1"
 
