@@ -6,12 +6,13 @@ orientation at the waypoints, on FK poses) is turned into joint waypoints by IK
 reference's recorded *command* at the junction, ``a_{k*-1}`` (the joint target that took
 the reference to r_{k*}), so the next action of the chunk, the recorded ``a_{k*}``,
 continues the recorded command stream without a jump even where the commands lead the
-measured joints (a leader arm). Timed by TOPP-RA under joint limits (end speed: the
-reference's joint speed at k*) and sampled at the reference's fps. Actions are
-``(q_{k+1}, gripper)`` along the approach, then the reference's recorded actions from k*
-on, unchanged but for the gripper channel while holding (:mod:`rrs.gripper_hold`). EE
-poses are FK of the timed joints. Junction and approach are chosen on the poses the
-recorded commands reach (:func:`command_reference`).
+measured joints (a leader arm); over the last ``config.joint_blend`` metres the joints
+follow the recorded commands' joint tangent there, so it continues without a kink either.
+Timed by TOPP-RA under joint limits (end speed: the reference's joint speed at k*) and
+sampled at the reference's fps. Actions are ``(q_{k+1}, gripper)`` along the approach, then
+the reference's recorded actions from k* on, unchanged but for the gripper channel while
+holding (:mod:`rrs.gripper_hold`). EE poses are FK of the timed joints. Junction and
+approach are chosen on the poses the recorded commands reach (:func:`command_reference`).
 """
 
 from __future__ import annotations
@@ -53,6 +54,15 @@ def _start_speed(qd: NDArray[np.float64] | None, joints: NDArray[np.float64]) ->
     if qd is None or norm < 1e-12:
         return 0.0
     return max(0.0, float(np.asarray(qd, dtype=float) @ direction) / norm)
+
+
+def _joint_tangent(reference: Reference, k: int) -> NDArray[np.float64] | None:
+    """dq/ds of the recorded commands at k (n,), rad per metre of EE path; None at rest."""
+    q = np.asarray(reference.joints, dtype=float)
+    if not 0 < k < len(q) - 1:
+        return None
+    ds = float(np.linalg.norm(reference.positions[k + 1] - reference.positions[k - 1]))
+    return (q[k + 1] - q[k - 1]) / ds if ds > 1e-9 else None
 
 
 def _fk_all(robot: RobotModel, joints: NDArray[np.float64]) -> tuple[NDArray[np.float64], ...]:
@@ -138,7 +148,9 @@ def _retarget_at(
     k = junction.index
     quats_wp = slerp(state.quat, reference.quats[k], np.linspace(0.0, 1.0, len(pts), dtype=float))
     q_end = q_cmd[k]  # = a_{k*-1}, the recorded command that reached the junction
-    ja = joint_approach(robot, pts, quats_wp, np.asarray(state.joints), q_end, config=config.ik)
+    ja = joint_approach(robot, pts, quats_wp, np.asarray(state.joints), q_end, config=config.ik,
+                        end_tangent=_joint_tangent(reference, k),
+                        blend_length=config.joint_blend)  # fmt: skip
     if not ja.converged or ja.max_step > config.max_joint_step:
         why = (f"the arm cannot follow the approach: IK converged "
                f"{int(ja.ik.converged.sum())}/{len(ja.ik.converged)}, worst "

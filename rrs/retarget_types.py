@@ -108,6 +108,8 @@ class RetargetConfig:
         max_joint_step: Largest joint change between approach waypoints, rad.
         junction_tries: How many admissible junctions, best S_k first, are tried when the
             approach to a better one cannot be timed under the limits (1: k* only).
+        joint_blend: EE path length before the junction over which a joint-absolute
+            approach is blended onto the recorded commands' joint tangent, m (0: off).
     """
 
     d_max: float = 0.3
@@ -121,6 +123,7 @@ class RetargetConfig:
     ik: IKConfig = IKConfig()
     max_joint_step: float = 0.5
     junction_tries: int = 3
+    joint_blend: float = 0.05
 
 
 #: The default options (RRS approach).

@@ -90,6 +90,7 @@ def settings_record(cfg: AugmentConfig, s: AugmentSettings) -> dict[str, Any]:
             "joint_gap": jc.joint_gap,
             "ik_residual": jc.ik_residual,
             "reach": jc.reach,
+            "tangent_blend_m": r.joint_blend,
         }
     return record
 
