@@ -132,7 +132,9 @@ DEFAULT_RETARGET = RetargetConfig()
 #: Named presets: the method and its ablation.
 RETARGET_PRESETS: dict[str, RetargetConfig] = {
     "rrs": RetargetConfig(),
-    "linear": RetargetConfig(method=ApproachMethod.LINEAR),
+    # the ablation's straight line does not end along the reference, so a joint blend onto
+    # the reference's tangent would leave it by first order (IK residual); it keeps its kink
+    "linear": RetargetConfig(method=ApproachMethod.LINEAR, joint_blend=0.0),
 }
 
 

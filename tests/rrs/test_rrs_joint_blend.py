@@ -9,6 +9,7 @@ from rrs.errors import ConfigError
 from rrs.hermite import hermite_approach
 from rrs.joint_approach import JointApproach, joint_approach
 from rrs.orientation import slerp
+from rrs.retarget_types import RETARGET_PRESETS
 from rrs.robot import RobotModel
 
 K = 30  # junction frame of the reference
@@ -72,3 +73,11 @@ def test_no_blend_without_a_tangent_or_a_length(
         assert other.blend is None
     with pytest.raises(ConfigError, match="end_tangent"):
         _approach(panda, case, end_tangent=case["dq_ds"][:5], blend_length=BLEND)
+
+
+def test_only_the_tangent_approach_blends() -> None:
+    """The linear ablation ends off the reference's tangent: blending onto it would pull
+    the EE off the line (on the Panda joint demo 205 of 306 candidates failed the IK
+    residual with a blend, 63 label sets without, 9 with)."""
+    assert RETARGET_PRESETS["rrs"].joint_blend == BLEND
+    assert RETARGET_PRESETS["linear"].joint_blend == 0.0
