@@ -18,6 +18,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from examples.ablation import VARIANTS
 from rrs.errors import DatasetError
 
 PROBE_FIELDS = ("new_error_m", "orig_error_m", "closer_fraction", "completion")
@@ -137,7 +138,8 @@ def pool_ablations(sources: Sequence[str | Path]) -> PooledAblation:
         raise DatasetError("give at least one `rrs ablate` work directory")
     loaded = [_eval_json(s) for s in sources]
     first_path, first = loaded[0]
-    variants = list(first)
+    order = [*VARIANTS, *sorted(set(first) - set(VARIANTS))]  # the ablation's order first
+    variants = [v for v in order if v in first]
     if not variants:
         raise DatasetError(f"{first_path}: evaluates no variant")
     splits = [s for s, e in first[variants[0]].items() if "per_episode" in e]

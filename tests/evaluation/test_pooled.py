@@ -33,9 +33,9 @@ def _seed_dir(root, name, results):
 @pytest.fixture
 def two_seeds(tmp_path):
     s, t = "success", "timeout"
-    a = _seed_dir(tmp_path, "seed0", {
-        "plain": {"id": _entry([s, s, s, t], _probe(10, 0.20)), "layout": _entry([t, t])},
+    a = _seed_dir(tmp_path, "seed0", {  # rrs first, as `rrs eval --json` sorts the names
         "rrs": {"id": _entry([s, s, s, s], _probe(30, 0.10)), "layout": _entry([s, t])},
+        "plain": {"id": _entry([s, s, s, t], _probe(10, 0.20)), "layout": _entry([t, t])},
     })  # fmt: skip
     b = _seed_dir(tmp_path, "seed1", {
         "plain": {"id": _entry([s, t, t, t], _probe(10, 0.40)), "layout": _entry([t, t])},
