@@ -4,7 +4,8 @@ rows whose message names the file, episode, frame and feature."""
 
 from __future__ import annotations
 
-from collections.abc import Callable
+import itertools
+from collections.abc import Callable, Iterable
 from pathlib import Path
 from typing import Any
 
@@ -28,6 +29,21 @@ def _stored_width(kind: Any) -> int | None:
     return None if hasattr(kind, "value_type") or hasattr(kind, "num_fields") else 1
 
 
+def _first_non_finite(pieces: Iterable[tuple[int, np.ndarray]]
+                      ) -> tuple[int, int, Any, int] | None:  # fmt: skip
+    """(row, component, value, count of all) of the first non-finite value, or None."""
+    first: tuple[int, int, Any] | None = None
+    count = 0
+    for row, m in pieces:
+        bad = ~np.isfinite(m.astype(np.float64, copy=False))
+        if bad.any():
+            count += int(bad.sum())
+            if first is None:
+                i, j = (int(v[0]) for v in np.nonzero(bad))
+                first = (row + i, j, m[i, j])
+    return None if first is None else (*first, count)
+
+
 def check_table(
     root: Path,
     info: dict[str, Any],
@@ -35,8 +51,19 @@ def check_table(
     schema: Any,
     table: Any,
     matrix: Callable[[Any, int], np.ndarray],
+    slices: Callable[[str], Iterable[tuple[int, np.ndarray]]],
 ) -> tuple[list[Problem], dict[int, int]]:
     """Columns, widths, finite numbers and timestamps of one data file.
+
+    Args:
+        root: Dataset root.
+        info: ``meta/info.json``.
+        path: The data file.
+        schema: Its Arrow schema.
+        table: Its index columns (``timestamp``, ``frame_index``, ``episode_index``).
+        matrix: Arrow column -> (rows, D) values.
+        slices: Feature -> ``(first row, (rows, D) values)`` pieces of its column, in order
+            (memory holds one piece, not the file's column).
 
     Returns:
         The problems, and the rows of each episode in this file.
@@ -60,8 +87,10 @@ def check_table(
         if key in missing or ft.get("dtype") in ("video", "image", "string") or key in _INDEX:
             continue
         width = int(np.prod(ft.get("shape", [1])))
-        m = matrix(table[key], n) if key in table.column_names else None
-        have = m.shape[1] if m is not None else _stored_width(schema.field(key).type)
+        floating = str(ft.get("dtype", "")).startswith("float")
+        pieces = iter(slices(key)) if floating else iter(())
+        first = next(pieces, None)
+        have = first[1].shape[1] if first is not None else _stored_width(schema.field(key).type)
         if n and have is not None and have != width:
             out.append(
                 Problem(
@@ -71,19 +100,18 @@ def check_table(
                 )
             )
             continue
-        if m is None:
+        if not _float_feature(key, ft):
             continue
-        if _float_feature(key, ft):
-            bad = ~np.isfinite(m.astype(np.float64))
-            if bad.any():
-                i, j = (int(v[0]) for v in np.nonzero(bad))
-                out.append(
-                    Problem(
-                        "finite",
-                        f"{rel}: episode {ep[i]} frame {fi[i]}: {key}[{j}] "
-                        f"is {m[i, j]} ({int(bad.sum())} non-finite values)",
-                    )
+        found = _first_non_finite(itertools.chain([first] if first else [], pieces))
+        if found is not None:
+            i, j, value, count = found
+            out.append(
+                Problem(
+                    "finite",
+                    f"{rel}: episode {ep[i]} frame {fi[i]}: {key}[{j}] "
+                    f"is {value} ({count} non-finite values)",
                 )
+            )
     ts = matrix(table["timestamp"], n).reshape(-1).astype(np.float64)
     step = 1.0 / float(info["fps"])
     starts = np.flatnonzero(np.r_[True, ep[1:] != ep[:-1]]) if n else np.zeros(0, int)

@@ -18,7 +18,9 @@ frame and feature:
 
 from __future__ import annotations
 
+import functools
 import json
+from collections.abc import Iterator
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -121,20 +123,36 @@ def _matrix(column: Any, rows: int) -> np.ndarray:
     return np.asarray(arr.to_numpy(zero_copy_only=False)).reshape(rows, -1)
 
 
-def read_checked_columns(path: Path, info: dict[str, Any]) -> tuple[Any, Any]:
-    """(schema, table of the index and floating-point columns) of one data file.
+#: Rows of a numeric column checked at a time (a 273-wide float64 state: 36 MB).
+CHECK_ROWS = 16384
 
-    Only what the checks read is loaded: per-pixel maps and images stay on disk.
+
+def read_checked_columns(path: Path, info: dict[str, Any]) -> tuple[Any, Any]:
+    """(schema, table of the index columns) of one data file.
+
+    The other numeric columns are read in slices by :func:`column_slices`; per-pixel maps
+    and images stay on disk.
     """
     pq = require("pyarrow.parquet")
     try:
         schema = pq.read_schema(path)
     except (OSError, ValueError) as exc:
         raise DatasetError(f"{path}: cannot read this parquet file ({exc})") from exc
-    want = {"timestamp", "frame_index", "episode_index"} | {
-        k for k, f in info["features"].items() if str(f.get("dtype", "")).startswith("float")
-    }
+    want = {"timestamp", "frame_index", "episode_index"}
     return schema, _read_parquet(path, [c for c in schema.names if c in want])
+
+
+def column_slices(path: Path, key: str) -> Iterator[tuple[int, np.ndarray]]:
+    """``(first row, values (rows, D))`` of column ``key``, :data:`CHECK_ROWS` rows at a time."""
+    pa, pq = require("pyarrow"), require("pyarrow.parquet")
+    row = 0
+    try:
+        source = pq.ParquetFile(path, buffer_size=2**20)
+        for batch in source.iter_batches(batch_size=CHECK_ROWS, columns=[key]):
+            yield row, _matrix(pa.chunked_array([batch.column(0)]), batch.num_rows)
+            row += batch.num_rows
+    except (pa.ArrowInvalid, OSError) as exc:
+        raise DatasetError(f"{path}: cannot read {key} ({exc})") from exc
 
 
 def find_problems(root: str | Path, *, videos: bool = True) -> list[Problem]:
@@ -157,7 +175,8 @@ def find_problems(root: str | Path, *, videos: bool = True) -> list[Problem]:
     for path in files:
         try:
             schema, table = read_checked_columns(path, info)
-            found, counts = check_table(root, info, path, schema, table, _matrix)
+            found, counts = check_table(root, info, path, schema, table, _matrix,
+                                        functools.partial(column_slices, path))  # fmt: skip
         except DatasetError as exc:
             return [*problems, Problem("files", str(exc))]
         problems += found
