@@ -131,3 +131,28 @@ def test_too_few_streamed_rows_name_the_counts(source: Path, tmp_path: Path) -> 
     writer.append({k: v[:4] for k, v in _columns(sum(LENGTHS), 1).items()})
     with pytest.raises(DatasetError, match="4 label rows for a dataset of 12"):
         writer.close()
+
+
+def test_input_checks_in_small_slices_find_the_first_non_finite_value(
+    source: Path, tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    import shutil
+
+    pa, pq = pytest.importorskip("pyarrow"), pytest.importorskip("pyarrow.parquet")
+    from dataset_tools import integrity
+
+    bad = tmp_path / "bad"
+    shutil.copytree(source, bad)
+    path = next((bad / "data").glob("*/*.parquet"))
+    table = pq.read_table(path)
+    state = np.asarray(table.column("observation.state").combine_chunks().flatten()).reshape(-1, 3)
+    state = state.copy()
+    state[8, 1] = np.nan  # row 8: episode 1 (5 + 7 frames), frame 3
+    state[10, 2] = np.inf
+    col = pa.FixedSizeListArray.from_arrays(pa.array(state.reshape(-1)), 3)
+    i = table.column_names.index("observation.state")
+    pq.write_table(table.set_column(i, table.schema.field(i), col), path)
+    monkeypatch.setattr(integrity, "CHECK_ROWS", 3)  # 4 slices of the 12 rows
+    found = [p.message for p in integrity.find_problems(bad, videos=False) if p.check == "finite"]
+    assert len(found) == 1
+    assert "episode 1 frame 3: observation.state[1] is nan (2 non-finite values)" in found[0]
