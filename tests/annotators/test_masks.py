@@ -27,7 +27,7 @@ def rendered_episode(demo_dataset: Path) -> tuple[np.ndarray, np.ndarray]:
     from examples.sim import TabletopSim
 
     src = SourceDataset(demo_dataset)
-    states = src.episode(src.episodes[0], "label.sim_state")
+    states = src.episode_columns(src.episodes[0]).columns["label.sim_state"]
     rgb, ids = [], []
     with TabletopSim() as sim:
         for s in states:
