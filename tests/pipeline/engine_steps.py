@@ -1,4 +1,4 @@
-"""Steps the whole-engine tests share: a URDF's joint limits, a short RAIN-tiny run."""
+"""Steps the whole-engine tests share: annotate, augment, joint limits, a short RAIN-tiny run."""
 
 from __future__ import annotations
 
@@ -16,6 +16,25 @@ from rrs.cli import main
 JOINT_CHECKS = ("label_sets.chunks", "label_sets.gripper", "trajectory.joint_limits",
                 "trajectory.joint_continuity", "trajectory.ik_residual",
                 "trajectory.reaches")  # fmt: skip
+
+
+def annotate_from_boxes(src: Path, work: Path, *, robot: str, boxes: Path) -> Path:
+    """``rrs annotate SRC --robot R --registry tabletop --boxes B`` into ``work/labelled``."""
+    out = work / "labelled"
+    argv = ["annotate", str(src), "--out", str(out), "--robot", robot,
+            "--registry", "tabletop", "--boxes", str(boxes), "--quiet",
+            "--json", str(work / "annotate.json")]  # fmt: skip
+    assert main(argv) == 0
+    return out
+
+
+def augment(labelled: Path, work: Path) -> Path:
+    """``rrs augment LABELLED`` (every default) into ``work/rrs``."""
+    out = work / "rrs"
+    argv = ["augment", str(labelled), "--out", str(out), "--quiet",
+            "--json", str(work / "augment.json")]  # fmt: skip
+    assert main(argv) == 0
+    return out
 
 
 def urdf_limits(urdf: str | Path, joints: tuple[str, ...]) -> tuple[np.ndarray, np.ndarray]:

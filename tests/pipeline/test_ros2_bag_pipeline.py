@@ -19,7 +19,7 @@ from pathlib import Path
 import numpy as np
 import pyarrow.parquet as pq
 import pytest
-from engine_steps import JOINT_CHECKS, train_rain_tiny, urdf_limits
+from engine_steps import JOINT_CHECKS, annotate_from_boxes, augment, train_rain_tiny, urdf_limits
 
 from dataset_tools.rain_meta import read_rain_meta
 from rrs.cli import main
@@ -47,21 +47,12 @@ def imported(work: Path) -> Path:
 
 @pytest.fixture(scope="module")
 def labelled(imported: Path, work: Path) -> Path:
-    out = work / "labelled"
-    argv = ["annotate", str(imported), "--out", str(out), "--robot", "panda",
-            "--registry", "tabletop", "--boxes", str(DATA / "boxes.yaml"), "--quiet",
-            "--json", str(work / "annotate.json")]  # fmt: skip
-    assert main(argv) == 0
-    return out
+    return annotate_from_boxes(imported, work, robot="panda", boxes=DATA / "boxes.yaml")
 
 
 @pytest.fixture(scope="module")
 def augmented(labelled: Path, work: Path) -> Path:
-    out = work / "rrs"
-    argv = ["augment", str(labelled), "--out", str(out), "--quiet",
-            "--json", str(work / "augment.json")]  # fmt: skip
-    assert main(argv) == 0
-    return out
+    return augment(labelled, work)
 
 
 def _column(root: Path, name: str) -> np.ndarray:

@@ -18,7 +18,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 import yaml
-from engine_steps import JOINT_CHECKS, train_rain_tiny, urdf_limits
+from engine_steps import JOINT_CHECKS, annotate_from_boxes, augment, train_rain_tiny, urdf_limits
 
 from dataset_tools.lerobot_io import open_dataset
 from dataset_tools.rain_meta import read_rain_meta
@@ -42,21 +42,12 @@ def labelled(so101_recording: Path, work: Path) -> Path:
     from examples.sim_boxes import first_frame_boxes
 
     (work / "boxes.yaml").write_text(yaml.safe_dump({"boxes": first_frame_boxes(so101_recording)}))
-    out = work / "labelled"
-    argv = ["annotate", str(so101_recording), "--out", str(out), "--robot", "so101",
-            "--registry", "tabletop", "--boxes", str(work / "boxes.yaml"), "--quiet",
-            "--json", str(work / "annotate.json")]  # fmt: skip
-    assert main(argv) == 0
-    return out
+    return annotate_from_boxes(so101_recording, work, robot="so101", boxes=work / "boxes.yaml")
 
 
 @pytest.fixture(scope="module")
 def augmented(labelled: Path, work: Path) -> Path:
-    out = work / "rrs"
-    argv = ["augment", str(labelled), "--out", str(out), "--quiet",
-            "--json", str(work / "augment.json")]  # fmt: skip
-    assert main(argv) == 0
-    return out
+    return augment(labelled, work)
 
 
 def test_annotate_finds_the_generators_subtasks_from_boxes_and_registry(
