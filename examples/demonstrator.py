@@ -18,6 +18,7 @@ from __future__ import annotations
 import enum
 import time
 from dataclasses import dataclass, field
+from typing import Protocol
 
 import numpy as np
 from numpy.typing import NDArray
@@ -26,13 +27,19 @@ from scipy.spatial.transform import Rotation
 from dataset_tools.rain_meta import ActionSpace
 from examples import scene
 from examples.motions import JointMotion, MotionError, MotionPlanner, top_down
-from examples.sim import CAMERAS, TabletopSim
+from examples.sim import CAMERAS, CameraFrame, TabletopSim
 from examples.tasks import Layout, SubtaskSpec, Task
 from rrs.actions import ee_delta_actions
 from rrs.robot import RobotModel
 
 LIFT_HEIGHT = 0.16  # m, TCP height for transfers
 OPEN, CLOSED = -1.0, 1.0
+
+
+class _RendersViews(Protocol):
+    """A scene that renders a camera (``TabletopSim``, ``So101Sim``)."""
+
+    def render(self, camera: str, size: int) -> CameraFrame: ...
 
 
 class DemoStatus(enum.Enum):
@@ -55,6 +62,23 @@ class Frame:
     drawer_opening: float
     rgb: dict[str, NDArray[np.uint8]] = field(default_factory=dict)
     instances: dict[str, NDArray[np.uint8]] = field(default_factory=dict)
+
+    def render_views(self, sim: _RendersViews, cameras: tuple[str, ...], size: int) -> float:
+        """Render every camera of ``sim`` into ``rgb`` / ``instances``.
+
+        Args:
+            sim: A scene at the state this frame stores (``forward`` already called).
+            cameras: Camera names.
+            size: Image side (px).
+
+        Returns:
+            Seconds spent rendering (wall clock), for benchmarks.
+        """
+        t0 = time.perf_counter()
+        for cam in cameras:
+            view = sim.render(cam, size)
+            self.rgb[cam], self.instances[cam] = view.rgb, view.instances
+        return time.perf_counter() - t0
 
 
 @dataclass(frozen=True)
@@ -118,11 +142,7 @@ class Demonstrator:
                       cmd_pose=self.robot.fk(self._q), cmd_q=self._q.copy(), gripper=self._grip,
                       drawer_opening=sim.drawer_opening)  # fmt: skip
         if self.render_size is not None:
-            t0 = time.perf_counter()
-            for cam in CAMERAS:
-                view = sim.render(cam, self.render_size)
-                frame.rgb[cam], frame.instances[cam] = view.rgb, view.instances
-            self.render_seconds += time.perf_counter() - t0
+            self.render_seconds += frame.render_views(sim, CAMERAS, self.render_size)
         self._frames.append(frame)
 
     def _execute(self, motion: JointMotion, gripper: float) -> None:

@@ -15,8 +15,6 @@ a release's where it starts opening.
 
 from __future__ import annotations
 
-import time
-
 import numpy as np
 from numpy.typing import NDArray
 from scipy.spatial.transform import Rotation
@@ -86,11 +84,7 @@ class So101Demonstrator:
                       cmd_pose=self.robot.fk(self._q), cmd_q=self._q.copy(),
                       gripper=self._grip, drawer_opening=0.0)  # fmt: skip
         if self.render_size is not None:
-            t0 = time.perf_counter()
-            for cam in CAMERAS:
-                view = sim.render(cam, self.render_size)
-                frame.rgb[cam], frame.instances[cam] = view.rgb, view.instances
-            self.render_seconds += time.perf_counter() - t0
+            self.render_seconds += frame.render_views(sim, CAMERAS, self.render_size)
         self._frames.append(frame)
         self._actions.append(np.append(np.rad2deg(self._q), self._grip).astype(np.float32))
 
