@@ -64,6 +64,13 @@ class Rig:
         return ActionSpace()
 
 
+def _joint_space(spec: RobotSpec) -> ActionSpace:
+    """Joint-absolute actions in the robot's own units, its gripper's open/closed values."""
+    return ActionSpace(kind="joint_absolute", pos_scale=1.0, rot_scale=1.0,
+                       gripper_open=spec.gripper_open,
+                       gripper_closed=spec.gripper_closed)  # fmt: skip
+
+
 def _panda() -> Rig:
     from examples import scene
     from examples.demonstrator import Demonstrator
@@ -73,9 +80,7 @@ def _panda() -> Rig:
     spec = PRESETS["panda"]
     return Rig(
         robot=spec, robot_type="franka_panda", cameras=CAMERAS, families=FAMILIES,
-        joint_space=ActionSpace(kind="joint_absolute", pos_scale=1.0, rot_scale=1.0,
-                                gripper_open=spec.gripper_open,
-                                gripper_closed=spec.gripper_closed),
+        joint_space=_joint_space(spec),
         new_sim=TabletopSim,
         new_demonstrator=lambda sim, size, space: Demonstrator(sim, render_size=size,
                                                                action_space=space),
@@ -92,9 +97,7 @@ def _so101() -> Rig:
     spec = PRESETS["so101"]
     return Rig(
         robot=spec, robot_type="so101_follower", cameras=CAMERAS, families=FAMILIES,
-        joint_space=ActionSpace(kind="joint_absolute", pos_scale=1.0, rot_scale=1.0,
-                                gripper_open=spec.gripper_open,
-                                gripper_closed=spec.gripper_closed),
+        joint_space=_joint_space(spec),
         new_sim=So101Sim,
         new_demonstrator=lambda sim, size, space: So101Demonstrator(sim, render_size=size),
         sample_layout=sample_layout, scene_spec=so101_scene.build_spec,
