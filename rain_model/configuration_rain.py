@@ -2,8 +2,9 @@
 
 Three frozen dataclasses grouped in :class:`RainConfig`; :func:`get_preset` returns the named
 presets ``rain-s`` and ``rain-l`` (the paper's Tab. 3) and ``rain-tiny`` (CPU, tests, demo).
-Dataset-dependent fields of :class:`ModelConfig` (views, action types, state and action sizes)
-start empty and are filled from the dataset by ``rain_model.fit``.
+Dataset-dependent fields of :class:`ModelConfig` (views, action types, state and action sizes,
+the action space) start empty or at their defaults and are filled from the dataset by
+``rain_model.fit``.
 """
 
 from __future__ import annotations
@@ -12,6 +13,7 @@ import dataclasses
 from dataclasses import dataclass, field
 from typing import Any
 
+from dataset_tools.rain_meta import ActionSpace
 from rain_model._validate import check_positive, check_probability, check_range
 from rrs.errors import ConfigError, choice_error
 
@@ -88,6 +90,8 @@ class ModelConfig:
         action_types: The action-type vocabulary (``label.action_type`` indexes into it).
         state_dim: Size of ``observation.state``.
         action_dim: Size of one action A.
+        action_space: How the actions are executed (the dataset's ``meta/rain`` action
+            space: EE-delta with its scales, or joint-absolute targets; gripper values).
     """
 
     encoder: EncoderConfig = field(default_factory=EncoderConfig)
@@ -107,6 +111,7 @@ class ModelConfig:
     action_types: tuple[str, ...] = ()
     state_dim: int = 0
     action_dim: int = 0
+    action_space: ActionSpace = field(default_factory=ActionSpace)
 
     def __post_init__(self) -> None:
         if self.time_conditioning not in TIME_CONDITIONINGS:
@@ -291,4 +296,5 @@ _SECTIONS: dict[str, type] = {
     "train": TrainConfig,
     "deploy": DeployConfig,
     "encoder": EncoderConfig,
+    "action_space": ActionSpace,
 }

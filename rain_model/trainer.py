@@ -74,6 +74,7 @@ def resolve_config(config: RainConfig | str | None, ds: RainDataset) -> RainConf
         action_types=tuple(ds.meta.action_types),
         state_dim=ds.state_dim,
         action_dim=ds.action_dim,
+        action_space=ds.meta.action_space,
     )
     return replace(cfg, model=model)
 

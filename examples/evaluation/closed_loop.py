@@ -105,7 +105,8 @@ def evaluate_split(policy: RainPolicy, split: Split, *, sim: TabletopSim | None 
     own = sim is None
     sim = sim or TabletopSim()
     try:
-        env = SimEnv(sim, views=policy.config.model.views, render_size=render_size)
+        env = SimEnv(sim, views=policy.config.model.views, render_size=render_size,
+                     action_space=policy.config.model.action_space)  # fmt: skip
         bar = tqdm(episodes, desc=f"closed loop {split.name}", unit="ep", disable=not progress)
         results = tuple(run_episode(policy, env, ep, settle_steps=settle_steps) for ep in bar)
     finally:

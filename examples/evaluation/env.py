@@ -4,7 +4,9 @@ Observations are the dataset's: ``observation.images.<view>`` RGB (H, W, 3) uint
 and ``observation.state`` (7 joint angles in rad + gripper width in m). Target masks come
 from the simulator's segmentation of the registry's target, rendered with the same frame
 as the images (``instances == INSTANCE_IDS[target]``), as the method does in simulation.
-Actions go through :class:`examples.controller.EEDeltaController`. After every action the
+Actions go through the controller of the policy's action space: EE deltas through
+:class:`examples.controller.EEDeltaController`, joint-absolute targets through
+:class:`examples.joint_controller.JointPositionController`. After every action the
 episode's success predicate is judged; once it is decided, :meth:`SimEnv.step` raises
 :class:`EpisodeEnded` so the rollout stops at the first success, as LIBERO's does.
 """
@@ -17,10 +19,12 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from dataset_tools.rain_meta import ActionSpace
 from examples import scene
 from examples.controller import EEDeltaController
 from examples.evaluation.splits import EpisodeSpec
 from examples.evaluation.success import Outcome, judge
+from examples.joint_controller import JointPositionController
 from examples.sim import CAMERAS, TabletopSim
 from rrs.errors import ConfigError, choice_error
 
@@ -38,17 +42,24 @@ class SimEnv:
         sim: The simulator (owned by the caller).
         views: Cameras to observe, in the policy's order.
         render_size: Square image size, pixels (the dataset's resolution).
+        action_space: How actions are executed (default: LIBERO's EE deltas); the Panda's
+            joint-absolute actions are in radians.
     """
 
-    def __init__(self, sim: TabletopSim, *, views: Sequence[str] = CAMERAS,
-                 render_size: int = 64) -> None:  # fmt: skip
+    def __init__(self, sim: TabletopSim, *, views: Sequence[str] = CAMERAS, render_size: int = 64,
+                 action_space: ActionSpace | None = None) -> None:  # fmt: skip
         unknown = [v for v in views if v not in CAMERAS]
         if unknown or not views:
             raise ConfigError(f"views {list(views)}: the scene's cameras are {list(CAMERAS)}")
         if not 16 <= render_size <= 640:
             raise ConfigError(f"render_size={render_size}: must be in 16..640 pixels")
         self.sim, self.views, self.render_size = sim, tuple(views), render_size
-        self.controller = EEDeltaController(sim)
+        self.space = action_space or ActionSpace()
+        self.controller: EEDeltaController | JointPositionController
+        if self.space.kind == "joint_absolute":
+            self.controller = JointPositionController(sim, self.space)
+        else:
+            self.controller = EEDeltaController(sim, space=self.space)
         self.episode: EpisodeSpec | None = None
         self._instances: dict[str, NDArray[np.uint8]] = {}
         self.reset_counters()
@@ -57,7 +68,7 @@ class SimEnv:
         """Zero the step, query and subtask counters and the outcome."""
         self.env_steps, self.queries, self.subtasks_reached = 0, 0, 0
         self.outcome: Outcome | None = None
-        self.last_gripper = -1.0
+        self.last_action: NDArray[np.float64] | None = None
         self._last_spec: Any = None
 
     def reset(self, episode: EpisodeSpec) -> None:
@@ -91,13 +102,13 @@ class SimEnv:
         return {v: (ids == tid).astype(np.float32) for v, ids in self._instances.items()}
 
     def step(self, action: NDArray[np.float64]) -> None:
-        """Execute one action (7,); raises :class:`EpisodeEnded` once the goal is decided."""
+        """Execute one action (A,); raises :class:`EpisodeEnded` once the goal is decided."""
         if self.episode is None:
             raise ConfigError("call reset(episode) before step()")
         a = np.asarray(action, dtype=float)
         self.controller.step(a)
         self.env_steps += 1
-        self.last_gripper = float(a[6])
+        self.last_action = a
         self._instances = {}
         verdict = judge(self.sim, self.episode.success)
         if verdict is not None:
@@ -107,13 +118,41 @@ class SimEnv:
     def retreat(self, *, hold_steps: int = 4, lift_steps: int = 10, speed: float = 0.1) -> None:
         """What the demonstrator does before it is judged: keep the gripper as commanded
         for ``hold_steps`` frames (a release finishes opening), then lift straight up for
-        ``lift_steps`` frames at ``speed`` (action units; 0.1 = 5 mm a frame). The goal is
-        judged after every step."""
+        ``lift_steps`` frames of ``speed * 0.05`` m (0.1: 5 mm a frame, an EE-delta action of
+        0.1). The goal is judged after every step."""
         self.hold(hold_steps)
-        for _ in range(lift_steps):
-            self.step(np.array([0, 0, speed, 0, 0, 0, self.last_gripper]))
+        grip = self._gripper_command()
+        if self.space.kind != "joint_absolute":
+            for _ in range(lift_steps):
+                self.step(np.array([0, 0, speed, 0, 0, 0, grip]))
+            return
+        from rrs.ik import solve_ik
+
+        robot = self._robot()
+        q = self.last_action[:-1] if self.last_action is not None else self.sim.arm_q
+        pos, quat = robot.fk(q)
+        for k in range(1, lift_steps + 1):
+            q = solve_ik(robot, pos + [0.0, 0.0, speed * 0.05 * k], quat, q,
+                         q_posture=scene.HOME_Q).q  # fmt: skip
+            self.step(np.append(q, grip))
 
     def hold(self, steps: int) -> None:
         """Keep the commanded pose and gripper for ``steps`` frames (the goal is judged)."""
         for _ in range(steps):
-            self.step(np.array([0, 0, 0, 0, 0, 0, self.last_gripper]))
+            if self.space.kind == "joint_absolute":
+                q = self.last_action[:-1] if self.last_action is not None else self.sim.arm_q
+                self.step(np.append(q, self._gripper_command()))
+            else:
+                self.step(np.array([0, 0, 0, 0, 0, 0, self._gripper_command()]))
+
+    def _gripper_command(self) -> float:
+        """The last action's gripper value (the action space's "open" before any action)."""
+        return self.space.gripper_open if self.last_action is None else float(self.last_action[-1])
+
+    def _robot(self) -> Any:
+        """The Panda's kinematics (loaded once, for the joint-space lift)."""
+        if not hasattr(self, "_kinematics"):
+            from rrs.robot import RobotModel
+
+            self._kinematics = RobotModel.panda()
+        return self._kinematics

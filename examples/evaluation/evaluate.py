@@ -13,6 +13,7 @@ from pathlib import Path
 from typing import Any
 
 from annotators.progress import DEFAULT_COMPLETION_WINDOW
+from examples.demo_rig import get_rig
 from examples.evaluation.closed_loop import SplitResult, evaluate_split
 from examples.evaluation.open_loop import collect_samples, open_loop_errors
 from examples.evaluation.oracle import oracle_split
@@ -20,7 +21,10 @@ from examples.evaluation.probe import collect_probe_samples, probe
 from examples.evaluation.splits import check_split_names, load_split
 from examples.evaluation.table import TableRow
 from examples.sim import TabletopSim
-from rrs.errors import ConfigError
+from rrs.errors import ConfigError, choice_error
+
+#: Action conventions the oracle can replay (``rrs demo-data --action-space``).
+ORACLE_ACTION_SPACES = ("ee_delta", "joint")
 
 
 @dataclass(frozen=True)
@@ -42,6 +46,8 @@ class EvalRequest:
         closed_loop: Run the closed-loop rollouts (off: open-loop / probe figures only).
         oracle: Add an ``oracle`` row: ground-truth chunks and completion labels
             (:mod:`examples.evaluation.oracle`), the harness check.
+        oracle_action_space: The oracle's actions: ``"ee_delta"`` (LIBERO's) or ``"joint"``
+            (joint-absolute targets, as ``rrs demo-data --action-space joint`` records).
     """
 
     checkpoints: tuple[str, ...]
@@ -57,8 +63,12 @@ class EvalRequest:
     probe: bool = False
     closed_loop: bool = True
     oracle: bool = False
+    oracle_action_space: str = "ee_delta"
 
     def __post_init__(self) -> None:
+        if self.oracle_action_space not in ORACLE_ACTION_SPACES:
+            raise choice_error("oracle_action_space", self.oracle_action_space,
+                               ORACLE_ACTION_SPACES)  # fmt: skip
         if not self.checkpoints and not self.oracle:
             raise ConfigError("give at least one checkpoint directory (or --oracle)")
         for c in self.checkpoints:
@@ -138,8 +148,10 @@ def evaluate(req: EvalRequest) -> EvalSummary:
     policies = {v: RainPolicy.from_pretrained(c, device=req.device)
                 for v, c in zip(variants, req.checkpoints, strict=True)}  # fmt: skip
     summary = EvalSummary(dict(zip(variants, req.checkpoints, strict=True)), list(names))
+    oracle_space = None
     if req.oracle:
         summary.checkpoints["oracle"] = "ground-truth chunks and completion labels"
+        oracle_space = get_rig("panda").action_space(req.oracle_action_space)
     with TabletopSim() as sim:
         for name in names:
             split = load_split(name)
@@ -148,7 +160,8 @@ def evaluate(req: EvalRequest) -> EvalSummary:
                                     split.episodes[: req.max_episodes])  # fmt: skip
             if req.oracle:
                 summary.results.setdefault("oracle", {})[name] = _closed_loop_entry(
-                    oracle_split(split, window=DEFAULT_COMPLETION_WINDOW, sim=sim)
+                    oracle_split(split, window=DEFAULT_COMPLETION_WINDOW, sim=sim,
+                                 action_space=oracle_space)  # fmt: skip
                 )
             if not policies:
                 continue

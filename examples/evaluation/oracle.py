@@ -85,11 +85,12 @@ def oracle_rollout(env: Any, registry: Sequence[Any], actions: NDArray[np.floati
 
 
 def oracle_split(split: Any, *, window: float, sim: Any = None,
-                 deploy: DeployConfig | None = None) -> Any:  # fmt: skip
+                 deploy: DeployConfig | None = None, action_space: Any = None) -> Any:  # fmt: skip
     """Closed-loop results of the oracle on every episode of ``split`` (a ``SplitResult``).
 
     Each episode is first solved by the scripted demonstrator (physics only) for its actions
-    and subtask ends, then reset to its layout and rolled out as a policy would be.
+    (in ``action_space``, default EE deltas) and subtask ends, then reset to its layout and
+    rolled out as a policy would be, through the controller of that action space.
     """
     from examples.demonstrator import Demonstrator, DemoStatus
     from examples.evaluation.closed_loop import EpisodeResult, SplitResult
@@ -114,7 +115,8 @@ def oracle_split(split: Any, *, window: float, sim: Any = None,
     own = sim is None
     sim = sim or TabletopSim()
     try:
-        demo, env, results = Demonstrator(sim, render_size=None), _BlindEnv(sim), []
+        demo = Demonstrator(sim, render_size=None, action_space=action_space)
+        env, results = _BlindEnv(sim, action_space=action_space), []
         for spec in split.episodes:
             ep = demo.run(spec.task, spec.layout)
             if ep.status is not DemoStatus.SUCCESS:

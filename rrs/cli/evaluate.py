@@ -18,7 +18,8 @@ def cmd_eval(args: argparse.Namespace) -> Any:
                       max_episodes=args.max_episodes, open_loop=args.open_loop,
                       stride=args.stride, device=args.device, threads=args.threads or None,
                       progress=not args.quiet, probe=args.probe,
-                      closed_loop=not args.no_closed_loop, oracle=args.oracle)  # fmt: skip
+                      closed_loop=not args.no_closed_loop, oracle=args.oracle,
+                      oracle_action_space=args.oracle_action_space)  # fmt: skip
     summary = evaluate(req)
     print(summary.to_text())
     if args.table:
@@ -40,6 +41,9 @@ def register_eval(sub: Any) -> None:
     p.add_argument("--oracle", action="store_true",
                    help="add an 'oracle' row: ground-truth chunks and completion labels "
                    "through the same runner (the harness check)")  # fmt: skip
+    p.add_argument("--oracle-action-space", choices=("ee_delta", "joint"), default="ee_delta",
+                   help="the oracle's actions: EE deltas (default) or joint-absolute targets, "
+                   "each through its controller")  # fmt: skip
     p.add_argument("--probe", action="store_true",
                    help="also the retarget probe: condition on another valid target, measure "
                    "the plan's end against its interaction point")  # fmt: skip

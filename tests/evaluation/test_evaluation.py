@@ -11,6 +11,7 @@ import pytest
 from PIL import Image
 
 from examples import scene
+from examples.demo_rig import get_rig
 from examples.demonstrator import Demonstrator
 from examples.evaluation.closed_loop import EpisodeResult, SplitResult, evaluate_split, run_episode
 from examples.evaluation.env import EpisodeEnded, SimEnv
@@ -18,6 +19,7 @@ from examples.evaluation.open_loop import collect_samples, open_loop_errors
 from examples.evaluation.splits import Split, load_split
 from examples.evaluation.success import Outcome
 from examples.evaluation.table import TableRow, plot_table, read_table, write_table
+from examples.joint_controller import JointPositionController
 from rain_model.policy import PolicyOutput
 from rain_model.runner import SubtaskSpec
 from rrs.cli import main
@@ -54,6 +56,34 @@ def test_replaying_the_demonstration_succeeds_at_its_goal(sim):
             env.step(a)
     assert env.outcome is Outcome.SUCCESS
     assert env.env_steps < len(ep.actions)  # judged every step: ends at the first success
+
+
+def test_joint_targets_replay_through_the_joint_controller_to_the_goal(sim):
+    """A policy trained on ``--action-space joint`` data is executed by joint position
+    control: the demonstration's joint targets reach the goal through the env."""
+    space = get_rig("panda").action_space("joint")
+    e = ID.episodes[0]
+    ep = Demonstrator(sim, render_size=None, action_space=space).run(e.task, e.layout)
+    assert ep.actions.shape[1] == 8  # 7 joint targets (rad) + gripper width
+    env = SimEnv(sim, render_size=32, action_space=space)
+    assert isinstance(env.controller, JointPositionController)
+    env.reset(e)
+    with pytest.raises(EpisodeEnded):
+        for a in ep.actions:
+            env.step(a)
+    assert env.outcome is Outcome.SUCCESS and env.env_steps < len(ep.actions)
+
+
+@pytest.mark.parametrize("kind", ["ee_delta", "joint"])
+def test_retreat_lifts_the_hand_straight_up_in_either_action_space(sim, kind):
+    """10 lift frames at speed 0.1 raise the TCP 5 cm (0.1 x 0.05 m a frame), x and y kept."""
+    env = SimEnv(sim, render_size=32, action_space=get_rig("panda").action_space(kind))
+    env.reset(ID.episodes[0])
+    p0 = sim.ee_pose()[0]
+    env.retreat(hold_steps=2, lift_steps=10, speed=0.1)
+    d = sim.ee_pose()[0] - p0
+    assert env.env_steps == 12
+    assert abs(d[2] - 0.05) < 0.005 and np.hypot(d[0], d[1]) < 0.003, d
 
 
 def test_closed_loop_rollouts_are_seeded_and_respect_the_budget(checkpoint, sim):

@@ -2,11 +2,13 @@
 
 from __future__ import annotations
 
+import json
 import subprocess
 import sys
 
 import pytest
 
+from dataset_tools.rain_meta import ActionSpace
 from rain_model import RainConfig, get_preset
 from rain_model.configuration_rain import EncoderConfig, ModelConfig, TrainConfig
 from rrs.errors import ConfigError
@@ -69,6 +71,23 @@ def test_dict_round_trip_and_unknown_keys():
     bad = cfg.to_dict()
     bad["train"]["learning_rate"] = 1.0
     with pytest.raises(ConfigError, match="train.learning_rate"):
+        RainConfig.from_dict(bad)
+
+
+def test_the_action_space_round_trips_and_older_configs_read_as_ee_deltas():
+    """The checkpoint records how its actions are executed; a config.json written before the
+    field existed is LIBERO's EE-delta convention."""
+    joint = ActionSpace(kind="joint_absolute", pos_scale=1.0, rot_scale=1.0,
+                        gripper_open=0.08, gripper_closed=0.0)  # fmt: skip
+    cfg = get_preset("rain-tiny").replace(model={"action_space": joint})
+    back = RainConfig.from_dict(json.loads(json.dumps(cfg.to_dict())))
+    assert back.model.action_space == joint
+    old = cfg.to_dict()
+    del old["model"]["action_space"]
+    assert RainConfig.from_dict(old).model.action_space.kind == "ee_delta"
+    bad = cfg.to_dict()
+    bad["model"]["action_space"]["scale"] = 1.0
+    with pytest.raises(ConfigError, match="model.action_space.scale"):
         RainConfig.from_dict(bad)
 
 
