@@ -24,6 +24,8 @@ from typing import Any
 from rrs.errors import ConfigError, RainError
 
 VARIANTS: tuple[str, ...] = ("plain", "linear", "rrs")
+#: ``rrs demo-data --action-space`` choices: EE deltas (LIBERO's) or joint-absolute targets.
+ACTION_SPACES: tuple[str, ...] = ("ee_delta", "joint")
 
 
 @dataclass(frozen=True)
@@ -50,8 +52,12 @@ class AblationConfig:
     closed_loop: bool = True
     data: str | None = None
     groups_per_batch: int | None = None
+    action_space: str = "ee_delta"
 
     def __post_init__(self) -> None:
+        if self.action_space not in ACTION_SPACES:
+            raise ConfigError(f"action_space={self.action_space!r}: choose from "
+                              f"{list(ACTION_SPACES)}")  # fmt: skip
         if self.episodes < 1 or self.stage1_steps < 1 or self.stage2_steps < 1:
             raise ConfigError("episodes, stage1_steps and stage2_steps must be at least 1")
         bad = [v for v in self.variants if v not in VARIANTS]
@@ -83,7 +89,8 @@ def plan_commands(cfg: AblationConfig) -> list[tuple[str, list[str]]]:
     out, s = Path(cfg.out), str(cfg.seed)
     data, runs = Path(cfg.data) if cfg.data else out / "data", out / "runs"
     demo = ["demo-data", "--out", str(data / "demo"), "--episodes", str(cfg.episodes),
-            "--seed", s, "--resolution", str(cfg.resolution), "--quiet"]
+            "--seed", s, "--resolution", str(cfg.resolution), "--quiet",
+            *(["--action-space", cfg.action_space] if cfg.action_space != "ee_delta" else [])]
     cmds = [(str(data / "demo"), demo),
             (str(data / "plain"), ["annotate", str(data / "demo"), "--out", str(data / "plain"),
                                    "--registry", "tabletop", "--quiet"])]
@@ -183,6 +190,7 @@ def _report(cfg: AblationConfig, summary: AblationSummary) -> str:
         f"({'datasets of ' + cfg.data if cfg.data else f'seed {cfg.seed}'}); "
         f"rain-tiny (random encoder), {cfg.stage1_steps} + {cfg.stage2_steps} steps per "
         f"variant ({cfg.groups_per_batch or 2} groups of 4 frames a batch), "
+        f"{'joint-absolute' if cfg.action_space == 'joint' else 'EE-delta'} actions, "
         f"training seed {cfg.seed}; CPU: {_cpu()}, one torch thread; wall time of the steps "
         f"{sum(known) / 60:.1f} min."
     )

@@ -87,7 +87,8 @@ def cmd_ablate(args: argparse.Namespace) -> Any:
                          splits=tuple(args.split), max_episodes=args.max_episodes,
                          open_loop=not args.no_open_loop, resume=args.resume,
                          probe=not args.no_probe, closed_loop=not args.no_closed_loop,
-                         data=args.data, groups_per_batch=args.groups_per_batch)  # fmt: skip
+                         data=args.data, groups_per_batch=args.groups_per_batch,
+                         action_space=args.action_space)  # fmt: skip
     summary = run_ablation(cfg)
     print(summary.to_text())
     return summary
@@ -95,7 +96,7 @@ def cmd_ablate(args: argparse.Namespace) -> Any:
 
 def register_ablate(sub: Any) -> None:
     """Add ``rrs ablate`` to the subcommand parsers ``sub``."""
-    from examples.ablation import VARIANTS
+    from examples.ablation import ACTION_SPACES, VARIANTS
 
     p = sub.add_parser("ablate", help="no retarget vs linear vs RRS: train rain-tiny, evaluate")
     add_out_option(p, help="work directory (datasets, runs, table)")
@@ -109,6 +110,9 @@ def register_ablate(sub: Any) -> None:
         type=int,
         help="subtask groups of 4 frames per batch (default 2, the preset's)",
     )
+    p.add_argument("--action-space", choices=ACTION_SPACES, default="ee_delta",
+                   help="the demonstrations' actions: EE deltas (default, LIBERO's) or "
+                   "joint-absolute targets (rrs demo-data --action-space)")  # fmt: skip
     p.add_argument("--variants", nargs="+", default=list(VARIANTS), choices=VARIANTS)
     p.add_argument("--split", nargs="+", default=["all"])
     p.add_argument("--max-episodes", type=int, help="only the first N episodes of each split")

@@ -204,6 +204,9 @@ def test_ablation_trains_every_variant_with_one_seed_and_budget(tmp_path):
         assert (opts["--seed"], opts["--stage1-steps"], opts["--stage2-steps"]) == ("3", "7", "5")
     assert [c[c.index("--method") + 1] for c in cmds if c[0] == "augment"] == ["linear", "rrs"]
     assert all(str(tmp_path / "runs" / v) in cmds[-1] for v in ("plain", "linear", "rrs"))
+    assert "--action-space" not in cmds[0]  # EE deltas, the demo's default
+    joint = plan_commands(AblationConfig(out=str(tmp_path), action_space="joint"))[0][1]
+    assert joint[joint.index("--action-space") + 1] == "joint"
 
 
 def test_ablation_seeds_can_share_one_datasets_directory(tmp_path):
