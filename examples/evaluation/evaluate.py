@@ -46,6 +46,8 @@ class EvalRequest:
         closed_loop: Run the closed-loop rollouts (off: open-loop / probe figures only).
         oracle: Add an ``oracle`` row: ground-truth chunks and completion labels
             (:mod:`examples.evaluation.oracle`), the harness check.
+        repeats: Closed-loop rollouts per episode, each with its own flow-noise seed
+            (:meth:`Split.repeated`; the open-loop and probe figures use each episode once).
         oracle_action_space: The oracle's actions: ``"ee_delta"`` (LIBERO's) or ``"joint"``
             (joint-absolute targets, as ``rrs demo-data --action-space joint`` records).
     """
@@ -64,6 +66,7 @@ class EvalRequest:
     closed_loop: bool = True
     oracle: bool = False
     oracle_action_space: str = "ee_delta"
+    repeats: int = 1
 
     def __post_init__(self) -> None:
         if self.oracle_action_space not in ORACLE_ACTION_SPACES:
@@ -77,6 +80,8 @@ class EvalRequest:
         if self.variants and len(self.variants) != len(self.checkpoints):
             raise ConfigError(f"{len(self.variants)} variant names for "
                               f"{len(self.checkpoints)} checkpoints")  # fmt: skip
+        if self.repeats < 1:
+            raise ConfigError(f"repeats={self.repeats}: must be at least 1")
         if self.max_episodes is not None and self.max_episodes < 1:
             raise ConfigError(f"max_episodes={self.max_episodes}: must be at least 1")
 
@@ -175,7 +180,7 @@ def evaluate(req: EvalRequest) -> EvalSummary:
                 entry: dict[str, Any] = {}
                 if req.closed_loop:
                     entry = _closed_loop_entry(evaluate_split(
-                        policy, split, sim=sim, render_size=req.render_size,
+                        policy, split.repeated(req.repeats), sim=sim, render_size=req.render_size,
                         progress=req.progress))  # fmt: skip
                 if probes:
                     entry["probe"] = probe(policy, name, probes).to_dict()

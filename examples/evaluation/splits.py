@@ -11,7 +11,7 @@ written for the decomposition episodes of the ``task`` split.
 from __future__ import annotations
 
 import json
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, replace
 from pathlib import Path
 from typing import Any
 
@@ -116,6 +116,21 @@ class Split:
                 "description": self.description,
                 "episodes": [e.to_dict() for e in self.episodes]}  # fmt: skip
         return json.dumps(data, indent=1) + "\n"
+
+    def repeated(self, times: int) -> Split:
+        """Each episode ``times`` times in a row: the same layout and registry, the flow
+        noise seeded ``seed + r * REPEAT_SEED_STRIDE`` (ids ``<id>/r<r>`` for r >= 1), so a
+        small split (e.g. an overfit check on 4 layouts) gives more than 4 rollouts."""
+        if times < 1:
+            raise ConfigError(f"repeats={times}: must be at least 1")
+        eps = tuple(e if r == 0 else replace(e, id=f"{e.id}/r{r}",
+                                             seed=e.seed + r * REPEAT_SEED_STRIDE)
+                    for e in self.episodes for r in range(times))  # fmt: skip
+        return Split(self.name, self.description, eps)
+
+
+#: Seed offset between repeats of one episode (:meth:`Split.repeated`).
+REPEAT_SEED_STRIDE = 100_003
 
 
 def _check_episode(spec: EpisodeSpec) -> None:

@@ -19,7 +19,8 @@ def cmd_eval(args: argparse.Namespace) -> Any:
                       stride=args.stride, device=args.device, threads=args.threads or None,
                       progress=not args.quiet, probe=args.probe,
                       closed_loop=not args.no_closed_loop, oracle=args.oracle,
-                      oracle_action_space=args.oracle_action_space)  # fmt: skip
+                      oracle_action_space=args.oracle_action_space,
+                      repeats=args.repeats)  # fmt: skip
     summary = evaluate(req)
     print(summary.to_text())
     if args.table:
@@ -62,6 +63,8 @@ def register_eval(sub: Any) -> None:
     p.add_argument("--variants", nargs="+", help="row label per checkpoint (default: dir names)")
     p.add_argument("--render-size", type=int, default=64, help="image size, pixels")
     p.add_argument("--max-episodes", type=int, help="only the first N episodes of each split")
+    p.add_argument("--repeats", type=int, default=1,
+                   help="closed-loop rollouts per episode, each with its own flow-noise seed")
     p.add_argument(
         "--open-loop",
         action="store_true",

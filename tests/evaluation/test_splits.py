@@ -19,6 +19,21 @@ from rrs.errors import ConfigError, DatasetError
 SPLITS = {n: load_split(n) for n in SPLIT_NAMES}
 
 
+def test_repeats_keep_each_layout_and_draw_fresh_flow_noise():
+    split = SPLITS["id"]
+    rep = split.repeated(3)
+    assert len(rep.episodes) == 3 * len(split.episodes)
+    assert len({e.id for e in rep.episodes}) == len(rep.episodes)
+    assert len({e.seed for e in rep.episodes}) == len(rep.episodes)
+    for i, e in enumerate(split.episodes):
+        copies = rep.episodes[3 * i : 3 * i + 3]
+        assert copies[0] == e  # the first rollout is the unrepeated one
+        assert all((c.layout, c.registry, c.success) == (e.layout, e.registry, e.success)
+                   for c in copies)  # fmt: skip
+    with pytest.raises(ConfigError, match="repeats=0"):
+        split.repeated(0)
+
+
 def test_every_split_round_trips_and_has_fixed_unique_seeds():
     seeds = [e.seed for s in SPLITS.values() for e in s.episodes]
     assert len(set(seeds)) == len(seeds)
