@@ -166,6 +166,8 @@ class TrainConfig:
         log_every: Loss-log period in steps.
         keep_last: Checkpoints kept on disk.
         cache_frames: Decoded frames each data process keeps in memory (0: none).
+        image_shift: Random shift of each view and its mask during training, pixels of the
+            encoder's input (:func:`rain_model.augment.random_shift`; 0: none, the paper's).
     """
 
     lr: float = 1e-4
@@ -189,6 +191,7 @@ class TrainConfig:
     log_every: int = 50
     keep_last: int = 2
     cache_frames: int = 0
+    image_shift: int = 0
 
     def __post_init__(self) -> None:
         for name in ("lr", "grad_clip", "groups_per_batch", "frames_per_group"):
@@ -197,7 +200,7 @@ class TrainConfig:
             check_positive(f"train.{name}", getattr(self, name))
         for name in ("weight_decay", "warmup_steps", "stage1_steps", "stage2_steps"):
             check_range(f"train.{name}", getattr(self, name), 0, None)
-        for name in ("num_workers", "seed", "cache_frames"):
+        for name in ("num_workers", "seed", "cache_frames", "image_shift"):
             check_range(f"train.{name}", getattr(self, name), 0, None)
         for name in ("lambda_fm", "lambda_cons", "lambda_dist", "lambda_align", "lambda_comp"):
             check_range(f"train.{name}", getattr(self, name), 0, None)

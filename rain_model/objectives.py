@@ -10,6 +10,7 @@ from __future__ import annotations
 import torch
 from torch import Tensor, nn
 
+from rain_model.augment import random_shift
 from rain_model.configuration_rain import TrainConfig
 from rain_model.losses import (
     consistency_loss,
@@ -42,8 +43,12 @@ class RainObjective(nn.Module):
 
         Args:
             batch: The collated batch.
-            generator: Source of the flow times and noise (stage 1).
+            generator: Source of the image shifts, flow times and noise.
         """
+        if self.train_cfg.image_shift:
+            images, masks = random_shift(batch["images"], batch["masks"],
+                                         self.train_cfg.image_shift, generator)  # fmt: skip
+            batch = {**batch, "images": images, "masks": masks}
         if self.stage == "plandit":
             return self._plandit(batch, generator)
         return self._progress(batch)

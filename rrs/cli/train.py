@@ -40,6 +40,9 @@ def add_train_arguments(parser: argparse.ArgumentParser) -> None:
         ("seed", int),
     ):
         parser.add_argument(f"--{name}", type=typ)
+    parser.add_argument("--image-shift", type=int, metavar="PX",
+                        help="shift each view and its mask by up to PX pixels of the encoder's "
+                        "input during training (DrQ's random shift; default 0)")  # fmt: skip
     parser.add_argument("--device", choices=("cpu", "cuda"))
     parser.add_argument("--resume", action="store_true")
     add_overwrite_option(parser)

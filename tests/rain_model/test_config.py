@@ -51,6 +51,7 @@ def test_unknown_preset_lists_the_valid_ones():
         (lambda: ModelConfig(hidden_size=0), "model.hidden_size"),
         (lambda: TrainConfig(rrs_probability=1.5), "train.rrs_probability"),
         (lambda: TrainConfig(lr=-1.0), "train.lr"),
+        (lambda: TrainConfig(image_shift=-2), "train.image_shift"),
         (lambda: get_preset("rain-tiny").replace(deploy={"switch_threshold": 2}), "deploy."),
         (lambda: get_preset("rain-tiny").replace(deploy={"execute_actions": 17}), "execute"),
     ],
