@@ -53,6 +53,7 @@ class AblationConfig:
     data: str | None = None
     groups_per_batch: int | None = None
     action_space: str = "ee_delta"
+    image_shift: int = 0
 
     def __post_init__(self) -> None:
         if self.action_space not in ACTION_SPACES:
@@ -104,7 +105,8 @@ def plan_commands(cfg: AblationConfig) -> list[tuple[str, list[str]]]:
             "--out", str(runs / v), "--overwrite", "--seed", s,
             "--stage1-steps", str(cfg.stage1_steps), "--stage2-steps", str(cfg.stage2_steps),
             "--num-workers", "0", "--device", "cpu", "--json", str(runs / f"{v}.json"),
-            *(["--groups-per-batch", str(cfg.groups_per_batch)] if cfg.groups_per_batch else [])]))
+            *(["--groups-per-batch", str(cfg.groups_per_batch)] if cfg.groups_per_batch else []),
+            *(["--image-shift", str(cfg.image_shift)] if cfg.image_shift else [])]))
     ev = ["eval", *(str(runs / v) for v in cfg.variants), "--variants", *cfg.variants,
           "--split", *cfg.splits, "--render-size", str(cfg.resolution), "--quiet",
           "--json", str(out / "eval.json"), "--table", str(out / "eval_table.md"),
@@ -191,6 +193,7 @@ def _report(cfg: AblationConfig, summary: AblationSummary) -> str:
         f"rain-tiny (random encoder), {cfg.stage1_steps} + {cfg.stage2_steps} steps per "
         f"variant ({cfg.groups_per_batch or 2} groups of 4 frames a batch), "
         f"{'joint-absolute' if cfg.action_space == 'joint' else 'EE-delta'} actions, "
+        f"random shift {cfg.image_shift} px, "
         f"training seed {cfg.seed}; CPU: {_cpu()}, one torch thread; wall time of the steps "
         f"{sum(known) / 60:.1f} min."
     )

@@ -70,7 +70,7 @@ _PRESETS: dict[str, RainConfig] = {
             num_workers=0,
             save_every=100,
             log_every=1,
-            cache_frames=8192,
+            cache_frames=16384,
         ),
         deploy=DeployConfig(),
     ),

@@ -91,7 +91,8 @@ def cmd_ablate(args: argparse.Namespace) -> Any:
                          open_loop=not args.no_open_loop, resume=args.resume,
                          probe=not args.no_probe, closed_loop=not args.no_closed_loop,
                          data=args.data, groups_per_batch=args.groups_per_batch,
-                         action_space=args.action_space)  # fmt: skip
+                         action_space=args.action_space,
+                         image_shift=args.image_shift)  # fmt: skip
     summary = run_ablation(cfg)
     print(summary.to_text())
     return summary
@@ -116,6 +117,8 @@ def register_ablate(sub: Any) -> None:
     p.add_argument("--action-space", choices=ACTION_SPACES, default="ee_delta",
                    help="the demonstrations' actions: EE deltas (default, LIBERO's) or "
                    "joint-absolute targets (rrs demo-data --action-space)")  # fmt: skip
+    p.add_argument("--image-shift", type=int, default=0, metavar="PX",
+                   help="random shift of the training images, pixels (rrs train --image-shift)")
     p.add_argument("--variants", nargs="+", default=list(VARIANTS), choices=VARIANTS)
     p.add_argument("--split", nargs="+", default=["all"])
     p.add_argument("--max-episodes", type=int, help="only the first N episodes of each split")

@@ -205,8 +205,10 @@ def test_ablation_trains_every_variant_with_one_seed_and_budget(tmp_path):
     assert [c[c.index("--method") + 1] for c in cmds if c[0] == "augment"] == ["linear", "rrs"]
     assert all(str(tmp_path / "runs" / v) in cmds[-1] for v in ("plain", "linear", "rrs"))
     assert "--action-space" not in cmds[0]  # EE deltas, the demo's default
-    joint = plan_commands(AblationConfig(out=str(tmp_path), action_space="joint"))[0][1]
-    assert joint[joint.index("--action-space") + 1] == "joint"
+    joint = plan_commands(AblationConfig(out=str(tmp_path), action_space="joint", image_shift=2))
+    assert joint[0][1][joint[0][1].index("--action-space") + 1] == "joint"
+    assert all(c[c.index("--image-shift") + 1] == "2" for _, c in joint if c[0] == "train")
+    assert all("--image-shift" not in c for c in trains)
 
 
 def test_ablation_seeds_can_share_one_datasets_directory(tmp_path):
