@@ -27,6 +27,8 @@ from examples.evaluation.success import Outcome, judge
 from examples.joint_controller import JointPositionController
 from examples.sim import CAMERAS, TabletopSim
 from rrs.errors import ConfigError, choice_error
+from rrs.ik import solve_ik
+from rrs.robot import RobotModel
 
 IMAGE_PREFIX = "observation.images."
 
@@ -57,7 +59,7 @@ class SimEnv:
         self.space = action_space or ActionSpace()
         self.controller: EEDeltaController | JointPositionController
         if self.space.kind == "joint_absolute":
-            self.controller = JointPositionController(sim, self.space)
+            self.controller = JointPositionController(sim, self.space, robot=RobotModel.panda())
         else:
             self.controller = EEDeltaController(sim, space=self.space)
         self.episode: EpisodeSpec | None = None
@@ -115,44 +117,33 @@ class SimEnv:
             self.outcome = verdict
             raise EpisodeEnded(verdict.value)
 
-    def retreat(self, *, hold_steps: int = 4, lift_steps: int = 10, speed: float = 0.1) -> None:
-        """What the demonstrator does before it is judged: keep the gripper as commanded
-        for ``hold_steps`` frames (a release finishes opening), then lift straight up for
-        ``lift_steps`` frames of ``speed * 0.05`` m (0.1: 5 mm a frame, an EE-delta action of
-        0.1). The goal is judged after every step."""
+    def retreat(self, *, hold_steps: int = 4, lift_steps: int = 10, lift_m: float = 0.005) -> None:
+        """What the demonstrator does before it is judged: keep the pose and the gripper as
+        commanded for ``hold_steps`` frames (a release finishes opening), then lift the hand
+        straight up ``lift_m`` metres a frame for ``lift_steps`` frames. The goal is judged
+        after every step."""
         self.hold(hold_steps)
-        grip = self._gripper_command()
+        held = self._hold_action()
         if self.space.kind != "joint_absolute":
             for _ in range(lift_steps):
-                self.step(np.array([0, 0, speed, 0, 0, 0, grip]))
+                self.step(held + np.array([0, 0, lift_m / self.space.pos_scale, 0, 0, 0, 0]))
             return
-        from rrs.ik import solve_ik
-
-        robot = self._robot()
-        q = self.last_action[:-1] if self.last_action is not None else self.sim.arm_q
+        robot, q = self.controller.robot, held[:-1]
         pos, quat = robot.fk(q)
         for k in range(1, lift_steps + 1):
-            q = solve_ik(robot, pos + [0.0, 0.0, speed * 0.05 * k], quat, q,
-                         q_posture=scene.HOME_Q).q  # fmt: skip
-            self.step(np.append(q, grip))
+            q = solve_ik(robot, pos + [0.0, 0.0, lift_m * k], quat, q, q_posture=scene.HOME_Q).q
+            self.step(np.append(q, held[-1]))
 
     def hold(self, steps: int) -> None:
         """Keep the commanded pose and gripper for ``steps`` frames (the goal is judged)."""
         for _ in range(steps):
-            if self.space.kind == "joint_absolute":
-                q = self.last_action[:-1] if self.last_action is not None else self.sim.arm_q
-                self.step(np.append(q, self._gripper_command()))
-            else:
-                self.step(np.array([0, 0, 0, 0, 0, 0, self._gripper_command()]))
+            self.step(self._hold_action())
 
-    def _gripper_command(self) -> float:
-        """The last action's gripper value (the action space's "open" before any action)."""
-        return self.space.gripper_open if self.last_action is None else float(self.last_action[-1])
-
-    def _robot(self) -> Any:
-        """The Panda's kinematics (loaded once, for the joint-space lift)."""
-        if not hasattr(self, "_kinematics"):
-            from rrs.robot import RobotModel
-
-            self._kinematics = RobotModel.panda()
-        return self._kinematics
+    def _hold_action(self) -> NDArray[np.float64]:
+        """The action that keeps the last commanded pose and gripper (before any action: the
+        arm where it is, the gripper open)."""
+        last = self.last_action
+        grip = self.space.gripper_open if last is None else float(last[-1])
+        if self.space.kind == "joint_absolute":
+            return np.append(self.sim.arm_q if last is None else last[:-1], grip)
+        return np.array([0, 0, 0, 0, 0, 0, grip], dtype=float)

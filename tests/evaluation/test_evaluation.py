@@ -76,11 +76,11 @@ def test_joint_targets_replay_through_the_joint_controller_to_the_goal(sim):
 
 @pytest.mark.parametrize("kind", ["ee_delta", "joint"])
 def test_retreat_lifts_the_hand_straight_up_in_either_action_space(sim, kind):
-    """10 lift frames at speed 0.1 raise the TCP 5 cm (0.1 x 0.05 m a frame), x and y kept."""
+    """10 lift frames of 5 mm raise the TCP 5 cm, x and y kept."""
     env = SimEnv(sim, render_size=32, action_space=get_rig("panda").action_space(kind))
     env.reset(ID.episodes[0])
     p0 = sim.ee_pose()[0]
-    env.retreat(hold_steps=2, lift_steps=10, speed=0.1)
+    env.retreat(hold_steps=2, lift_steps=10, lift_m=0.005)
     d = sim.ee_pose()[0] - p0
     assert env.env_steps == 12
     assert abs(d[2] - 0.05) < 0.005 and np.hypot(d[0], d[1]) < 0.003, d
