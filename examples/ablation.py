@@ -21,11 +21,10 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from examples.demo_rig import ACTION_SPACES
 from rrs.errors import ConfigError, RainError
 
 VARIANTS: tuple[str, ...] = ("plain", "linear", "rrs")
-#: ``rrs demo-data --action-space`` choices: EE deltas (LIBERO's) or joint-absolute targets.
-ACTION_SPACES: tuple[str, ...] = ("ee_delta", "joint")
 
 
 @dataclass(frozen=True)

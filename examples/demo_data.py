@@ -28,13 +28,12 @@ from dataset_tools.lerobot_io import DatasetWriter, check_output_path
 from dataset_tools.rain_meta import RAIN_DIR, RainMeta, Subtask, write_rain_meta
 from examples import scene
 from examples.demo_jobs import DemoJobs, demo_episode, lend
-from examples.demo_rig import RIGS, Rig, get_rig
+from examples.demo_rig import ACTION_SPACES, RIGS, Rig, get_rig
 from examples.demonstrator import Episode
 from examples.sim import STATE_SPEC
 from rrs.errors import ConfigError, choice_error
 
 ROBOTS: tuple[str, ...] = tuple(RIGS)
-ACTION_SPACES: tuple[str, ...] = ("ee_delta", "joint")
 
 
 @dataclass(frozen=True)

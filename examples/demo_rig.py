@@ -19,6 +19,10 @@ from dataset_tools.rain_meta import ActionSpace
 from rrs.errors import ConfigError, choice_error
 from rrs.robots import PRESETS, RobotSpec
 
+#: ``rrs demo-data --action-space`` choices (:meth:`Rig.action_space`): EE deltas (LIBERO's)
+#: or joint-absolute targets.
+ACTION_SPACES: tuple[str, ...] = ("ee_delta", "joint")
+
 
 @dataclass(frozen=True)
 class Rig:

@@ -13,7 +13,7 @@ from pathlib import Path
 from typing import Any
 
 from annotators.progress import DEFAULT_COMPLETION_WINDOW
-from examples.demo_rig import get_rig
+from examples.demo_rig import ACTION_SPACES, get_rig
 from examples.evaluation.closed_loop import SplitResult, evaluate_split
 from examples.evaluation.open_loop import collect_samples, open_loop_errors
 from examples.evaluation.oracle import oracle_split
@@ -22,9 +22,6 @@ from examples.evaluation.splits import check_split_names, load_split
 from examples.evaluation.table import TableRow
 from examples.sim import TabletopSim
 from rrs.errors import ConfigError, choice_error
-
-#: Action conventions the oracle can replay (``rrs demo-data --action-space``).
-ORACLE_ACTION_SPACES = ("ee_delta", "joint")
 
 
 @dataclass(frozen=True)
@@ -69,9 +66,8 @@ class EvalRequest:
     repeats: int = 1
 
     def __post_init__(self) -> None:
-        if self.oracle_action_space not in ORACLE_ACTION_SPACES:
-            raise choice_error("oracle_action_space", self.oracle_action_space,
-                               ORACLE_ACTION_SPACES)  # fmt: skip
+        if self.oracle_action_space not in ACTION_SPACES:
+            raise choice_error("oracle_action_space", self.oracle_action_space, ACTION_SPACES)
         if not self.checkpoints and not self.oracle:
             raise ConfigError("give at least one checkpoint directory (or --oracle)")
         for c in self.checkpoints:

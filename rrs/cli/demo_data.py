@@ -34,6 +34,8 @@ def cmd_demo_data(args: argparse.Namespace) -> Any:
 
 def register_demo_data(sub: Any) -> None:
     """Add ``rrs demo-data`` to the subcommand parsers ``sub``."""
+    from examples.demo_rig import ACTION_SPACES
+
     demo = sub.add_parser("demo-data", help="generate the embedded MuJoCo demonstration dataset")
     add_out_option(demo, help="output dataset directory (must not exist)")
     demo.add_argument("--episodes", type=int, default=10, help="successful episodes to write")
@@ -49,7 +51,7 @@ def register_demo_data(sub: Any) -> None:
     demo.add_argument("--robot", default="panda",
                       help="arm in the scene: panda (default) or so101 (lerobot-record "
                            "SO-101 features: degrees, gripper.pos 0..100, 30 fps)")
-    demo.add_argument("--action-space", default=None, choices=("ee_delta", "joint"),
+    demo.add_argument("--action-space", default=None, choices=ACTION_SPACES,
                       help="recorded actions: EE-delta (LIBERO; the Panda's default) or "
                            "joint-absolute targets (the SO-101's only one)")
     demo.add_argument("--like-recording", action="store_true",

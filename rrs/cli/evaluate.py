@@ -32,6 +32,8 @@ def cmd_eval(args: argparse.Namespace) -> Any:
 
 def register_eval(sub: Any) -> None:
     """Add ``rrs eval`` to the subcommand parsers ``sub``."""
+    from examples.demo_rig import ACTION_SPACES
+
     p = sub.add_parser("eval", help="closed-loop success of RAIN checkpoints on the MuJoCo splits")
     p.add_argument(
         "checkpoints",
@@ -42,7 +44,7 @@ def register_eval(sub: Any) -> None:
     p.add_argument("--oracle", action="store_true",
                    help="add an 'oracle' row: ground-truth chunks and completion labels "
                    "through the same runner (the harness check)")  # fmt: skip
-    p.add_argument("--oracle-action-space", choices=("ee_delta", "joint"), default="ee_delta",
+    p.add_argument("--oracle-action-space", choices=ACTION_SPACES, default="ee_delta",
                    help="the oracle's actions: EE deltas (default) or joint-absolute targets, "
                    "each through its controller")  # fmt: skip
     p.add_argument("--probe", action="store_true",
@@ -100,7 +102,8 @@ def cmd_ablate(args: argparse.Namespace) -> Any:
 
 def register_ablate(sub: Any) -> None:
     """Add ``rrs ablate`` to the subcommand parsers ``sub``."""
-    from examples.ablation import ACTION_SPACES, VARIANTS
+    from examples.ablation import VARIANTS
+    from examples.demo_rig import ACTION_SPACES
 
     p = sub.add_parser("ablate", help="no retarget vs linear vs RRS: train rain-tiny, evaluate")
     add_out_option(p, help="work directory (datasets, runs, table)")
