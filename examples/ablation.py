@@ -22,7 +22,7 @@ from pathlib import Path
 from typing import Any
 
 from examples.demo_rig import ACTION_SPACES
-from rrs.errors import ConfigError, RainError
+from rrs.errors import ConfigError, RainError, choice_error
 
 VARIANTS: tuple[str, ...] = ("plain", "linear", "rrs")
 
@@ -56,8 +56,7 @@ class AblationConfig:
 
     def __post_init__(self) -> None:
         if self.action_space not in ACTION_SPACES:
-            raise ConfigError(f"action_space={self.action_space!r}: choose from "
-                              f"{list(ACTION_SPACES)}")  # fmt: skip
+            raise choice_error("action_space", self.action_space, ACTION_SPACES)
         if self.episodes < 1 or self.stage1_steps < 1 or self.stage2_steps < 1:
             raise ConfigError("episodes, stage1_steps and stage2_steps must be at least 1")
         bad = [v for v in self.variants if v not in VARIANTS]

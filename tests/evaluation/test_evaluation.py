@@ -23,6 +23,7 @@ from examples.joint_controller import JointPositionController
 from rain_model.policy import PolicyOutput
 from rain_model.runner import SubtaskSpec
 from rrs.cli import main
+from rrs.errors import ConfigError
 
 ID = load_split("id")
 
@@ -209,6 +210,8 @@ def test_ablation_trains_every_variant_with_one_seed_and_budget(tmp_path):
     assert joint[0][1][joint[0][1].index("--action-space") + 1] == "joint"
     assert all(c[c.index("--image-shift") + 1] == "2" for _, c in joint if c[0] == "train")
     assert all("--image-shift" not in c for c in trains)
+    with pytest.raises(ConfigError, match="ee_delta"):  # the message lists the choices
+        AblationConfig(out=str(tmp_path), action_space="joint_absolute")
 
 
 def test_ablation_seeds_can_share_one_datasets_directory(tmp_path):
