@@ -7,6 +7,10 @@ writes them).
 Episode ``i`` is of family ``families[i % len(families)]``; its task and layout come from
 ``SeedSequence([seed, i, attempt])``, so the dataset depends only on the seed and a failed
 attempt (judged by the simulator, discarded and counted) never shifts later episodes.
+With ``joint_noise`` the demonstrator's executed joint targets carry DART's perturbation
+(:mod:`examples.perturbation`) while the labels stay the clean plan: corrective data for
+behaviour cloning. ``noisy_copies`` K records every layout once clean and K times
+perturbed (episode ``i`` is copy ``i % (K + 1)`` of layout ``i // (K + 1)``).
 Episodes are jobs (:mod:`examples.demo_jobs`) on the engine: ``workers`` local processes
 or Ray tasks record them in parallel, and the one writer stores them in episode order,
 so the dataset is the same bytes for any engine.
@@ -30,6 +34,7 @@ from examples import scene
 from examples.demo_jobs import DemoJobs, demo_episode, lend
 from examples.demo_rig import ACTION_SPACES, RIGS, Rig, get_rig
 from examples.demonstrator import Episode
+from examples.perturbation import JointNoise
 from examples.sim import STATE_SPEC
 from rrs.errors import ConfigError, choice_error
 
@@ -56,6 +61,12 @@ class DemoDataConfig:
         like_recording: Write what a real recording has: no simulator segmentation, no
             subtask table, objects or cameras in ``meta/rain``; ``label.sim_state``, the
             scene and the action space stay so that physics replay works.
+        joint_noise: Standard deviation (rad) of the perturbation of the executed joint
+            targets (0: none). Joint-absolute actions on the Panda only.
+        noise_tau: Its correlation time (s).
+        noisy_copies: Perturbed copies after each clean layout; 0 with ``joint_noise``
+            perturbs every episode.
+        engine: Where the episode jobs run.
     """
 
     out: Path
@@ -69,6 +80,9 @@ class DemoDataConfig:
     robot: str = "panda"
     action_space: str | None = None
     like_recording: bool = False
+    joint_noise: float = 0.0
+    noise_tau: float = 0.3
+    noisy_copies: int = 0
     engine: Engine = field(default_factory=Engine)
 
     def __post_init__(self) -> None:
@@ -87,6 +101,20 @@ class DemoDataConfig:
             if fam not in rig.families:
                 raise choice_error(f"family (--robot {self.robot})", fam, rig.families)
         rig.action_space(self.kind)  # refuses EE-delta for a joint-only arm
+        noise = self.noise  # checks sigma and tau
+        if self.noisy_copies < 0:
+            raise ConfigError(f"noisy_copies={self.noisy_copies}: must be 0 or more")
+        if self.noisy_copies and not noise.enabled:
+            raise ConfigError("noisy_copies needs joint_noise > 0 (--joint-noise RAD)")
+        if noise.enabled and (self.robot != "panda" or self.kind != "joint"):
+            raise ConfigError("joint_noise perturbs the Panda's joint-absolute demonstrations "
+                              "only (--robot panda --action-space joint): EE-delta labels "
+                              "would not point back to the plan")  # fmt: skip
+
+    @property
+    def noise(self) -> JointNoise:
+        """The perturbation of the executed joint targets."""
+        return JointNoise(sigma=self.joint_noise, tau=self.noise_tau)
 
     @property
     def kind(self) -> str:
@@ -107,6 +135,7 @@ class DemoDataSummary:
     attempts: int = 0
     discarded: dict[str, int] = field(default_factory=dict)
     per_family: dict[str, int] = field(default_factory=dict)
+    perturbed: int = 0
     seconds: dict[str, float] = field(default_factory=dict)
 
     def to_text(self) -> str:
@@ -118,6 +147,8 @@ class DemoDataSummary:
             f"  attempts         : {self.attempts} ({self.attempts - self.episodes} discarded"
             + (f": {self.discarded}" if self.discarded else "") + ")",
             f"  per family       : {self.per_family}",
+            *([f"  perturbed        : {self.perturbed} episodes (DART joint noise)"]
+              if self.perturbed else []),
             f"  time             : {sec.get('total', 0):.1f} s (physics+planning "
             f"{sec.get('physics', 0):.1f} s, rendering {sec.get('render', 0):.1f} s, "
             f"writing {sec.get('write', 0):.1f} s)",
@@ -166,8 +197,8 @@ def _frames(ep: Episode, cameras: tuple[str, ...], segmentation: bool) -> list[d
     return rows
 
 
-def _meta(cameras: dict[str, Any], rig: Rig, episodes: list[Episode], cfg: DemoDataConfig
-          ) -> RainMeta:  # fmt: skip
+def _meta(cameras: dict[str, Any], rig: Rig, episodes: list[Episode], cfg: DemoDataConfig,
+          copies: list[tuple[int, bool]]) -> RainMeta:  # fmt: skip
     subtasks = [
         Subtask(episode=i, index=j, start=s.start, end=s.end,
                 interaction_frame=s.interaction_frame, action_type=s.spec.action_type,
@@ -191,10 +222,13 @@ def _meta(cameras: dict[str, Any], rig: Rig, episodes: list[Episode], cfg: DemoD
             "generator": {"seed": cfg.seed, "resolution": res,
                           "families": list(cfg.families or rig.families),
                           "robot": cfg.robot, "action_space": cfg.kind,
-                          "like_recording": real},
+                          "like_recording": real, "joint_noise": cfg.joint_noise,
+                          "noise_tau": cfg.noise_tau, "noisy_copies": cfg.noisy_copies},
             "episodes": [{"episode": i, "family": ep.task.family,
-                          "instruction": ep.task.instruction, "layout": asdict(ep.layout)}
-                         for i, ep in enumerate(episodes)],  # fmt: skip
+                          "instruction": ep.task.instruction, "layout": asdict(ep.layout),
+                          "copy": copy, "joint_noise": cfg.joint_noise if noisy else 0.0}
+                         for i, (ep, (copy, noisy)) in enumerate(zip(episodes, copies,
+                                                                    strict=True))],  # fmt: skip
         },
         subtasks=[] if real else subtasks,
     )
@@ -207,7 +241,8 @@ def generate(cfg: DemoDataConfig) -> DemoDataSummary:
     rig = get_rig(cfg.robot)
     jobs = DemoJobs(robot=cfg.robot, resolution=cfg.resolution, kind=cfg.kind, seed=cfg.seed,
                     families=tuple(cfg.families or rig.families),
-                    max_attempts=cfg.max_attempts)  # fmt: skip
+                    max_attempts=cfg.max_attempts, noise=cfg.noise,
+                    noisy_copies=cfg.noisy_copies)  # fmt: skip
     discarded: Counter[str] = Counter()
     busy = render = 0.0
     with rig.new_sim() as sim:
@@ -218,6 +253,7 @@ def generate(cfg: DemoDataConfig) -> DemoDataSummary:
         state_size, seg = len(sim.get_state()), not cfg.like_recording
         feats = features(rig, cfg.resolution, state_size, joint=cfg.kind == "joint")
         written: list[Episode] = []
+        copies: list[tuple[int, bool]] = []
         cameras: dict[str, Any] = {}
         bar = tqdm(total=cfg.episodes, desc="demo episodes", unit="ep", disable=not cfg.progress)
         with DatasetWriter(out, fps=sim.fps, features=feats,
@@ -235,15 +271,17 @@ def generate(cfg: DemoDataConfig) -> DemoDataSummary:
                 summary.seconds["write"] = summary.seconds.get("write", 0.0) + (
                     time.perf_counter() - tw)
                 written.append(got.episode)
+                copies.append((got.copy, got.perturbed))
                 cameras = got.cameras  # as the simulator stood after the last episode
                 bar.update(1)
-            write_rain_meta(writer.root, _meta(cameras, rig, written, cfg))
+            write_rain_meta(writer.root, _meta(cameras, rig, written, cfg, copies))
             scene.export_scene(writer.root / RAIN_DIR, rig.scene_spec())
         bar.close()
     summary.episodes = len(written)
     summary.frames = sum(len(ep.frames) for ep in written)
     summary.discarded = dict(discarded)
     summary.per_family = dict(Counter(ep.task.family for ep in written))
+    summary.perturbed = sum(noisy for _, noisy in copies)
     summary.seconds["total"] = time.perf_counter() - t0
     summary.seconds["render"] = render  # summed over the workers
     summary.seconds["physics"] = busy - render

@@ -5,6 +5,13 @@ simulator is reset for every attempt, so a job depends only on ``i`` and the opt
 gives the same episode in this process, in a worker process or as a Ray task
 (:mod:`dataset_tools.engine`), and the writer gets the same bytes.
 
+With a perturbation (:class:`~examples.perturbation.JointNoise`) and ``noisy_copies`` K,
+episode ``i`` is copy ``i % (K + 1)`` of layout group ``i // (K + 1)``: copy 0 is the clean
+demonstration (the same episode the unperturbed dataset has at index ``i // (K + 1)``), the
+other copies replay its task and layout with noise drawn from
+``SeedSequence([seed, group, attempt, copy, retry])``. With K = 0 every episode is
+perturbed.
+
 Each process keeps one simulator and demonstrator (renderer) per option set and reuses
 them across its jobs; the driver lends its own to in-process jobs (:func:`lend`).
 """
@@ -23,6 +30,7 @@ import numpy as np
 from examples.cameras import camera_calibration
 from examples.demo_rig import get_rig
 from examples.demonstrator import DemoStatus, Episode
+from examples.perturbation import JointNoise, OrnsteinUhlenbeck
 from examples.tasks import make_task
 from rrs.errors import RainError
 
@@ -37,7 +45,10 @@ class DemoJobs:
         kind: ``"ee_delta"`` or ``"joint"``.
         seed: The dataset's seed.
         families: Task families, used round-robin.
-        max_attempts: Attempts per episode before giving up.
+        max_attempts: Attempts per episode before giving up (and noise draws per layout).
+        noise: The perturbation of the executed joint targets.
+        noisy_copies: Perturbed copies recorded after each clean layout (0: every episode
+            is perturbed when ``noise`` is enabled).
     """
 
     robot: str
@@ -46,6 +57,13 @@ class DemoJobs:
     seed: int
     families: tuple[str, ...]
     max_attempts: int
+    noise: JointNoise = JointNoise()
+    noisy_copies: int = 0
+
+    def placement(self, i: int) -> tuple[int, int, bool]:
+        """Episode ``i`` as (layout group, copy, perturbed)."""
+        group, copy = divmod(i, self.noisy_copies + 1)
+        return group, copy, self.noise.enabled and (copy > 0 or self.noisy_copies == 0)
 
     @property
     def key(self) -> tuple[str, int, str]:
@@ -60,6 +78,8 @@ class DemoOutcome:
     Attributes:
         episode: The successful attempt.
         attempts: Attempts made (the last one succeeded).
+        copy: The copy of its layout group (0: the first).
+        perturbed: Whether the executed targets carried noise.
         discarded: Failed attempts by status.
         render_s: Seconds spent rendering.
         seconds: Seconds of the whole job.
@@ -73,6 +93,8 @@ class DemoOutcome:
     discarded: Counter[str] = field(default_factory=Counter)
     render_s: float = 0.0
     seconds: float = 0.0
+    copy: int = 0
+    perturbed: bool = False
 
 
 _SIMS: dict[tuple[str, int, str], tuple[Any, Any]] = {}
@@ -103,23 +125,39 @@ def _simulator(jobs: DemoJobs) -> tuple[Any, Any]:
 def demo_episode(i: int, jobs: DemoJobs) -> DemoOutcome:
     """Record episode ``i``: attempts until the simulator judges one a success.
 
+    A perturbed copy draws new noise for a layout whose attempt failed at the task (the
+    noise may have spoilt it) and moves to the next layout attempt only when planning
+    failed or ``max_attempts`` noise draws did.
+
     Raises:
         RainError: ``max_attempts`` attempts failed.
     """
     t0 = time.perf_counter()
     sim, demo = _simulator(jobs)
     rig = get_rig(jobs.robot)
-    fam = jobs.families[i % len(jobs.families)]
+    group, copy, perturbed = jobs.placement(i)
+    fam = jobs.families[group % len(jobs.families)]
     render0 = demo.render_seconds
     discarded: Counter[str] = Counter()
+    dt, tries = float(sim.model.opt.timestep), 0
     for attempt in range(jobs.max_attempts):
-        rng = np.random.default_rng(np.random.SeedSequence([jobs.seed, i, attempt]))
+        rng = np.random.default_rng(np.random.SeedSequence([jobs.seed, group, attempt]))
         task, layout = make_task(fam, rng), rig.sample_layout(rng)
-        ep = demo.run(task, layout)
-        if ep.status is DemoStatus.SUCCESS:
-            cameras = camera_calibration(sim, jobs.resolution, rig.cameras, rig.ee_body)
-            return DemoOutcome(ep, attempt + 1, cameras, discarded,
-                               demo.render_seconds - render0, time.perf_counter() - t0)  # fmt: skip
-        discarded[ep.status.value] += 1
+        for retry in range(jobs.max_attempts if perturbed else 1):
+            if perturbed:
+                seq = np.random.SeedSequence([jobs.seed, group, attempt, copy, retry])
+                ep = demo.run(task, layout, noise=OrnsteinUhlenbeck(
+                    jobs.noise, dim=len(demo.planner.posture), dt=dt,
+                    rng=np.random.default_rng(seq)))  # fmt: skip
+            else:
+                ep = demo.run(task, layout)
+            tries += 1
+            if ep.status is DemoStatus.SUCCESS:
+                cameras = camera_calibration(sim, jobs.resolution, rig.cameras, rig.ee_body)
+                return DemoOutcome(ep, tries, cameras, discarded, demo.render_seconds - render0,
+                                   time.perf_counter() - t0, copy, perturbed)  # fmt: skip
+            discarded[ep.status.value] += 1
+            if ep.status is DemoStatus.PLANNING_FAILED:
+                break
     raise RainError(f"episode {i} ({fam}): {jobs.max_attempts} attempts failed; "
                     f"last: {ep.reason}")  # fmt: skip

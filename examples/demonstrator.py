@@ -7,6 +7,11 @@ the change of the *commanded* EE pose from frame k to k + 1 in LIBERO's conventi
 integrating the actions reproduces the commanded path and the measured EE follows it
 within the controller's tracking error.
 
+With a perturbation (:mod:`examples.perturbation`, DART) the executed targets are the plan
+plus an Ornstein-Uhlenbeck offset, driven during full-speed transfers and decaying during
+slow approaches and dwells; the recorded state is the perturbed one and the recorded
+joint-absolute action the clean plan, the way back to it.
+
 Subtask boundaries follow the conventions of docs/data-contract.md: a subtask spans from the
 end of the previous one to the end of its interaction; the interaction frame is where the
 gripper command closes (grasp) or opens (release), or the drawer reaches its closed
@@ -27,9 +32,11 @@ from scipy.spatial.transform import Rotation
 from dataset_tools.rain_meta import ActionSpace
 from examples import scene
 from examples.motions import JointMotion, MotionError, MotionPlanner, top_down
+from examples.perturbation import OrnsteinUhlenbeck
 from examples.sim import CAMERAS, CameraFrame, TabletopSim
 from examples.tasks import Layout, SubtaskSpec, Task
 from rrs.actions import ee_delta_actions
+from rrs.errors import ConfigError
 from rrs.robot import RobotModel
 
 LIFT_HEIGHT = 0.16  # m, TCP height for transfers
@@ -127,6 +134,7 @@ class Demonstrator:
         self._q = scene.HOME_Q.copy()
         self._grip = OPEN
         self._recording = True
+        self._noise: OrnsteinUhlenbeck | None = None
         self.render_seconds = 0.0  # time spent rendering, for benchmarks
 
     # -- execution ------------------------------------------------------------------------
@@ -145,7 +153,7 @@ class Demonstrator:
             self.render_seconds += frame.render_views(sim, CAMERAS, self.render_size)
         self._frames.append(frame)
 
-    def _execute(self, motion: JointMotion, gripper: float) -> None:
+    def _execute(self, motion: JointMotion, gripper: float, *, drive: float = 0.0) -> None:
         motion = motion.padded(self.sim.substeps)
         self._grip = gripper
         for q, qd in zip(motion.q, motion.qd, strict=True):
@@ -153,13 +161,15 @@ class Demonstrator:
                 self._q = q
                 self._record()
             self._q = q
-            self.sim.command(q, qd, gripper)
+            executed = q if self._noise is None else q + self._noise.step(drive)
+            self.sim.command(executed, qd, gripper)
             self.sim.step()
             self._step += 1
 
     def _line(self, pos: NDArray[np.float64], quat: NDArray[np.float64], gripper: float,
               slow: float = 1.0) -> None:  # fmt: skip
-        self._execute(self.planner.line(self._q, pos, quat, slow=slow), gripper)
+        drive = 1.0 if slow >= 1.0 else 0.0  # perturb transfers, recover on approaches
+        self._execute(self.planner.line(self._q, pos, quat, slow=slow), gripper, drive=drive)
 
     def _dwell(self, seconds: float, gripper: float) -> None:
         steps = round(seconds * self.sim.fps) * self.sim.substeps
@@ -227,9 +237,22 @@ class Demonstrator:
         return closed[0]
 
     # -- the episode ----------------------------------------------------------------------
-    def run(self, task: Task, layout: Layout) -> Episode:
-        """Reset to ``layout``, execute ``task``, judge it; frames only matter on success."""
+    def run(self, task: Task, layout: Layout, *,
+            noise: OrnsteinUhlenbeck | None = None) -> Episode:  # fmt: skip
+        """Reset to ``layout``, execute ``task``, judge it; frames only matter on success.
+
+        Args:
+            task: What to do.
+            layout: Where the objects start.
+            noise: Offsets added to the executed joint targets (one step per physics step),
+                or ``None`` for the clean plan. Joint-absolute labels only: the EE deltas of
+                the commanded pose would not point back to the plan.
+        """
+        if noise is not None and self.space.kind != "joint_absolute":
+            raise ConfigError("a perturbed demonstration needs joint-absolute actions "
+                              f"(this demonstrator records {self.space.kind})")  # fmt: skip
         self.sim.reset(layout)
+        self._noise = noise
         self._frames, self._step, self._q = [], 0, scene.HOME_Q.copy()
         self._grip, self._recording = OPEN, True
         episode = Episode(task=task, layout=layout, status=DemoStatus.SUCCESS)

@@ -4,7 +4,8 @@
 ``meta/rain`` (``extra.episodes``) and the subtask table; from them every training episode
 becomes an :class:`~examples.evaluation.splits.EpisodeSpec` of kind ``"train"`` with the
 registry of its subtasks, the success predicate of that registry and an action budget of
-1.4 x its demonstrated length (as the shipped splits).
+1.4 x its demonstrated length (as the shipped splits). A layout recorded several times
+(``rrs demo-data --noisy-copies``) is one episode of the split, its clean copy.
 """
 
 from __future__ import annotations
@@ -37,8 +38,9 @@ def split_from_dataset(root: str | Path, *, episodes: int | None = None) -> Spli
             f"{root}: meta/rain has no recorded episode layouts "
             "(extra.episodes); only rrs demo-data datasets replay as a split"
         )
+    unique = [rec for rec in recorded if int(rec.get("copy", 0)) == 0]
     out = []
-    for rec in recorded[:episodes] if episodes else recorded:
+    for rec in unique[:episodes] if episodes else unique:
         i = int(rec["episode"])
         subtasks = meta.episode_subtasks(i)
         if not subtasks:

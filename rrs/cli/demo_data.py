@@ -25,6 +25,7 @@ def cmd_demo_data(args: argparse.Namespace) -> Any:
         families=tuple(args.families) if args.families else (),
         overwrite=args.overwrite, progress=not args.quiet, robot=args.robot,
         action_space=args.action_space, like_recording=args.like_recording,
+        joint_noise=args.joint_noise, noise_tau=args.noise_tau, noisy_copies=args.noisy_copies,
         engine=Engine(kind=args.engine, workers=args.workers, ray_address=args.ray_address),
     )  # fmt: skip
     summary = generate(cfg)
@@ -57,6 +58,15 @@ def register_demo_data(sub: Any) -> None:
     demo.add_argument("--like-recording", action="store_true",
                       help="no simulator segmentation or subtask table (like a real recording);"
                            " label.sim_state and the scene stay for physics replay")
+    demo.add_argument("--joint-noise", type=float, default=0.0, metavar="RAD",
+                      help="DART: perturb the executed joint targets by an Ornstein-Uhlenbeck "
+                           "offset of this std (rad) while the labels stay the clean plan "
+                           "(Panda, --action-space joint; default 0: none)")
+    demo.add_argument("--noise-tau", type=float, default=0.3, metavar="S",
+                      help="correlation time of the perturbation (s, default 0.3)")
+    demo.add_argument("--noisy-copies", type=int, default=0, metavar="K",
+                      help="record each layout once clean and K times perturbed (default 0: "
+                           "with --joint-noise every episode is perturbed)")
     demo.add_argument("--workers", type=int, default=1,
                       help="worker processes recording episodes in parallel (default 1)")
     add_engine_options(demo)

@@ -125,3 +125,32 @@ def test_like_recording_has_no_simulator_labels(
     for key in ("observation.state", "action", "label.sim_state"):
         a, b = np.stack(rec[key].values), np.stack(full[key].values)
         assert a.tobytes() == b.tobytes(), key
+
+
+def test_noisy_copies_replay_each_layout_with_a_perturbed_state(
+    panda_joint_dataset: Path, tmp_path: Path
+) -> None:
+    """``--joint-noise 0.03 --noisy-copies 1``: episode 0 is the clean demonstration of
+    layout 0 (the same bytes as the unperturbed dataset's episode 0), episode 1 the same
+    task and layout perturbed; the split of the dataset's layouts holds the clean one once."""
+    from examples.demo_data import DemoDataConfig, generate
+    from examples.evaluation.train_split import split_from_dataset
+
+    out = tmp_path / "noisy"
+    summary = generate(DemoDataConfig(out=out, episodes=2, seed=0, resolution=64, progress=False,
+                                      action_space="joint", joint_noise=0.03,
+                                      noisy_copies=1))  # fmt: skip
+    assert summary.perturbed == 1
+    eps = [d for _, d in _episodes(out)]
+    clean = _table(panda_joint_dataset)
+    clean = clean[clean["episode_index"] == 0]
+    for key in ("observation.state", "action", "label.sim_state"):
+        assert np.stack(eps[0][key].values).tobytes() == np.stack(clean[key].values).tobytes()
+    recorded = read_rain_meta(out).extra["episodes"]
+    assert recorded[0]["layout"] == recorded[1]["layout"]
+    assert [(r["copy"], r["joint_noise"]) for r in recorded] == [(0, 0.0), (1, 0.03)]
+    st = [np.stack(d["observation.state"].values)[:, :7] for d in eps]
+    n = min(len(s) for s in st)
+    assert np.abs(st[1][:n] - st[0][:n]).max() > 0.02  # rad: the copy was pushed off the plan
+    split = split_from_dataset(out)
+    assert [e.id for e in split.episodes] == ["train-00"]
