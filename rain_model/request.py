@@ -25,7 +25,8 @@ class TrainRequest:
         clip_path: Local CLIP text directory; switches the action-type embedding to CLIP.
         random_encoder: Use a random-initialised encoder of the preset's size.
         stage1_steps, stage2_steps, groups_per_batch, frames_per_group, lr, rrs_probability,
-            num_workers, seed, image_shift: Overrides of the training section.
+            num_workers, seed, image_shift, cache_frames: Overrides of the training
+                section.
         device: ``cpu``, ``cuda`` or ``None`` (CUDA when available).
         resume: Continue the run in ``output_dir``.
         overwrite: Replace a non-empty ``output_dir``.
@@ -46,6 +47,7 @@ class TrainRequest:
     num_workers: int | None = None
     seed: int | None = None
     image_shift: int | None = None
+    cache_frames: int | None = None
     device: str | None = None
     resume: bool = False
     overwrite: bool = False
@@ -63,6 +65,7 @@ class TrainRequest:
             "num_workers",
             "seed",
             "image_shift",
+            "cache_frames",
         )
         train = {k: getattr(self, k) for k in names if getattr(self, k) is not None}
         enc: dict[str, Any] = {}

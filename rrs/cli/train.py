@@ -43,6 +43,10 @@ def add_train_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--image-shift", type=int, metavar="PX",
                         help="shift each view and its mask by up to PX pixels of the encoder's "
                         "input during training (DrQ's random shift; default 0)")  # fmt: skip
+    parser.add_argument("--cache-frames", type=int, metavar="N",
+                        help="decoded frames each data process keeps in memory (rain-tiny: "
+                        "16384; give at least the dataset's frames, or every batch decodes "
+                        "video again)")  # fmt: skip
     parser.add_argument("--device", choices=("cpu", "cuda"))
     parser.add_argument("--resume", action="store_true")
     add_overwrite_option(parser)

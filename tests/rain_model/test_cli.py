@@ -32,12 +32,15 @@ def test_options_become_config_overrides():
             "10",
             "--rrs-probability",
             "0.25",
+            "--cache-frames",
+            "24000",
         ]
     )
     req = request_from_args(ns)
     assert (req.dataset, req.output_dir, req.preset) == ("ds", "out", "rain-s")
     cfg = req.to_config()
     assert (cfg.train.lr, cfg.train.stage1_steps, cfg.train.rrs_probability) == (3e-4, 10, 0.25)
+    assert cfg.train.cache_frames == 24_000
     assert cfg.train.stage2_steps == 10_000  # untouched fields keep the preset's value
     assert cfg.model.encoder.path == "/models/dino" and cfg.model.encoder.pretrained
     assert (cfg.model.action_embedding, cfg.model.clip_path) == ("clip", "/models/clip")
