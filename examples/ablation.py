@@ -53,10 +53,16 @@ class AblationConfig:
     groups_per_batch: int | None = None
     action_space: str = "ee_delta"
     image_shift: int = 0
+    joint_noise: float = 0.0
+    noisy_copies: int = 0
+    cache_frames: int | None = None
 
     def __post_init__(self) -> None:
         if self.action_space not in ACTION_SPACES:
             raise choice_error("action_space", self.action_space, ACTION_SPACES)
+        if (self.joint_noise or self.noisy_copies) and self.action_space != "joint":
+            raise ConfigError("joint_noise / noisy_copies perturb joint-absolute "
+                              "demonstrations: add --action-space joint")  # fmt: skip
         if self.episodes < 1 or self.stage1_steps < 1 or self.stage2_steps < 1:
             raise ConfigError("episodes, stage1_steps and stage2_steps must be at least 1")
         bad = [v for v in self.variants if v not in VARIANTS]
@@ -89,7 +95,9 @@ def plan_commands(cfg: AblationConfig) -> list[tuple[str, list[str]]]:
     data, runs = Path(cfg.data) if cfg.data else out / "data", out / "runs"
     demo = ["demo-data", "--out", str(data / "demo"), "--episodes", str(cfg.episodes),
             "--seed", s, "--resolution", str(cfg.resolution), "--quiet",
-            *(["--action-space", cfg.action_space] if cfg.action_space != "ee_delta" else [])]
+            *(["--action-space", cfg.action_space] if cfg.action_space != "ee_delta" else []),
+            *(["--joint-noise", str(cfg.joint_noise)] if cfg.joint_noise else []),
+            *(["--noisy-copies", str(cfg.noisy_copies)] if cfg.noisy_copies else [])]
     cmds = [(str(data / "demo"), demo),
             (str(data / "plain"), ["annotate", str(data / "demo"), "--out", str(data / "plain"),
                                    "--registry", "tabletop", "--quiet"])]
@@ -104,7 +112,8 @@ def plan_commands(cfg: AblationConfig) -> list[tuple[str, list[str]]]:
             "--stage1-steps", str(cfg.stage1_steps), "--stage2-steps", str(cfg.stage2_steps),
             "--num-workers", "0", "--device", "cpu", "--json", str(runs / f"{v}.json"),
             *(["--groups-per-batch", str(cfg.groups_per_batch)] if cfg.groups_per_batch else []),
-            *(["--image-shift", str(cfg.image_shift)] if cfg.image_shift else [])]))
+            *(["--image-shift", str(cfg.image_shift)] if cfg.image_shift else []),
+            *(["--cache-frames", str(cfg.cache_frames)] if cfg.cache_frames else [])]))
     ev = ["eval", *(str(runs / v) for v in cfg.variants), "--variants", *cfg.variants,
           "--split", *cfg.splits, "--render-size", str(cfg.resolution), "--quiet",
           "--json", str(out / "eval.json"), "--table", str(out / "eval_table.md"),
@@ -192,7 +201,9 @@ def _report(cfg: AblationConfig, summary: AblationSummary) -> str:
         f"variant ({cfg.groups_per_batch or 2} groups of 4 frames a batch), "
         f"{'joint-absolute' if cfg.action_space == 'joint' else 'EE-delta'} actions, "
         f"random shift {cfg.image_shift} px, "
-        f"training seed {cfg.seed}; CPU: {_cpu()}, one torch thread; wall time of the steps "
+        + (f"DART joint noise {cfg.joint_noise} rad ({cfg.noisy_copies} perturbed copies per "
+           "layout), " if cfg.joint_noise else "")
+        + f"training seed {cfg.seed}; CPU: {_cpu()}, one torch thread; wall time of the steps "
         f"{sum(known) / 60:.1f} min."
     )
     cmds = "```\n" + "\n".join(c["command"] for c in summary.commands) + "\n```"

@@ -93,8 +93,9 @@ def cmd_ablate(args: argparse.Namespace) -> Any:
                          open_loop=not args.no_open_loop, resume=args.resume,
                          probe=not args.no_probe, closed_loop=not args.no_closed_loop,
                          data=args.data, groups_per_batch=args.groups_per_batch,
-                         action_space=args.action_space,
-                         image_shift=args.image_shift)  # fmt: skip
+                         action_space=args.action_space, image_shift=args.image_shift,
+                         joint_noise=args.joint_noise, noisy_copies=args.noisy_copies,
+                         cache_frames=args.cache_frames)  # fmt: skip
     summary = run_ablation(cfg)
     print(summary.to_text())
     return summary
@@ -122,6 +123,13 @@ def register_ablate(sub: Any) -> None:
                    "joint-absolute targets (rrs demo-data --action-space)")  # fmt: skip
     p.add_argument("--image-shift", type=int, default=0, metavar="PX",
                    help="random shift of the training images, pixels (rrs train --image-shift)")
+    p.add_argument("--joint-noise", type=float, default=0.0, metavar="RAD",
+                   help="DART perturbation of the demonstrations (rrs demo-data --joint-noise)")
+    p.add_argument("--noisy-copies", type=int, default=0, metavar="K",
+                   help="perturbed copies per layout (rrs demo-data --noisy-copies); "
+                   "--episodes counts every copy")  # fmt: skip
+    p.add_argument("--cache-frames", type=int, metavar="N",
+                   help="decoded-frame cache of each training (rrs train --cache-frames)")
     p.add_argument("--variants", nargs="+", default=list(VARIANTS), choices=VARIANTS)
     p.add_argument("--split", nargs="+", default=["all"])
     p.add_argument("--max-episodes", type=int, help="only the first N episodes of each split")

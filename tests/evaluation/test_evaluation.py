@@ -210,6 +210,15 @@ def test_ablation_trains_every_variant_with_one_seed_and_budget(tmp_path):
     assert joint[0][1][joint[0][1].index("--action-space") + 1] == "joint"
     assert all(c[c.index("--image-shift") + 1] == "2" for _, c in joint if c[0] == "train")
     assert all("--image-shift" not in c for c in trains)
+    dart = plan_commands(AblationConfig(out=str(tmp_path), action_space="joint", episodes=8,
+                                        joint_noise=0.03, noisy_copies=3, cache_frames=24000))
+    demo = dart[0][1]
+    assert (demo[demo.index("--joint-noise") + 1], demo[demo.index("--noisy-copies") + 1],
+            demo[demo.index("--episodes") + 1]) == ("0.03", "3", "8")  # fmt: skip
+    assert all(c[c.index("--cache-frames") + 1] == "24000" for _, c in dart if c[0] == "train")
+    assert all("--joint-noise" not in c and "--cache-frames" not in c for _, c in cmds)
+    with pytest.raises(ConfigError, match="--action-space joint"):
+        AblationConfig(out=str(tmp_path), joint_noise=0.03)
     with pytest.raises(ConfigError, match="ee_delta"):  # the message lists the choices
         AblationConfig(out=str(tmp_path), action_space="joint_absolute")
 
