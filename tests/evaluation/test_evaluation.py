@@ -216,7 +216,7 @@ def test_ablation_trains_every_variant_with_one_seed_and_budget(tmp_path):
     assert (demo[demo.index("--joint-noise") + 1], demo[demo.index("--noisy-copies") + 1],
             demo[demo.index("--episodes") + 1]) == ("0.03", "3", "8")  # fmt: skip
     assert all(c[c.index("--cache-frames") + 1] == "24000" for _, c in dart if c[0] == "train")
-    assert all("--joint-noise" not in c and "--cache-frames" not in c for _, c in cmds)
+    assert all("--joint-noise" not in c and "--cache-frames" not in c for c in cmds)
     with pytest.raises(ConfigError, match="--action-space joint"):
         AblationConfig(out=str(tmp_path), joint_noise=0.03)
     with pytest.raises(ConfigError, match="ee_delta"):  # the message lists the choices
