@@ -70,3 +70,17 @@ def test_so101_refuses_ee_delta_and_the_drawer(
     code, err = _run(capsys, "--out", str(tmp_path / "d"), "--robot", "ur5")
     assert code == 2 and "ur5" in err and "so101" in err
     assert not (tmp_path / "d").exists()
+
+
+def test_joint_noise_needs_joint_targets_and_copies_need_noise(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    code, err = _run(capsys, "--out", str(tmp_path / "d"), "--joint-noise", "0.03")
+    assert code == 2 and "--action-space joint" in err
+    code, err = _run(capsys, "--out", str(tmp_path / "d"), "--action-space", "joint",
+                     "--noisy-copies", "3")  # fmt: skip
+    assert code == 2 and "--joint-noise" in err
+    code, err = _run(capsys, "--out", str(tmp_path / "d"), "--action-space", "joint",
+                     "--joint-noise", "0.5")  # fmt: skip
+    assert code == 2 and "0..0.2 rad" in err
+    assert not (tmp_path / "d").exists()
