@@ -201,8 +201,9 @@ def _report(cfg: AblationConfig, summary: AblationSummary) -> str:
         f"variant ({cfg.groups_per_batch or 2} groups of 4 frames a batch), "
         f"{'joint-absolute' if cfg.action_space == 'joint' else 'EE-delta'} actions, "
         f"random shift {cfg.image_shift} px, "
-        + (f"DART joint noise {cfg.joint_noise} rad ({cfg.noisy_copies} perturbed copies per "
-           "layout), " if cfg.joint_noise else "")
+        + (f"DART joint noise {cfg.joint_noise} rad ({cfg.noisy_copies} perturbed "
+           f"cop{'y' if cfg.noisy_copies == 1 else 'ies'} per layout), "
+           if cfg.joint_noise else "")
         + f"training seed {cfg.seed}; CPU: {_cpu()}, one torch thread; wall time of the steps "
         f"{sum(known) / 60:.1f} min."
     )
