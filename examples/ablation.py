@@ -183,6 +183,13 @@ def run_ablation(cfg: AblationConfig) -> AblationSummary:
     return summary
 
 
+def _copies(k: int) -> str:
+    """How the perturbed demonstrations relate to the layouts (``--noisy-copies k``)."""
+    if k == 0:
+        return "every episode perturbed"
+    return f"each layout clean and {k} perturbed cop{'y' if k == 1 else 'ies'}"
+
+
 def _report(cfg: AblationConfig, summary: AblationSummary) -> str:
     """Write ``ablation.md`` and ``ablation.json``; returns the Markdown."""
     from examples.evaluation.evaluate import EvalSummary
@@ -201,8 +208,7 @@ def _report(cfg: AblationConfig, summary: AblationSummary) -> str:
         f"variant ({cfg.groups_per_batch or 2} groups of 4 frames a batch), "
         f"{'joint-absolute' if cfg.action_space == 'joint' else 'EE-delta'} actions, "
         f"random shift {cfg.image_shift} px, "
-        + (f"DART joint noise {cfg.joint_noise} rad ({cfg.noisy_copies} perturbed "
-           f"cop{'y' if cfg.noisy_copies == 1 else 'ies'} per layout), "
+        + (f"DART joint noise {cfg.joint_noise} rad ({_copies(cfg.noisy_copies)}), "
            if cfg.joint_noise else "")
         + f"training seed {cfg.seed}; CPU: {_cpu()}, one torch thread; wall time of the steps "
         f"{sum(known) / 60:.1f} min."
