@@ -60,9 +60,11 @@ class AblationConfig:
     def __post_init__(self) -> None:
         if self.action_space not in ACTION_SPACES:
             raise choice_error("action_space", self.action_space, ACTION_SPACES)
-        if (self.joint_noise or self.noisy_copies) and self.action_space != "joint":
-            raise ConfigError("joint_noise / noisy_copies perturb joint-absolute "
-                              "demonstrations: add --action-space joint")  # fmt: skip
+        from examples.demo_data import DemoDataConfig  # demo-data's own rules, before any step
+
+        DemoDataConfig(out=Path(self.out), episodes=self.episodes, resolution=self.resolution,
+                       action_space=self.action_space, joint_noise=self.joint_noise,
+                       noisy_copies=self.noisy_copies)  # fmt: skip
         if self.episodes < 1 or self.stage1_steps < 1 or self.stage2_steps < 1:
             raise ConfigError("episodes, stage1_steps and stage2_steps must be at least 1")
         bad = [v for v in self.variants if v not in VARIANTS]
