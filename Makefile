@@ -16,6 +16,9 @@ $(STAMP): pyproject.toml
 	touch $(STAMP)
 
 RRS := $(VENV)/bin/rrs
+# Test processes: each family of session fixtures (tests/conftest.py) stays in one of them.
+PYTEST_WORKERS ?= 2
+PYTEST := $(PY) -m pytest -q -n $(PYTEST_WORKERS) --dist loadgroup
 
 ## demo: the main job on the embedded default: scripted MuJoCo demos -> annotate -> RRS augment
 ##       -> validate (with physics replay of a sample) -> pictures of a few retarget label sets
@@ -34,11 +37,11 @@ demo: $(STAMP)
 
 ## test: the layer contracts, then the whole offline test suite (both tiers)
 test: $(STAMP) lint-imports
-	$(PY) -m pytest -q
+	$(PYTEST)
 
 ## test-fast: the layer contracts and the unit tier (no test marked slow), under 2 minutes
 test-fast: $(STAMP) lint-imports
-	$(PY) -m pytest -q -m "not slow"
+	$(PYTEST) -m "not slow"
 
 ## lint-imports: the import-linter contracts of pyproject.toml (the layers, one direction)
 lint-imports: $(STAMP)

@@ -14,6 +14,11 @@ single writer downstream produces the same bytes for 1 worker, N workers or a Ra
 At most ``2 x`` (workers or cluster CPUs) jobs are in flight, which bounds the driver's
 memory on large datasets.
 
+A local worker dies with the process that started it, however that one dies (``SIGKILL``
+and the OOM killer included: :func:`bind_to_parent`), and holds none of its standard
+streams, so a caller reading the command's output through a pipe gets EOF at its death.
+Workers report only through their results (:mod:`dataset_tools.worker_process`).
+
 Example::
 
     engine = Engine(kind="ray", workers=2)
@@ -25,7 +30,6 @@ from __future__ import annotations
 
 import multiprocessing
 import os
-import signal
 from collections import deque
 from collections.abc import Callable, Iterable, Iterator
 from concurrent.futures import ProcessPoolExecutor
@@ -33,6 +37,7 @@ from contextlib import contextmanager
 from dataclasses import dataclass
 from typing import Any, TypeVar
 
+from dataset_tools.worker_process import init_worker
 from rrs._optional import require
 from rrs.errors import ConfigError, choice_error
 
@@ -141,9 +146,8 @@ def _bounded(submit: Callable[[J], Any], get: Callable[[Any], R], jobs: Iterable
 def _pool_ordered(func: Callable[[J, S], R], jobs: Iterable[J], shared: S,
                   workers: int) -> Iterator[R]:  # fmt: skip
     ctx = multiprocessing.get_context("spawn")  # no inherited threads or GL contexts
-    quiet = (signal.SIGINT, signal.SIG_IGN)  # Ctrl-C reaches the group: the parent cleans up
     with _single_threaded_children(), ProcessPoolExecutor(
-        workers, mp_context=ctx, initializer=signal.signal, initargs=quiet
+        workers, mp_context=ctx, initializer=init_worker, initargs=(os.getpid(),)
     ) as pool:
         yield from _bounded(lambda job: pool.submit(func, job, shared),
                             lambda f: f.result(), jobs, 2 * workers,

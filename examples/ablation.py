@@ -10,6 +10,7 @@ commands, table), ``ablation.json`` and ``ablation.png`` into the work directory
 
 from __future__ import annotations
 
+import functools
 import json
 import os
 import platform
@@ -21,6 +22,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from dataset_tools.worker_process import bind_to_parent
 from examples.demo_rig import ACTION_SPACES
 from rrs.errors import ConfigError, RainError, choice_error
 
@@ -136,8 +138,10 @@ def _run(argv: list[str], log: Path) -> None:
     with log.open("a") as fh:
         fh.write(f"\n$ rrs {shlex.join(argv)}\n")
         fh.flush()
+        with_us = functools.partial(bind_to_parent, os.getpid())  # a killed ablate ends its step
         proc = subprocess.run([sys.executable, "-m", "rrs.cli", *argv], stdout=fh,
-                              stderr=subprocess.STDOUT, env=env, check=False)  # fmt: skip
+                              stderr=subprocess.STDOUT, env=env, check=False,
+                              preexec_fn=with_us)  # fmt: skip
     if proc.returncode != 0:
         raise RainError(f"`rrs {shlex.join(argv)}` failed (exit {proc.returncode}); see {log}")
 

@@ -12,7 +12,9 @@ published the way a ROS 2 driver stack records it:
 written with ``rosbags`` (``metadata.yaml`` + one ``.mcap``) and nothing else: no
 segmentation, no subtask table, no simulator state. Beside the bag go the mapping file of
 ``rrs import-mcap`` and the box seeds a user would draw on the first frame (from the
-simulator's instance ids there). The same seed writes the same bytes::
+simulator's instance ids there). On one machine the same seed writes the same bytes;
+across machines the physics, and so the joint states and images, differ within the
+tolerances of ``docs/determinism.md`` (the test compares decoded messages)::
 
     python -m examples.ros2_demo_bag tests/data/ros2_demo --seed 3
 """

@@ -30,6 +30,7 @@ class TrainRequest:
         device: ``cpu``, ``cuda`` or ``None`` (CUDA when available).
         resume: Continue the run in ``output_dir``.
         overwrite: Replace a non-empty ``output_dir``.
+        quiet: No progress bar (``rrs train --quiet``).
     """
 
     dataset: str
@@ -51,6 +52,7 @@ class TrainRequest:
     device: str | None = None
     resume: bool = False
     overwrite: bool = False
+    quiet: bool = False
 
     def to_config(self) -> RainConfig:
         """The preset with this request's overrides applied (validated)."""
@@ -92,4 +94,5 @@ def train(request: TrainRequest) -> FitResult:
         resume=request.resume,
         overwrite=request.overwrite,
         device=request.device,
+        progress=not request.quiet,
     )

@@ -8,7 +8,9 @@ of a resumed run and take exactly the steps an uninterrupted run would.
 from __future__ import annotations
 
 import contextlib
+import functools
 import math
+import os
 import time
 from pathlib import Path
 from typing import Any
@@ -18,6 +20,7 @@ from torch.nn.parallel import DistributedDataParallel
 from torch.utils.data import DataLoader, default_collate
 from tqdm import tqdm
 
+from dataset_tools.worker_process import init_worker
 from rain_model import loss_log
 from rain_model.checkpoint import save_checkpoint
 from rain_model.configuration_rain import RainConfig
@@ -99,6 +102,7 @@ def run_stage(
         num_workers=tc.num_workers,
         collate_fn=default_collate,
         pin_memory=cuda,
+        worker_init_fn=functools.partial(_init_loader_worker, os.getpid()),
     )
     amp = torch.autocast("cuda", dtype=torch.bfloat16) if cuda and tc.mixed_precision else None
     bar = tqdm(
@@ -145,3 +149,9 @@ def run_stage(
     for p in params:
         p.requires_grad_(False)
     return step, last
+
+
+def _init_loader_worker(parent_pid: int, worker_id: int) -> None:
+    """``worker_init_fn`` of the data-loading processes: they die with the trainer."""
+    del worker_id
+    init_worker(parent_pid)

@@ -22,11 +22,23 @@ SLOW_FIXTURES = frozenset({"demo_dataset", "checkpoint", "panda_joint_dataset",
                            "panda_joint_recording", "so101_dataset", "so101_recording"})
 
 
+#: Where ``make test`` runs tests in 2 processes (``pytest -n 2 --dist loadgroup``), the
+#: tests of one family of session fixtures run in one process, so each family is built once;
+#: every other test runs beside the rest of its module (module fixtures are built once too).
+FIXTURE_FAMILIES = {"demo_dataset": "demo", "checkpoint": "checkpoint",
+                    "panda_joint_dataset": "panda_joint", "panda_joint_recording": "panda_joint",
+                    "so101_dataset": "so101", "so101_recording": "so101"}  # fmt: skip
+
+
 def pytest_collection_modifyitems(items: list[pytest.Item]) -> None:
-    """Mark ``slow`` every test that uses a fixture of :data:`SLOW_FIXTURES`."""
+    """Mark ``slow`` every test that uses a fixture of :data:`SLOW_FIXTURES`, and put each
+    test in its ``xdist_group``: its fixture family, or else its module."""
     for item in items:
-        if SLOW_FIXTURES & set(getattr(item, "fixturenames", ())):
+        used = set(getattr(item, "fixturenames", ()))
+        if SLOW_FIXTURES & used:
             item.add_marker(pytest.mark.slow)
+        family = next((f for name, f in FIXTURE_FAMILIES.items() if name in used), None)
+        item.add_marker(pytest.mark.xdist_group(family or item.nodeid.split("::")[0]))
 
 
 @pytest.fixture(scope="session")

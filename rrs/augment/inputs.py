@@ -74,6 +74,13 @@ def has_labels(root: Path) -> bool:
     return all(k in lerobot_info(root)["features"] for k in REQUIRED_LABELS)
 
 
+def missing_labels(root: Path) -> list[str]:
+    """The per-frame labels of ``rrs annotate`` a labelled dataset lacks (augment copies the
+    source's labels into its output, and a policy trains on all of them)."""
+    features = lerobot_info(root)["features"]
+    return [f.name for f in schema.frame_label_features(1) if f.name not in features]
+
+
 def check_videos(root: Path, info: dict[str, Any]) -> None:
     """Every episode's video files exist (augment copies them unchanged)."""
     pq = require("pyarrow.parquet")

@@ -42,6 +42,7 @@ from rrs.augment.inputs import (
     check_videos,
     has_labels,
     load_episodes,
+    missing_labels,
     with_maps,
 )
 from rrs.augment.joint_space import joint_space_of
@@ -96,6 +97,12 @@ def augment(cfg: AugmentConfig, *, merge: list[Path] | None = None) -> AugmentSu
         raise DatasetError(
             f"{src} has no labels ({', '.join(REQUIRED_LABELS)}): annotate it first "
             "(rrs annotate, or rrs augment, which annotates an unlabelled SRC)"
+        )
+    if missing := missing_labels(src):
+        raise DatasetError(
+            f"{src}/meta/info.json: a labelled dataset without {', '.join(missing)}, so the "
+            "output would lack it: annotate the source again (rrs annotate SRC --out DIR), or "
+            "pass rrs augment the unlabelled recording"
         )
     t1 = time.perf_counter()
     check_dataset(src)  # finite numbers, timestamps, videos, episode table

@@ -13,7 +13,13 @@ from typing import Any
 
 from rain_model.presets import PRESET_NAMES
 from rain_model.request import TrainRequest, train
-from rrs.cli.options import add_json_option, add_out_option, add_overwrite_option, write_json
+from rrs.cli.options import (
+    add_json_option,
+    add_out_option,
+    add_overwrite_option,
+    add_quiet_option,
+    write_json,
+)
 
 
 def add_train_arguments(parser: argparse.ArgumentParser) -> None:
@@ -50,6 +56,7 @@ def add_train_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--device", choices=("cpu", "cuda"))
     parser.add_argument("--resume", action="store_true")
     add_overwrite_option(parser)
+    add_quiet_option(parser)
     add_json_option(parser)
 
 

@@ -86,5 +86,8 @@ def test_cli_gives_the_same_bytes_and_writes_the_summary(
     assert rc == 0
     assert tree_hashes(out) == tree_hashes(annotated.out)
     summary = json.loads(js.read_text())
-    assert summary["frames"] == 849 and summary["boundary"]["max_end_error"] == 0
+    # every frame of the source is labelled (its count comes from this machine's physics,
+    # so it is read from the source, not written down from another machine)
+    frames = json.loads((annotated.src / "meta" / "info.json").read_text())["total_frames"]
+    assert summary["frames"] == frames > 0 and summary["boundary"]["max_end_error"] == 0
     assert summary["action_types"] == {"grasp": 4, "release": 4, "close": 1}

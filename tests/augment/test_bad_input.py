@@ -95,3 +95,24 @@ def test_bad_options() -> None:
     with pytest.raises(ConfigError, match="max_candidates"):
         AugmentConfig(src=Path("x"), max_candidates=0)
     assert main(["augment", "x", "--speed", "0.3"]) == 2  # --acceleration missing
+
+
+def test_a_labelled_dataset_missing_one_label_is_refused(
+    labelled: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """``label.completion`` removed with lerobot's own tool (data and meta/info.json), the
+    RAIN metadata put back with ``rrs reattach``: augment names the label, exits 2 and
+    writes nothing (it used to write label sets without completion labels)."""
+    from lerobot.datasets.dataset_tools import remove_feature
+
+    from dataset_tools.lerobot_io import open_dataset
+
+    removed, src = tmp_path / "removed", tmp_path / "src"
+    remove_feature(open_dataset(labelled), "label.completion", output_dir=removed,
+                   repo_id="t/removed")  # fmt: skip
+    assert main(["reattach", str(removed), "--source", str(labelled), "--out", str(src)]) == 0
+    capsys.readouterr()
+    assert main(["augment", str(src), "--out", str(tmp_path / "out"), "--quiet"]) == 2
+    err = capsys.readouterr().err
+    assert "without label.completion" in err and "rrs annotate" in err, err
+    assert not (tmp_path / "out").exists()

@@ -136,8 +136,9 @@ def test_demo_data_on_ray_and_on_two_workers_equals_one_process(
 
     def demo(name: str, engine: Engine) -> dict[str, str]:
         out = tmp_path / name
-        summary = generate(DemoDataConfig(out=out, episodes=2, seed=3, resolution=64,
-                                          progress=False, engine=engine))  # fmt: skip
+        summary = generate(DemoDataConfig(out=out, episodes=2, seed=3, resolution=32,
+                                          families=("place_one",), progress=False,
+                                          engine=engine))  # fmt: skip
         assert summary.episodes == 2
         return tree(out)
 

@@ -48,7 +48,11 @@ def test_every_split_round_trips_and_has_fixed_unique_seeds():
 
 @pytest.mark.slow
 def test_every_episode_is_solved_by_the_scripted_demonstrator(sim):
-    """All 24 episodes, physics only (~0.5 s each): the splits are fair."""
+    """All 24 episodes, physics only (~0.5 s each): the splits are fair.
+
+    Exact frame counts against the committed split files (made on another machine): the
+    physics reaches a count only through the rounding of a path length to whole frames, and
+    the ~1e-6 spread between CPUs (docs/determinism.md) is far below a frame's motion."""
     demo = Demonstrator(sim, render_size=None)
     for split in SPLITS.values():
         for e in split.episodes:

@@ -92,13 +92,83 @@ def test_annotate_finds_the_demonstrated_subtasks(labelled: Path) -> None:
     assert masks, "the seeds give target masks"
 
 
-def test_the_script_regenerates_the_bag_byte_for_byte(tmp_path: Path) -> None:
+#: How far a regenerated bag may be from the committed one: MuJoCo is bit-reproducible on
+#: one machine only (docs/determinism.md). Measured between two machines of this kind
+#: (the committed bag against one written elsewhere): joint positions 1.6e-6 apart at most,
+#: velocities 4.0e-5, 6 of 708 JPEG images differing, by a mean absolute difference of
+#: 0.03 levels at most. Each tolerance leaves a margin of 50x or more over that, and stays
+#: far below what a real change gives: the images of a camera moved by one pixel differ
+#: by 4.1 levels (least) to 7.0 (median).
+POSITION_ATOL = 1e-4  # rad (arm) and m (fingers)
+VELOCITY_ATOL = 2e-3  # rad/s, m/s
+IMAGE_MAD = 0.5  # mean absolute difference of a decoded image, 8-bit levels
+BOX_ATOL = 1  # pixels, each corner of a seed box
+
+
+def _decoded(bag: Path) -> dict[str, list[tuple[int, object]]]:
+    """Every message of ``bag``, per topic: (log time ns, decoded ROS 2 message)."""
+    from mcap.reader import make_reader
+    from mcap_ros2.decoder import DecoderFactory
+
+    out: dict[str, list[tuple[int, object]]] = {}
+    with bag.open("rb") as f:
+        for _, channel, message, ros in make_reader(
+            f, decoder_factories=[DecoderFactory()]
+        ).iter_decoded_messages():
+            out.setdefault(channel.topic, []).append((message.log_time, ros))
+    return out
+
+
+def _stamp(msg: object) -> tuple[int, int]:
+    stamp = msg.header.stamp  # type: ignore[attr-defined]
+    return stamp.sec, stamp.nanosec
+
+
+def _image(msg: object) -> np.ndarray:
+    import cv2
+
+    data = np.frombuffer(bytes(msg.data), np.uint8)  # type: ignore[attr-defined]
+    return cv2.imdecode(data, cv2.IMREAD_COLOR).astype(np.int16)
+
+
+def test_the_script_regenerates_the_bag_within_the_stated_tolerance(tmp_path: Path) -> None:
+    """The committed bag is what ``examples.ros2_demo_bag`` writes, compared by meaning:
+    the same topics, message counts, clocks, subtask table and mapping exactly; joint
+    states, images and seed boxes within the tolerances above (never byte for byte)."""
+    import yaml
+
     from examples.ros2_demo_bag import write_demo_bag
 
     truth = json.loads((DATA / "truth.json").read_text())
-    write_demo_bag(tmp_path, seed=truth["seed"])
-    for name in ("bag/bag.mcap", "bag/metadata.yaml", "mapping.yaml", "boxes.yaml", "truth.json"):
-        assert (tmp_path / name).read_bytes() == (DATA / name).read_bytes(), name
+    got_truth = write_demo_bag(tmp_path, seed=truth["seed"])
+    for key in ("task", "frames", "joint_states", "seed", "subtasks"):
+        assert got_truth[key] == truth[key], key
+    for name in ("mapping.yaml", "bag/metadata.yaml"):
+        assert yaml.safe_load((tmp_path / name).read_text()) == yaml.safe_load(
+            (DATA / name).read_text()), name  # fmt: skip
+    got_boxes = yaml.safe_load((tmp_path / "boxes.yaml").read_text())["boxes"]
+    ref_boxes = yaml.safe_load((DATA / "boxes.yaml").read_text())["boxes"]
+    assert [{k: v for k, v in b.items() if k != "box"} for b in got_boxes] == [
+        {k: v for k, v in b.items() if k != "box"} for b in ref_boxes]  # fmt: skip
+    box_diff = np.abs(np.array([b["box"] for b in got_boxes]) -
+                      np.array([b["box"] for b in ref_boxes]))  # fmt: skip
+    assert box_diff.max() <= BOX_ATOL
+
+    got, ref = _decoded(tmp_path / "bag" / "bag.mcap"), _decoded(BAG)
+    assert sorted(got) == sorted(ref)
+    for topic in ref:
+        assert [t for t, _ in got[topic]] == [t for t, _ in ref[topic]], topic  # log times
+        assert [_stamp(m) for _, m in got[topic]] == [_stamp(m) for _, m in ref[topic]], topic
+    joints = [(g, r) for (_, g), (_, r) in zip(got["/joint_states"], ref["/joint_states"],
+                                                strict=True)]  # fmt: skip
+    assert all(g.name == r.name for g, r in joints)  # type: ignore[attr-defined]
+    pos = np.array([np.subtract(g.position, r.position) for g, r in joints])  # type: ignore
+    vel = np.array([np.subtract(g.velocity, r.velocity) for g, r in joints])  # type: ignore
+    assert np.abs(pos).max() <= POSITION_ATOL and np.abs(vel).max() <= VELOCITY_ATOL
+    for topic in (t for t in ref if t != "/joint_states"):
+        mad = [np.abs(_image(g) - _image(r)).mean()
+               for (_, g), (_, r) in zip(got[topic], ref[topic], strict=True)]  # fmt: skip
+        assert max(mad) <= IMAGE_MAD, (topic, int(np.argmax(mad)), max(mad))
 
 
 def test_augment_writes_joint_label_sets_inside_the_panda_limits(augmented: Path,

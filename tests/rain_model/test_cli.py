@@ -68,10 +68,30 @@ def test_main_trains_and_writes_a_summary(small_dataset, tmp_path, capsys):
         "0",
         "--json",
         str(summary),
+        "--quiet",
     ]
     assert main(argv) == 0
     data = json.loads(summary.read_text())
     assert (data["steps"], data["finished"]) == (3, True)
     assert set(data["last_losses"]) == {"plandit", "progress"}
-    assert "3 steps, finished=True" in capsys.readouterr().out
+    printed = capsys.readouterr()
+    assert "3 steps, finished=True" in printed.out
+    assert "fit " not in printed.err  # --quiet: no progress bar (the summary stays)
     assert RainPolicy.from_pretrained(out).config.model.views == ("agentview", "wrist")
+
+
+def test_every_long_command_shares_the_same_options():
+    """Each command that shows progress takes --quiet and --json; each with --workers
+    also takes --engine and --ray-address (the shared options of rrs.cli.options)."""
+    from rrs.cli import build_parser
+
+    commands = build_parser()._subparsers._group_actions[0].choices  # type: ignore[union-attr]
+    opts = {name: {o for a in p._actions for o in a.option_strings}
+            for name, p in commands.items()}  # fmt: skip
+    for name in ("demo-data", "annotate", "augment", "validate", "train", "eval", "import-mcap"):
+        assert {"--quiet", "--json"} <= opts[name], name
+    with_workers = {name for name, o in opts.items() if "--workers" in o}
+    assert with_workers == {"demo-data", "annotate", "augment", "validate"}
+    for name in with_workers:
+        assert {"--engine", "--ray-address"} <= opts[name], name
+    assert TrainRequest("d", "o", quiet=True).quiet
