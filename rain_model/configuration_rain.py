@@ -84,6 +84,11 @@ class ModelConfig:
         time_conditioning: How the flow time enters PlanDiT: ``"adaln_zero"`` (a modulation
             layer per block, DiT) or ``"adaln_single"`` (one shared layer, PixArt-alpha).
         tarln_hidden: Channels of the spatial MLP that maps a mask to (gamma, beta).
+        target_geometry: Append one token per view with the target mask's centroid, extent
+            and spatial-softmax keypoints of the view's features to the TCE context
+            (:mod:`rain_model.target_geometry`, an extension of the paper's TCE; False: the
+            paper's TCE alone).
+        keypoints: Spatial-softmax keypoints per view of ``target_geometry`` (0: none).
         chunk_size: Actions per chunk H.
         plan_size: Plan waypoints N.
         views: Camera names, in order (``observation.images.<view>``).
@@ -105,6 +110,8 @@ class ModelConfig:
     mlp_ratio: float = 4.0
     time_conditioning: str = "adaln_zero"
     tarln_hidden: int = 128
+    target_geometry: bool = False
+    keypoints: int = 8
     chunk_size: int = 16
     plan_size: int = 8
     views: tuple[str, ...] = ()
@@ -124,6 +131,7 @@ class ModelConfig:
         for name in ("tarln_hidden", "chunk_size", "plan_size"):
             check_positive(f"model.{name}", getattr(self, name))
         check_positive("model.mlp_ratio", self.mlp_ratio)
+        check_range("model.keypoints", self.keypoints, 0, None)
         check_range("model.state_dim", self.state_dim, 0, None)
         check_range("model.action_dim", self.action_dim, 0, None)
         if len(set(self.views)) != len(self.views):

@@ -3,6 +3,7 @@
     images (B, V, 3, H, W), masks (B, V, H, W)
         -> VisionEncoder (frozen)            tokens (B, V, h*w, d)
         -> TCE (TarLN per view, cross-view)  context phi (B, V*h*w, D)
+        [+ target geometry tokens]           (B, V*h*w + V, D) with ``target_geometry``
     phi, state q, action type c
         -> PlanDiT velocity field            v([P; A]^tau, tau)   -- 4 Euler steps at rollout
         -> Progress Head                     completion, S_dist, S_align
@@ -23,6 +24,7 @@ from rain_model.encoders import VisionEncoder, clip_word_features, load_dinov2
 from rain_model.normalize import Normalizer, NormStats
 from rain_model.plan_dit import PlanDiT
 from rain_model.progress_head import ActionTypeEmbedding, Progress, ProgressHead
+from rain_model.target_geometry import TargetGeometry
 from rain_model.tce import TCE, masks_to_grid
 
 
@@ -79,6 +81,9 @@ class RainModel(nn.Module):
             mlp_ratio=c.mlp_ratio,
             tarln_hidden=c.tarln_hidden,
         )
+        self.geometry = (
+            TargetGeometry(len(c.views), c.hidden_size, c.keypoints) if c.target_geometry else None
+        )
         clip_dim = c.clip_dim if c.action_embedding == "clip" else None
         self.type_embedding = ActionTypeEmbedding(
             len(c.action_types), c.hidden_size, clip_dim=clip_dim, text_features=text_features
@@ -109,21 +114,27 @@ class RainModel(nn.Module):
         return cls(config, stats=stats, encoder=load_dinov2(config.encoder), text_features=text)
 
     def trunk_parameters(self) -> list[nn.Parameter]:
-        """Trainable parameters of stage 1: TCE, action-type embedding, PlanDiT."""
-        mods = (self.tce, self.type_embedding, self.plan_dit)
+        """Trainable parameters of stage 1: TCE (with its geometry tokens), action-type
+        embedding, PlanDiT."""
+        mods: list[nn.Module] = [self.tce, self.type_embedding, self.plan_dit]
+        mods += [self.geometry] if self.geometry is not None else []
         return [p for m in mods for p in m.parameters()]
 
     def encode(self, images: Tensor, masks: Tensor) -> Tensor:
-        """Context phi (B, V*h*w, D).
+        """Context phi (B, V*h*w, D), or (B, V*h*w + V, D) with the geometry tokens.
 
         Args:
             images: (B, V, 3, H, W) in [0, 1].
-            masks: Binary target masks (B, V, H', W').
+            masks: Target masks (B, V, H', W') in [0, 1] (area-resized binary masks).
         """
         b, v = images.shape[:2]
+        grid = self.config.encoder.grid
         tokens = self.encoder(images.flatten(0, 1))
         tokens = tokens.view(b, v, tokens.shape[1], tokens.shape[2])
-        return self.tce(tokens, masks_to_grid(masks, self.config.encoder.grid))
+        context = self.tce(tokens, masks_to_grid(masks, grid))
+        if self.geometry is None:
+            return context
+        return torch.cat([context, self.geometry(context, masks, grid)], dim=1)
 
     def progress(self, context: Tensor, state: Tensor, action_type: Tensor) -> Progress:
         """Progress Head on the context, the normalised state (B, S) and action types (B,)."""

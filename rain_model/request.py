@@ -24,6 +24,8 @@ class TrainRequest:
             ``random_encoder``).
         clip_path: Local CLIP text directory; switches the action-type embedding to CLIP.
         random_encoder: Use a random-initialised encoder of the preset's size.
+        target_geometry: Override the preset's ``model.target_geometry`` (the mask-geometry
+            tokens beside TCE; False: the paper's TCE alone), or None to keep it.
         stage1_steps, stage2_steps, groups_per_batch, frames_per_group, lr, rrs_probability,
             num_workers, seed, image_shift, cache_frames: Overrides of the training
                 section.
@@ -39,6 +41,7 @@ class TrainRequest:
     encoder_path: str | None = None
     clip_path: str | None = None
     random_encoder: bool = False
+    target_geometry: bool | None = None
     stage1_steps: int | None = None
     stage2_steps: int | None = None
     groups_per_batch: int | None = None
@@ -80,6 +83,8 @@ class TrainRequest:
             model["encoder"] = replace(cfg.model.encoder, **enc)
         if self.clip_path is not None:
             model |= {"clip_path": self.clip_path, "action_embedding": "clip"}
+        if self.target_geometry is not None:
+            model["target_geometry"] = self.target_geometry
         return cfg.replace(train=train, model=model)
 
 

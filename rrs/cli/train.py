@@ -35,6 +35,10 @@ def add_train_arguments(parser: argparse.ArgumentParser) -> None:
         action="store_true",
         help="random-initialised encoder of the preset's size",
     )
+    parser.add_argument("--target-geometry", action=argparse.BooleanOptionalAction,
+                        default=None, help="tokens of each view's target-mask centroid, extent "
+                        "and feature keypoints beside TCE (--no-target-geometry: the paper's "
+                        "TCE alone; default: the preset's)")  # fmt: skip
     for name, typ in (
         ("stage1-steps", int),
         ("stage2-steps", int),
