@@ -36,7 +36,7 @@ from examples.perturbation import OrnsteinUhlenbeck
 from examples.sim import CAMERAS, CameraFrame, TabletopSim
 from examples.tasks import Layout, SubtaskSpec, Task
 from rrs.actions import ee_delta_actions
-from rrs.errors import ConfigError
+from rrs.errors import ConfigError, RainError
 from rrs.robot import RobotModel
 
 LIFT_HEIGHT = 0.16  # m, TCP height for transfers
@@ -186,18 +186,22 @@ class Demonstrator:
         yaw = (yaw + np.pi / 4) % (np.pi / 2) - np.pi / 4
         quat = top_down(yaw)
         z = min(spec.half_height, 0.025)
-        here, here_quat = self._ee()
-        if here[2] < LIFT_HEIGHT - 0.01:  # retreat straight up before moving across
-            self._line(np.array([here[0], here[1], LIFT_HEIGHT]), here_quat, OPEN, slow=0.6)
+        self._lift(OPEN)  # retreat straight up before moving across
         self._line(np.array([p[0], p[1], LIFT_HEIGHT]), quat, OPEN)
         self._line(np.array([p[0], p[1], z]), quat, OPEN, slow=0.4)
         interaction = self.frame
         self._dwell(0.6, CLOSED)
         return interaction
 
-    def _release(self, obj: str, region: str) -> int:
+    def _lift(self, gripper: float) -> None:
+        """Retreat straight up to the transfer height, unless already there."""
         pos, quat = self._ee()
-        self._line(np.array([pos[0], pos[1], LIFT_HEIGHT]), quat, CLOSED, slow=0.6)
+        if pos[2] < LIFT_HEIGHT - 0.01:
+            self._line(np.array([pos[0], pos[1], LIFT_HEIGHT]), quat, gripper, slow=0.6)
+
+    def _release(self, obj: str, region: str) -> int:
+        quat = self._ee()[1]
+        self._lift(CLOSED)
         if not self.sim.is_held(obj):
             raise _TaskFailure(f"{obj} is not held after the lift")
         drop = 0.012
@@ -219,8 +223,7 @@ class Demonstrator:
         return interaction
 
     def _close_drawer(self) -> int:
-        pos, quat = self._ee()
-        self._line(np.array([pos[0], pos[1], LIFT_HEIGHT]), quat, OPEN, slow=0.6)
+        self._lift(OPEN)
         front = scene.drawer_front_x(0.0)
         y, z, quat = scene.CABINET_POS[1], 0.04, top_down(0.0)  # hand clears the top
         start = scene.drawer_front_x(self.sim.drawer_opening) - 0.05
@@ -237,6 +240,29 @@ class Demonstrator:
         return closed[0]
 
     # -- the episode ----------------------------------------------------------------------
+    def perform(self, spec: SubtaskSpec, state: NDArray[np.float64]) -> tuple[list[Frame], int]:
+        """From a recorded simulator state (``label.sim_state``), do one subtask as :meth:`run`
+        would: the frames it records (frame 0 is ``state``) and its interaction frame.
+
+        Raises:
+            MotionError: No motion reaches the target.
+            RainError: The simulator judged the subtask failed (e.g. nothing held to release).
+        """
+        self.sim.set_state(state)
+        self._noise, self._recording = None, True
+        self._frames, self._step, self._q = [], 0, self.sim.arm_q.copy()
+        self._grip = CLOSED if spec.action_type == "release" else OPEN
+        try:
+            if spec.action_type == "grasp":
+                inter = self._grasp(spec.target)
+            elif spec.action_type == "release":
+                inter = self._release(spec.obj, spec.target)
+            else:
+                inter = self._close_drawer()
+        except _TaskFailure as exc:
+            raise RainError(f"{spec.action_type} {spec.target}: {exc}") from exc
+        return self._frames, inter
+
     def run(self, task: Task, layout: Layout, *,
             noise: OrnsteinUhlenbeck | None = None) -> Episode:  # fmt: skip
         """Reset to ``layout``, execute ``task``, judge it; frames only matter on success.

@@ -37,11 +37,26 @@ def cmd_validate(args: argparse.Namespace) -> Any:
     report = validate(cfg)
     print(report.to_text())
     doc = report.to_dict()
+    if args.realism:
+        doc["realism"] = _realism(args)
     if not report.ok:
         write_json(args.json, doc)
         failed = [r.name for r in report.results if not r.ok]
         raise ValidationFailed(f"{args.dataset}: {len(failed)} check(s) failed: {failed}")
     return doc
+
+
+def _realism(args: argparse.Namespace) -> dict[str, Any]:
+    """``--realism N``: label sets against the scripted demonstrator (a measurement)."""
+    import dataclasses
+
+    from examples.realism import realism, realism_markdown, realism_table
+
+    samples = realism(args.dataset, args.realism, seed=args.seed)
+    table = realism_table(samples)
+    print(f"realism: {len(samples)} label sets against the scripted demonstrator\n"
+          + realism_markdown(table))  # fmt: skip
+    return {"table": table, "samples": [dataclasses.asdict(r) for r in samples]}
 
 
 def register_validate(sub: Any) -> None:
@@ -57,7 +72,15 @@ def register_validate(sub: Any) -> None:
         metavar="N",
         help="replay N label sets in MuJoCo (demo-scene datasets; default 0)",
     )
-    p.add_argument("--seed", type=int, default=0, help="seed of the replay sample")
+    p.add_argument(
+        "--realism",
+        type=int,
+        default=0,
+        metavar="N",
+        help="compare N label sets' paths with the scripted demonstrator's from the same "
+        "state (Panda demo-scene datasets; default 0)",
+    )
+    p.add_argument("--seed", type=int, default=0, help="seed of the replay and realism samples")
     p.add_argument(
         "--min-replay-success",
         type=float,
