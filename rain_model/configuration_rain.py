@@ -65,6 +65,11 @@ class EncoderConfig:
         return self.image_size // self.patch_size
 
 
+#: Observation key of the true interaction point (3,), m, that a ``privileged_target``
+#: policy reads (the environment or the evaluation adds it).
+PRIVILEGED_TARGET = "privileged.target_point"
+
+
 @dataclass(frozen=True)
 class ModelConfig:
     """TCE, PlanDiT and Progress Head sizes plus the dataset-dependent fields.
@@ -89,6 +94,10 @@ class ModelConfig:
             (:mod:`rain_model.target_geometry`, an extension of the paper's TCE; False: the
             paper's TCE alone).
         keypoints: Spatial-softmax keypoints per view of ``target_geometry`` (0: none).
+        privileged_target: Give the model the subtask's true interaction point (m, base
+            frame) as one more context token: the upper bound of control in the diagnostic
+            ladder (``docs/results/ladder.md``), not a deployable policy. Training reads it
+            from the plan labels' last waypoint, evaluation from the simulator.
         chunk_size: Actions per chunk H.
         plan_size: Plan waypoints N.
         views: Camera names, in order (``observation.images.<view>``).
@@ -112,6 +121,7 @@ class ModelConfig:
     tarln_hidden: int = 128
     target_geometry: bool = False
     keypoints: int = 8
+    privileged_target: bool = False
     chunk_size: int = 16
     plan_size: int = 8
     views: tuple[str, ...] = ()

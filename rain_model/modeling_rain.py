@@ -26,6 +26,7 @@ from rain_model.plan_dit import PlanDiT
 from rain_model.progress_head import ActionTypeEmbedding, Progress, ProgressHead
 from rain_model.target_geometry import TargetGeometry
 from rain_model.tce import TCE, masks_to_grid
+from rrs.errors import ConfigError
 
 
 @dataclass(frozen=True)
@@ -84,6 +85,7 @@ class RainModel(nn.Module):
         self.geometry = (
             TargetGeometry(len(c.views), c.hidden_size, c.keypoints) if c.target_geometry else None
         )
+        self.target_token = nn.Linear(3, c.hidden_size) if c.privileged_target else None
         clip_dim = c.clip_dim if c.action_embedding == "clip" else None
         self.type_embedding = ActionTypeEmbedding(
             len(c.action_types), c.hidden_size, clip_dim=clip_dim, text_features=text_features
@@ -117,24 +119,33 @@ class RainModel(nn.Module):
         """Trainable parameters of stage 1: TCE (with its geometry tokens), action-type
         embedding, PlanDiT."""
         mods: list[nn.Module] = [self.tce, self.type_embedding, self.plan_dit]
-        mods += [self.geometry] if self.geometry is not None else []
+        mods += [m for m in (self.geometry, self.target_token) if m is not None]
         return [p for m in mods for p in m.parameters()]
 
-    def encode(self, images: Tensor, masks: Tensor) -> Tensor:
-        """Context phi (B, V*h*w, D), or (B, V*h*w + V, D) with the geometry tokens.
+    def encode(self, images: Tensor, masks: Tensor, target: Tensor | None = None) -> Tensor:
+        """Context phi (B, V*h*w, D), plus V geometry tokens and one target token when the
+        config asks for them.
 
         Args:
             images: (B, V, 3, H, W) in [0, 1].
             masks: Target masks (B, V, H', W') in [0, 1] (area-resized binary masks).
+            target: The true interaction point (B, 3), m (``privileged_target`` only).
         """
         b, v = images.shape[:2]
         grid = self.config.encoder.grid
         tokens = self.encoder(images.flatten(0, 1))
         tokens = tokens.view(b, v, tokens.shape[1], tokens.shape[2])
         context = self.tce(tokens, masks_to_grid(masks, grid))
-        if self.geometry is None:
-            return context
-        return torch.cat([context, self.geometry(context, masks, grid)], dim=1)
+        parts = [context]
+        if self.geometry is not None:
+            parts.append(self.geometry(context, masks, grid))
+        if self.target_token is not None:
+            if target is None:
+                raise ConfigError("this model has model.privileged_target: pass the target's "
+                                  "interaction point")  # fmt: skip
+            point = self.normalizer.normalize("plan", target.float()).to(context.dtype)
+            parts.append(self.target_token(point)[:, None])
+        return torch.cat(parts, dim=1) if len(parts) > 1 else context
 
     def progress(self, context: Tensor, state: Tensor, action_type: Tensor) -> Progress:
         """Progress Head on the context, the normalised state (B, S) and action types (B,)."""
@@ -142,10 +153,15 @@ class RainModel(nn.Module):
 
     @torch.no_grad()
     def predict_progress(
-        self, images: Tensor, masks: Tensor, state: Tensor, action_type: Tensor
+        self,
+        images: Tensor,
+        masks: Tensor,
+        state: Tensor,
+        action_type: Tensor,
+        target: Tensor | None = None,
     ) -> Progress:
         """Progress Head only (no flow sampling) for raw inputs, cheap enough for every step."""
-        context = self.encode(images, masks)
+        context = self.encode(images, masks, target)
         return self.progress(context, self.normalizer.normalize("state", state.float()),
                              action_type)  # fmt: skip
 
@@ -197,9 +213,10 @@ class RainModel(nn.Module):
         *,
         steps: int = 4,
         generator: torch.Generator | None = None,
+        target: Tensor | None = None,
     ) -> Prediction:
         """Plan (metres), chunk (action units) and progress for raw inputs (see :meth:`encode`)."""
-        context = self.encode(images, masks)
+        context = self.encode(images, masks, target)
         state_n = self.normalizer.normalize("state", state.float())
         plan, actions = self.sample(context, state_n, action_type, steps=steps, generator=generator)
         return Prediction(

@@ -57,7 +57,7 @@ class RainObjective(nn.Module):
         self, batch: dict[str, Tensor], generator: torch.Generator | None
     ) -> dict[str, Tensor]:
         m, w = self.model, self.train_cfg
-        context = m.encode(batch["images"], batch["masks"])
+        context = m.encode(batch["images"], batch["masks"], _target(m, batch))
         state = m.normalizer.normalize("state", batch["state"])
         plan = m.normalizer.normalize("plan", batch["plan"])
         actions = m.normalizer.normalize("action", batch["chunk"])
@@ -85,7 +85,7 @@ class RainObjective(nn.Module):
     def _progress(self, batch: dict[str, Tensor]) -> dict[str, Tensor]:
         m, w = self.model, self.train_cfg
         with torch.no_grad():
-            context = m.encode(batch["images"], batch["masks"])
+            context = m.encode(batch["images"], batch["masks"], _target(m, batch))
             e_c = m.type_embedding(batch["action_type"])
             state = m.normalizer.normalize("state", batch["state"])
         pred = m.progress_head(context, e_c, state)
@@ -96,3 +96,9 @@ class RainObjective(nn.Module):
             + w.lambda_comp * terms["comp"]
         )
         return {"loss": total, **terms}
+
+
+def _target(model: RainModel, batch: dict[str, Tensor]) -> Tensor | None:
+    """The privileged input of a ``privileged_target`` model: the plan label's last waypoint
+    (the interaction point, m; a retarget label set's own)."""
+    return batch["plan"][:, -1] if model.config.privileged_target else None

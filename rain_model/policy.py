@@ -3,7 +3,9 @@
 ``predict(observation, action_type, masks)`` takes one observation (images per view, state)
 and the current subtask (action type, target masks per view) and returns the 16-step action
 chunk, the 8 plan waypoints and the Progress Head outputs, sampling the flow with 4 Euler
-steps by default.
+steps by default. A policy trained with ``model.privileged_target`` (the diagnostic ladder's
+upper bound) also reads the subtask's true interaction point from the observation, under
+:data:`PRIVILEGED_TARGET`.
 """
 
 from __future__ import annotations
@@ -19,7 +21,7 @@ import torch.nn.functional as F
 from torch import Tensor
 
 from rain_model.checkpoint import load_pretrained
-from rain_model.configuration_rain import RainConfig
+from rain_model.configuration_rain import PRIVILEGED_TARGET, RainConfig
 from rain_model.data import IMAGE_PREFIX
 from rain_model.modeling_rain import RainModel
 from rrs.errors import ConfigError, choice_error
@@ -120,6 +122,20 @@ class RainPolicy:
             state[None].to(self.device),
         )
 
+    @property
+    def needs_target_point(self) -> bool:
+        """Whether observations must carry :data:`PRIVILEGED_TARGET`."""
+        return self.config.model.privileged_target
+
+    def _target(self, observation: Mapping[str, Any]) -> Tensor | None:
+        if not self.needs_target_point:
+            return None
+        if PRIVILEGED_TARGET not in observation:
+            raise ConfigError(f"this policy was trained with model.privileged_target: the "
+                              f"observation needs {PRIVILEGED_TARGET!r} (3,), m")  # fmt: skip
+        point = np.asarray(observation[PRIVILEGED_TARGET], np.float32).reshape(1, 3)
+        return torch.as_tensor(point, device=self.device)
+
     @torch.no_grad()
     def progress(
         self,
@@ -130,7 +146,9 @@ class RainPolicy:
         """Completion probability of the current subtask (Progress Head only, no flow)."""
         images, grids, state = self._inputs(observation, masks)
         types = torch.tensor([self.action_index(action_type)], device=self.device)
-        return float(self.model.predict_progress(images, grids, state, types).completion[0])
+        progress = self.model.predict_progress(images, grids, state, types,
+                                               self._target(observation))  # fmt: skip
+        return float(progress.completion[0])
 
     @torch.no_grad()
     def predict(
@@ -163,6 +181,7 @@ class RainPolicy:
             torch.tensor([self.action_index(action_type)], device=self.device),
             steps=flow_steps or self.config.deploy.flow_steps,
             generator=gen,
+            target=self._target(observation),
         )
         return PolicyOutput(
             chunk=pred.chunk[0].cpu().numpy(),

@@ -26,6 +26,8 @@ class TrainRequest:
         random_encoder: Use a random-initialised encoder of the preset's size.
         target_geometry: Override the preset's ``model.target_geometry`` (the mask-geometry
             tokens beside TCE; False: the paper's TCE alone), or None to keep it.
+        privileged_target: Give the model the true interaction point (the diagnostic
+            ladder's upper bound; not deployable).
         stage1_steps, stage2_steps, groups_per_batch, frames_per_group, lr, rrs_probability,
             num_workers, seed, image_shift, cache_frames: Overrides of the training
                 section.
@@ -42,6 +44,7 @@ class TrainRequest:
     clip_path: str | None = None
     random_encoder: bool = False
     target_geometry: bool | None = None
+    privileged_target: bool = False
     stage1_steps: int | None = None
     stage2_steps: int | None = None
     groups_per_batch: int | None = None
@@ -85,6 +88,8 @@ class TrainRequest:
             model |= {"clip_path": self.clip_path, "action_embedding": "clip"}
         if self.target_geometry is not None:
             model["target_geometry"] = self.target_geometry
+        if self.privileged_target:
+            model["privileged_target"] = True
         return cfg.replace(train=train, model=model)
 
 

@@ -22,7 +22,7 @@ from typing import Any, Protocol
 import numpy as np
 
 from dataset_tools.rain_meta import RainMeta
-from rain_model.configuration_rain import DeployConfig
+from rain_model.configuration_rain import PRIVILEGED_TARGET, DeployConfig
 from rain_model.policy import PolicyOutput
 from rrs.errors import ConfigError
 
@@ -140,7 +140,8 @@ class SubtaskRunner:
         env_steps = 0
         while env_steps < max_env_steps:
             spec = self.registry[self._current]
-            out = self.policy.predict(env.observe(), spec.action_type, env.target_masks(spec))
+            out = self.policy.predict(self._observe(env, spec), spec.action_type,
+                                      env.target_masks(spec))  # fmt: skip
             if self._judge(out.completion, env_steps):
                 if self._current == len(self.registry):
                     return self._result(RunStatus.COMPLETED, env_steps)
@@ -154,13 +155,21 @@ class SubtaskRunner:
                 env.step(action)
                 env_steps += 1
                 if i < len(chunk) and i % d.progress_every == 0:
-                    c = self.policy.progress(env.observe(), spec.action_type,
+                    c = self.policy.progress(self._observe(env, spec), spec.action_type,
                                              env.target_masks(spec))  # fmt: skip
                     if self._judge(c, env_steps):
                         break
             if self._current == len(self.registry):
                 return self._result(RunStatus.COMPLETED, env_steps)
         return self._result(RunStatus.OUT_OF_STEPS, env_steps)
+
+    def _observe(self, env: RainEnv, spec: SubtaskSpec) -> Mapping[str, Any]:
+        """``env.observe()``, with the true interaction point for a privileged policy (the
+        environment then needs ``target_point(subtask)``, as the MuJoCo scene has)."""
+        obs = env.observe()
+        if not getattr(self.policy, "needs_target_point", False):
+            return obs
+        return {**obs, PRIVILEGED_TARGET: env.target_point(spec)}  # type: ignore[attr-defined]
 
     def _judge(self, completion: float, env_steps: int) -> bool:
         """Count one evaluation; True when it switched to the next subtask."""

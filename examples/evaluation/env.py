@@ -24,6 +24,7 @@ from examples import scene
 from examples.controller import EEDeltaController
 from examples.evaluation.splits import EpisodeSpec
 from examples.evaluation.success import Outcome, judge
+from examples.evaluation.targets import interaction_point
 from examples.joint_controller import JointPositionController
 from examples.sim import CAMERAS, TabletopSim
 from rrs.errors import ConfigError, choice_error
@@ -102,6 +103,10 @@ class SimEnv:
         self._last_spec, self.queries = key, self.queries + 1
         tid = scene.INSTANCE_IDS[subtask.target]
         return {v: (ids == tid).astype(np.float32) for v, ids in self._instances.items()}
+
+    def target_point(self, subtask: Any) -> NDArray[np.float64]:
+        """The true interaction point (3,), m, of ``subtask`` now (privileged policies)."""
+        return interaction_point(self.sim, subtask.action_type, subtask.target)
 
     def step(self, action: NDArray[np.float64]) -> None:
         """Execute one action (A,); raises :class:`EpisodeEnded` once the goal is decided."""

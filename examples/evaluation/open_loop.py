@@ -25,6 +25,7 @@ from examples import scene
 from examples.demonstrator import Demonstrator, DemoStatus
 from examples.evaluation.splits import Split
 from examples.sim import CAMERAS, TabletopSim
+from rain_model.configuration_rain import PRIVILEGED_TARGET
 from rrs.errors import ConfigError, RainError
 
 if TYPE_CHECKING:
@@ -105,7 +106,8 @@ def open_loop_errors(policy: RainPolicy, split: str, samples: Sequence[OpenLoopS
         raise ConfigError(f"split {split!r}: no open-loop samples")
     point, chunk = [], []
     for s in samples:
-        out = policy.predict(s.observation, s.action_type, s.masks, seed=seed)
+        obs = {**s.observation, PRIVILEGED_TARGET: s.interaction_point}  # read if trained so
+        out = policy.predict(obs, s.action_type, s.masks, seed=seed)
         point.append(float(np.linalg.norm(out.plan[-1] - s.interaction_point)))
         h = min(len(out.chunk), len(s.chunk))
         valid = s.valid[:h]

@@ -29,14 +29,15 @@ from numpy.typing import NDArray
 from examples import scene
 from examples.demonstrator import Demonstrator, DemoStatus
 from examples.evaluation.splits import Split
+from examples.evaluation.targets import interaction_point
 from examples.sim import CAMERAS, TabletopSim
+from rain_model.configuration_rain import PRIVILEGED_TARGET
 from rrs.errors import ConfigError, RainError
 
 if TYPE_CHECKING:
     from rain_model.policy import RainPolicy
 
 IMAGE_PREFIX = "observation.images."
-GRASP_Z_MAX, RELEASE_DROP = 0.025, 0.012  # as examples.demonstrator, m
 
 
 @dataclass(frozen=True)
@@ -70,26 +71,17 @@ class ProbeResult:
                 "completion": self.completion}  # fmt: skip
 
 
-def _grasp_point(sim: TabletopSim, obj: str) -> NDArray[np.float64]:
-    p = sim.body_pos(obj)
-    return np.array([p[0], p[1], min(scene.object_spec(obj).half_height, GRASP_Z_MAX)])
-
-
-def _release_point(sim: TabletopSim, obj: str, plate: str) -> NDArray[np.float64]:
-    below = sim.ee_pose()[0][2] - (sim.body_pos(obj)[2] - scene.object_spec(obj).half_height)
-    x, y = sim.body_pos(plate)[:2]
-    return np.array([x, y, 2 * scene.PLATE_HALF_HEIGHT + below + RELEASE_DROP])
-
-
 Alternative = tuple[str, str, NDArray[np.float64]]  # action type, target, interaction point
 
 
 def _alternatives(sim: TabletopSim, action_type: str, target: str, held: str,
                   layout_objects: Sequence[str]) -> list[Alternative]:  # fmt: skip
     if action_type == "grasp":
-        return [("grasp", o, _grasp_point(sim, o)) for o in layout_objects if o != target]
+        return [("grasp", o, interaction_point(sim, "grasp", o))
+                for o in layout_objects if o != target]
     if action_type == "release" and held:
-        return [("release", p, _release_point(sim, held, p)) for p in scene.PLATES if p != target]
+        return [("release", p, interaction_point(sim, "release", p, held))
+                for p in scene.PLATES if p != target]
     return []
 
 
@@ -135,7 +127,8 @@ def probe(policy: RainPolicy, split: str, samples: Sequence[ProbeSample], *,
         raise ConfigError(f"split {split!r}: no probe samples")
     new, orig, comp = [], [], []
     for s in samples:
-        out = policy.predict(s.observation, s.action_type, s.masks, seed=seed)
+        obs = {**s.observation, PRIVILEGED_TARGET: s.new_point}  # read if trained so
+        out = policy.predict(obs, s.action_type, s.masks, seed=seed)
         new.append(float(np.linalg.norm(out.plan[-1] - s.new_point)))
         orig.append(float(np.linalg.norm(out.plan[-1] - s.orig_point)))
         comp.append(out.completion)

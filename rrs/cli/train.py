@@ -39,6 +39,10 @@ def add_train_arguments(parser: argparse.ArgumentParser) -> None:
                         default=None, help="tokens of each view's target-mask centroid, extent "
                         "and feature keypoints beside TCE (--no-target-geometry: the paper's "
                         "TCE alone; default: the preset's)")  # fmt: skip
+    parser.add_argument("--privileged-target", action="store_true",
+                        help="give the model the true interaction point as an input (the "
+                        "diagnostic ladder's upper bound; evaluation reads it from the "
+                        "simulator; not a deployable policy)")  # fmt: skip
     for name, typ in (
         ("stage1-steps", int),
         ("stage2-steps", int),

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+import torch
 
 from dataset_tools.rain_meta import read_rain_meta
 from rain_model import get_preset
@@ -145,3 +146,45 @@ def test_registry_from_dataset_metadata(rain_dataset):
     assert reg == REGISTRY
     with pytest.raises(ConfigError, match="registry is empty"):
         SubtaskRunner(ScriptedPolicy([]), [])
+
+
+class PointingEnv(RecordingEnv):
+    """:class:`RecordingEnv` that also knows each subtask's interaction point."""
+
+    POINTS = {"cube": (0.5, 0.1, 0.02), "plate": (0.4, -0.2, 0.05)}
+
+    def __init__(self):
+        super().__init__()
+        self.asked = []
+
+    def target_point(self, subtask):
+        self.asked.append(subtask.target)
+        return np.array(self.POINTS[subtask.target])
+
+
+def test_a_privileged_policy_reads_the_true_target_from_the_environment():
+    """The ladder's upper bound: with model.privileged_target the interaction point is an
+    input. The runner asks the environment for it at every evaluation; the output depends on
+    it; a policy without it is refused."""
+    from rain_model.configuration_rain import PRIVILEGED_TARGET
+
+    cfg = get_preset("rain-tiny").replace(model={
+        "views": ("agentview", "wrist"), "action_types": ("grasp", "release"),
+        "state_dim": 8, "action_dim": 7, "privileged_target": True})  # fmt: skip
+    model, g = RainModel(cfg.model), torch.Generator().manual_seed(0)
+    with torch.no_grad():  # generic weights: zero-initialised adaLN gates hide the context
+        for p in model.parameters():
+            p.copy_(torch.randn(p.shape, generator=g) * 0.3)
+    policy = RainPolicy(model, cfg)
+    assert policy.needs_target_point
+    env = PointingEnv()
+    obs = env.observe()
+    with pytest.raises(ConfigError, match=PRIVILEGED_TARGET):
+        policy.predict(obs, "grasp", env.target_masks(REGISTRY[0]))
+    a = policy.predict({**obs, PRIVILEGED_TARGET: PointingEnv.POINTS["cube"]}, "grasp", seed=0)
+    b = policy.predict({**obs, PRIVILEGED_TARGET: PointingEnv.POINTS["plate"]}, "grasp", seed=0)
+    assert np.abs(a.plan - b.plan).max() > 1e-4
+    result = SubtaskRunner(policy, REGISTRY).run(env, max_env_steps=4)
+    # one point per evaluation (queries and Progress Head checks), for the current subtask
+    assert len(env.asked) >= result.env_steps > 0 and env.asked[0] == "cube"
+    assert env.asked[-1] == REGISTRY[min(result.subtasks_completed, 1)].target
