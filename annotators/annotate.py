@@ -51,7 +51,7 @@ from dataset_tools.rain_meta import (
 from rrs.errors import ConfigError, choice_error
 from rrs.robots import RobotSpec
 
-SUBTASK_SOURCES = ("events", "meta")
+SUBTASK_SOURCES = ("auto", "events", "meta")
 
 
 @dataclass(frozen=True)
@@ -71,7 +71,9 @@ class AnnotateConfig:
         labels: Label sizes, alpha and completion window.
         gripper: Gripper-event thresholds.
         motion: Arm-hold thresholds.
-        subtask_source: ``"events"`` (segment) or ``"meta"`` (use SRC's subtask table).
+        subtask_source: ``"events"`` (segment), ``"meta"`` (use SRC's subtask table) or
+            ``"auto"``: the table when SRC records one with named targets and no registry
+            is given (:func:`recorded_table`), else the events.
         mask_mode: See :class:`MaskMode`.
         mask_tracker: ``"opencv"``, ``"sam2"`` or ``"module:attr"`` of a plug-in tracker.
         sam2_path: Local SAM 2 checkpoint directory (``mask_tracker="sam2"``).
@@ -92,7 +94,7 @@ class AnnotateConfig:
     labels: LabelParams = field(default_factory=LabelParams)
     gripper: GripperConfig = field(default_factory=GripperConfig)
     motion: MotionConfig = field(default_factory=MotionConfig)
-    subtask_source: str = "events"
+    subtask_source: str = "auto"
     mask_mode: MaskMode = MaskMode.AUTO
     mask_tracker: str = "opencv"
     sam2_path: str | None = None
@@ -111,6 +113,21 @@ class AnnotateConfig:
         """Every file and folder the run reads (the output must not overlap them)."""
         files = [Path(p) for p in (self.registry, self.boxes) if p and Path(p).exists()]
         return [Path(self.src), *files]
+
+
+def recorded_table(meta: RainMeta) -> bool:
+    """Whether ``meta`` records a subtask table with named targets (``meta/rain/subtasks.json``,
+    e.g. the demo generator's ground truth)."""
+    rows = meta.subtasks
+    return bool(rows) and all(r.target and r.target_id > 0 for r in rows)
+
+
+def subtask_source(cfg: AnnotateConfig, meta: RainMeta) -> str:
+    """``cfg.subtask_source`` with ``"auto"`` resolved: a recorded table names the targets
+    unless a registry does; without either the targets of gripper events are unnamed."""
+    if cfg.subtask_source != "auto":
+        return cfg.subtask_source
+    return "meta" if cfg.registry is None and recorded_table(meta) else "events"
 
 
 class _Objects:
@@ -149,6 +166,7 @@ def annotate(cfg: AnnotateConfig) -> AnnotateSummary:
     t_open = time.perf_counter()
     recorded = has_rain_meta(cfg.src)
     meta = read_rain_meta(cfg.src) if recorded else RainMeta()
+    source = subtask_source(cfg, meta)
     robot = dataset_robot(cfg.robot, meta.robot, src.robot_type)
     EEPoser(cfg.ee, robot, src.state_names)  # a missing robot or joint fails here, once
     space = detect_action_space(
@@ -186,10 +204,10 @@ def annotate(cfg: AnnotateConfig) -> AnnotateSummary:
     )
     summary.seconds["masks"] = time.perf_counter() - t1
     naming = naming_view(masks, seeds, cfg.naming_view)
-    if cfg.subtask_source == "events":
+    if source == "events":
         _assign_objects(objects, registry, src.episodes)
     shared = AnnotateShared(
-        subtask_source=cfg.subtask_source, meta=meta, registry=registry,
+        subtask_source=source, meta=meta, registry=registry,
         objects=dict(objects.ids), action_types=types, grip=grip, ee=cfg.ee, robot=robot,
         state_names=src.state_names, gripper=cfg.gripper, motion=cfg.motion, labels=cfg.labels,
     )  # fmt: skip
@@ -242,6 +260,6 @@ def annotate(cfg: AnnotateConfig) -> AnnotateSummary:
     )
     summary.action_types = dict(Counter(r.action_type for r in rows))
     summary.unnamed_targets = sum(1 for r in rows if not r.target)
-    summary.boundary = compare_subtasks(rows, truth) if cfg.subtask_source == "events" else None
+    summary.boundary = compare_subtasks(rows, truth) if source == "events" else None
     summary.seconds["total"] = time.perf_counter() - t0
     return summary

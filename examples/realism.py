@@ -52,6 +52,7 @@ class RealismSample:
     label: str
     method: str
     action_type: str
+    target: str
     mean_m: float = float("nan")
     max_m: float = float("nan")
     end_m: float = float("nan")
@@ -82,12 +83,12 @@ def _sample_one(view: DatasetView, demo: Demonstrator, s: LabelSetRef,
     try:
         frames, inter = demo.perform(spec, np.asarray(states[s.row], np.float64))
     except (MotionError, RainError) as exc:
-        return RealismSample(s.label, s.method, kind, error=str(exc))
+        return RealismSample(s.label, s.method, kind, ref.target, error=str(exc))
     tcp = np.array([demo.robot.fk(f.state[:7].astype(np.float64))[0] for f in frames])
     start = view.columns[schema.EE_POSE][s.row, :3].astype(np.float64)
     plan = view.columns[schema.RRS_PLAN][s.row, s.slot].astype(np.float64)  # (N, 3)
     mean, peak = compare_paths(np.vstack([start, plan]), tcp[: inter + 1])
-    return RealismSample(s.label, s.method, kind, mean, peak,
+    return RealismSample(s.label, s.method, kind, ref.target, mean, peak,
                          float(np.linalg.norm(plan[-1] - tcp[inter])),
                          s.interaction_step / max(inter, 1))  # fmt: skip
 

@@ -90,9 +90,10 @@ def register_annotate(sub: Any) -> None:
     p.add_argument("--plan", type=int, default=8, help="plan waypoints N (default 8)")
     p.add_argument(
         "--subtasks",
-        choices=("events", "meta"),
-        default="events",
-        help="segment from gripper events (default) or use SRC's subtask table",
+        choices=("auto", "events", "meta"),
+        default="auto",
+        help="segment from gripper events, or use SRC's subtask table; default 'auto': the "
+        "table when SRC records one with named targets and no --registry is given",
     )
     p.add_argument(
         "--mask-tracker",

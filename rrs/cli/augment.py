@@ -3,9 +3,10 @@
 ``rrs augment`` composes the two stages of the application: an unlabelled SRC is first
 annotated (:func:`annotators.annotate.annotate`, the code behind ``rrs annotate``, with
 the ``--registry`` given, else from SRC's recorded subtask table when it names every target,
-:func:`recorded_table`) into a temporary sibling of DST that is removed afterwards, and
-that copy is augmented (:func:`annotate_then_augment`). Registered in
-:data:`rrs.cli.COMMANDS`; the stages are imported inside the functions.
+:func:`annotators.annotate.recorded_table`, as ``rrs annotate`` does) into a temporary
+sibling of DST that is removed afterwards, and that copy is augmented
+(:func:`annotate_then_augment`). Registered in :data:`rrs.cli.COMMANDS`; the stages are
+imported inside the functions.
 """
 
 from __future__ import annotations
@@ -115,16 +116,18 @@ def annotate_then_augment(
             f"{cfg.src} has no labels: annotate it once with rrs annotate before "
             "sharding, so every shard reads the same labels"
         )
-    from annotators.annotate import AnnotateConfig, annotate
+    from annotators.annotate import AnnotateConfig, annotate, subtask_source
+    from dataset_tools.rain_meta import RainMeta, has_rain_meta, read_rain_meta
 
-    use_table = registry is None and recorded_table(src)
     tmp = temp_sibling(out, "annotate")  # removed by the next run if this one is killed
+    acfg = AnnotateConfig(src=src, out=tmp, registry=registry, boxes=boxes, robot=robot,
+                          action_space=action_space, overwrite=True,
+                          progress=cfg.progress)  # fmt: skip
+    recorded = read_rain_meta(src) if has_rain_meta(src) else RainMeta()
+    use_table = subtask_source(acfg, recorded) == "meta"  # what `rrs annotate` decides
     t0 = time.perf_counter()
     try:
-        annotate(AnnotateConfig(src=src, out=tmp, registry=registry, boxes=boxes, robot=robot,
-                                action_space=action_space, overwrite=True,
-                                subtask_source="meta" if use_table else "events",
-                                progress=cfg.progress))  # fmt: skip
+        annotate(acfg)
         seconds = time.perf_counter() - t0
         summary = augment(dataclasses.replace(cfg, src=tmp, out=out, shard=None), merge=merge)
     finally:
@@ -139,21 +142,6 @@ def annotate_then_augment(
     summary.seconds["annotate"] = seconds
     summary.seconds["total"] = summary.seconds.get("total", 0.0) + seconds
     return summary
-
-
-def recorded_table(src: Path) -> bool:
-    """Whether SRC records a subtask table with named targets (``meta/rain/subtasks.json``).
-
-    Such a table (the demo generator's ground truth, say) is what an unlabelled SRC is
-    annotated from when no ``--registry`` is given; without either, the subtasks come from
-    gripper events alone and their targets are unnamed.
-    """
-    from dataset_tools.rain_meta import has_rain_meta, read_rain_meta
-
-    if not has_rain_meta(src):
-        return False
-    rows = read_rain_meta(src).subtasks
-    return bool(rows) and all(r.target and r.target_id > 0 for r in rows)
 
 
 def register_augment(sub: Any) -> None:

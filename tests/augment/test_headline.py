@@ -37,6 +37,24 @@ def test_headline_command_writes_label_sets(
     assert "annotated first from meta/rain/subtasks.json" in capsys.readouterr().out
 
 
+def test_annotate_then_augment_equals_augment_alone(demo_dataset: Path, tmp_path: Path) -> None:
+    """``rrs annotate SRC`` without --registry reads the recorded subtask table, as
+    ``rrs augment SRC`` does when it annotates first: the two paths give the same label sets."""
+    lab = tmp_path / "lab"
+    assert main(["annotate", str(demo_dataset), "--out", str(lab), "--quiet"]) == 0
+    assert [(s.target, s.target_id, s.interaction_frame) for s in read_rain_meta(lab).subtasks] \
+        == [(s.target, s.target_id, s.interaction_frame)
+            for s in read_rain_meta(demo_dataset).subtasks]  # fmt: skip
+    two, one = tmp_path / "two.json", tmp_path / "one.json"
+    assert main(["augment", str(lab), "--out", str(tmp_path / "a"), "--quiet", "--json",
+                 str(two)]) == 0  # fmt: skip
+    assert main(["augment", str(demo_dataset), "--out", str(tmp_path / "b"), "--quiet",
+                 "--json", str(one)]) == 0  # fmt: skip
+    got, want = json.loads(two.read_text()), json.loads(one.read_text())
+    assert got["accepted"] == want["accepted"] > 0
+    assert got["accepted_by_action_type"] == want["accepted_by_action_type"]
+
+
 def test_unnamed_targets_exit_3_with_a_reason(
     demo_dataset: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
