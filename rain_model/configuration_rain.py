@@ -15,6 +15,7 @@ from typing import Any
 
 from dataset_tools.rain_meta import ActionSpace
 from rain_model._validate import check_positive, check_probability, check_range
+from rain_model.completion_filter import COMPLETION_FILTERS
 from rrs.errors import ConfigError, choice_error
 
 ACTION_EMBEDDINGS = ("learned", "clip")
@@ -245,6 +246,9 @@ class DeployConfig:
             >= ``execute_actions`` judges completion only at chunk queries). With labels
             that are 1 only in the last ``completion_window`` seconds of a subtask, switching
             needs ``completion_window * fps >= switch_consecutive * progress_every``.
+        completion_filter: What the rule reads (:mod:`rain_model.completion_filter`):
+            ``"none"`` (the raw readings, the paper's), ``"median3"`` or ``"mean3"`` of
+            the last 3 readings of the subtask.
     """
 
     flow_steps: int = 4
@@ -252,11 +256,15 @@ class DeployConfig:
     switch_threshold: float = 0.7
     switch_consecutive: int = 2
     progress_every: int = 1
+    completion_filter: str = "none"
 
     def __post_init__(self) -> None:
         for name in ("flow_steps", "execute_actions", "switch_consecutive", "progress_every"):
             check_positive(f"deploy.{name}", getattr(self, name))
         check_probability("deploy.switch_threshold", self.switch_threshold)
+        if self.completion_filter not in COMPLETION_FILTERS:
+            raise choice_error("deploy.completion_filter", self.completion_filter,
+                               COMPLETION_FILTERS)  # fmt: skip
 
 
 @dataclass(frozen=True)

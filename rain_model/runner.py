@@ -5,7 +5,9 @@ then executes its first ``execute_actions`` (8) actions. Completion is judged at
 control step: the query's own completion at the chunk's first state, and the Progress Head
 alone (``policy.progress``, no flow sampling) after every ``progress_every`` (1) executed
 actions. At ``switch_consecutive`` (2) evaluations in a row at or above ``switch_threshold``
-(0.7) it moves to the next subtask of the registry, dropping the rest of the chunk, and
+(0.7) of what ``deploy.completion_filter`` makes of the subtask's readings (default: the raw
+readings, the paper's; :mod:`rain_model.completion_filter`) it moves to the next subtask of
+the registry, dropping the rest of the chunk, and
 queries again at once. (Judging only at queries, every 8 frames, never switches on labels
 that are 1 in the last 0.25 s of a subtask: two queries never both fall in the window.)
 The environment is anything with ``observe``, ``target_masks`` and ``step`` (a MuJoCo
@@ -22,6 +24,7 @@ from typing import Any, Protocol
 import numpy as np
 
 from dataset_tools.rain_meta import RainMeta
+from rain_model.completion_filter import filtered
 from rain_model.configuration_rain import PRIVILEGED_TARGET, DeployConfig
 from rain_model.policy import PolicyOutput
 from rrs.errors import ConfigError
@@ -136,6 +139,7 @@ class SubtaskRunner:
         d = self.deploy
         self._current, self._streak = 0, 0
         self._completions: list[float] = []
+        self._subtask_readings: list[float] = []  # what the completion filter reads
         self._switches: list[SwitchEvent] = []
         env_steps = 0
         while env_steps < max_env_steps:
@@ -175,11 +179,13 @@ class SubtaskRunner:
         """Count one evaluation; True when it switched to the next subtask."""
         d = self.deploy
         self._completions.append(float(completion))
-        self._streak = self._streak + 1 if completion >= d.switch_threshold else 0
+        self._subtask_readings.append(float(completion))
+        value = filtered(self._subtask_readings[-3:], d.completion_filter)[-1]
+        self._streak = self._streak + 1 if value >= d.switch_threshold else 0
         if self._streak < d.switch_consecutive:
             return False
         self._switches.append(SwitchEvent(self._current, len(self._completions) - 1, env_steps))
-        self._current, self._streak = self._current + 1, 0
+        self._current, self._streak, self._subtask_readings = self._current + 1, 0, []
         return True
 
     def _result(self, status: RunStatus, env_steps: int) -> RunResult:

@@ -19,8 +19,10 @@ from examples.evaluation.open_loop import collect_samples, open_loop_errors
 from examples.evaluation.oracle import oracle_split
 from examples.evaluation.probe import collect_probe_samples, probe
 from examples.evaluation.splits import check_split_names, load_split
+from examples.evaluation.switching import collect_readings, switch_scores
 from examples.evaluation.table import TableRow
 from examples.sim import TabletopSim
+from rain_model.completion_filter import COMPLETION_FILTERS
 from rrs.errors import ConfigError, choice_error
 
 
@@ -47,6 +49,11 @@ class EvalRequest:
             (:meth:`Split.repeated`; the open-loop and probe figures use each episode once).
         oracle_action_space: The oracle's actions: ``"ee_delta"`` (LIBERO's) or ``"joint"``
             (joint-absolute targets, as ``rrs demo-data --action-space joint`` records).
+        switching: Also the switch precision and recall of the Progress Head on the
+            demonstrated episodes, for every completion filter
+            (:mod:`examples.evaluation.switching`).
+        completion_filter: What the rollouts' switching rule reads (``deploy.completion_filter``
+            of the checkpoints is replaced), or None to keep the checkpoints'.
     """
 
     checkpoints: tuple[str, ...]
@@ -64,8 +71,12 @@ class EvalRequest:
     oracle: bool = False
     oracle_action_space: str = "ee_delta"
     repeats: int = 1
+    switching: bool = False
+    completion_filter: str | None = None
 
     def __post_init__(self) -> None:
+        if self.completion_filter is not None and self.completion_filter not in COMPLETION_FILTERS:
+            raise choice_error("completion_filter", self.completion_filter, COMPLETION_FILTERS)
         if self.oracle_action_space not in ACTION_SPACES:
             raise choice_error("oracle_action_space", self.oracle_action_space, ACTION_SPACES)
         if not self.checkpoints and not self.oracle:
@@ -148,6 +159,10 @@ def evaluate(req: EvalRequest) -> EvalSummary:
     variants = req.variants or tuple(Path(c).name for c in req.checkpoints)
     policies = {v: RainPolicy.from_pretrained(c, device=req.device)
                 for v, c in zip(variants, req.checkpoints, strict=True)}  # fmt: skip
+    if req.completion_filter is not None:
+        for policy in policies.values():
+            policy.config = policy.config.replace(deploy={"completion_filter":
+                                                          req.completion_filter})  # fmt: skip
     summary = EvalSummary(dict(zip(variants, req.checkpoints, strict=True)), list(names))
     oracle_space = None
     if req.oracle:
@@ -180,6 +195,14 @@ def evaluate(req: EvalRequest) -> EvalSummary:
                         progress=req.progress))  # fmt: skip
                 if probes:
                     entry["probe"] = probe(policy, name, probes).to_dict()
+                if req.switching:
+                    readings = collect_readings(policy, split, sim=sim, views=views,
+                                                window=DEFAULT_COMPLETION_WINDOW,
+                                                render_size=req.render_size)  # fmt: skip
+                    d = policy.config.deploy
+                    entry["switching"] = {f: switch_scores(
+                        readings, completion_filter=f, threshold=d.switch_threshold,
+                        consecutive=d.switch_consecutive) for f in COMPLETION_FILTERS}  # fmt: skip
                 if samples:
                     ol = open_loop_errors(policy, name, samples)
                     entry |= {"samples": ol.samples, "chunk_mae": ol.chunk_mae,

@@ -20,7 +20,8 @@ def cmd_eval(args: argparse.Namespace) -> Any:
                       progress=not args.quiet, probe=args.probe,
                       closed_loop=not args.no_closed_loop, oracle=args.oracle,
                       oracle_action_space=args.oracle_action_space,
-                      repeats=args.repeats)  # fmt: skip
+                      repeats=args.repeats, switching=args.switching,
+                      completion_filter=args.completion_filter)  # fmt: skip
     summary = evaluate(req)
     print(summary.to_text())
     if args.table:
@@ -33,6 +34,7 @@ def cmd_eval(args: argparse.Namespace) -> Any:
 def register_eval(sub: Any) -> None:
     """Add ``rrs eval`` to the subcommand parsers ``sub``."""
     from examples.demo_rig import ACTION_SPACES
+    from rain_model.completion_filter import COMPLETION_FILTERS
 
     p = sub.add_parser("eval", help="closed-loop success of RAIN checkpoints on the MuJoCo splits")
     p.add_argument(
@@ -47,6 +49,12 @@ def register_eval(sub: Any) -> None:
     p.add_argument("--oracle-action-space", choices=ACTION_SPACES, default="ee_delta",
                    help="the oracle's actions: EE deltas (default) or joint-absolute targets, "
                    "each through its controller")  # fmt: skip
+    p.add_argument("--switching", action="store_true",
+                   help="also the Progress Head's switch precision and recall on the "
+                   "demonstrations, for every completion filter")  # fmt: skip
+    p.add_argument("--completion-filter", choices=COMPLETION_FILTERS,
+                   help="what the rollouts' switching rule reads (default: the checkpoint's "
+                   "deploy.completion_filter, 'none')")  # fmt: skip
     p.add_argument("--probe", action="store_true",
                    help="also the retarget probe: condition on another valid target, measure "
                    "the plan's end against its interaction point")  # fmt: skip
