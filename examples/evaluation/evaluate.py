@@ -181,9 +181,11 @@ def evaluate(req: EvalRequest) -> EvalSummary:
                 )
             if not policies:
                 continue
-            views = next(iter(policies.values())).config.model.views
+            first = next(iter(policies.values())).config.model
+            views = first.views
             samples = (collect_samples(split, sim=sim, views=views, render_size=req.render_size,
-                                       stride=req.stride) if req.open_loop else [])  # fmt: skip
+                                       stride=req.stride, action_space=first.action_space)
+                       if req.open_loop else [])  # fmt: skip
             probes = (collect_probe_samples(split, sim=sim, views=views,
                                             render_size=req.render_size, stride=req.stride)
                       if req.probe else [])  # fmt: skip

@@ -21,6 +21,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import NDArray
 
+from dataset_tools.rain_meta import ActionSpace
 from examples import scene
 from examples.demonstrator import Demonstrator, DemoStatus
 from examples.evaluation.splits import Split
@@ -68,12 +69,16 @@ class OpenLoopResult:
 
 
 def collect_samples(split: Split, *, sim: TabletopSim, views: Sequence[str] = CAMERAS,
-                    render_size: int = 64, stride: int = 8,
-                    chunk_size: int = 16) -> list[OpenLoopSample]:  # fmt: skip
-    """Demonstrate every episode of ``split`` and render every ``stride``-th frame."""
+                    render_size: int = 64, stride: int = 8, chunk_size: int = 16,
+                    action_space: ActionSpace | None = None) -> list[OpenLoopSample]:  # fmt: skip
+    """Demonstrate every episode of ``split`` and render every ``stride``-th frame.
+
+    ``action_space`` is the policy's (its dataset's), so the recorded chunks are in its units:
+    EE deltas (default, LIBERO's) or joint-absolute targets.
+    """
     if stride < 1 or chunk_size < 1:
         raise ConfigError(f"stride={stride}, chunk_size={chunk_size}: both must be >= 1")
-    demo = Demonstrator(sim, render_size=None)
+    demo = Demonstrator(sim, render_size=None, action_space=action_space)
     out: list[OpenLoopSample] = []
     for spec in split.episodes:
         ep = demo.run(spec.task, spec.layout)
@@ -109,6 +114,10 @@ def open_loop_errors(policy: RainPolicy, split: str, samples: Sequence[OpenLoopS
         obs = {**s.observation, PRIVILEGED_TARGET: s.interaction_point}  # read if trained so
         out = policy.predict(obs, s.action_type, s.masks, seed=seed)
         point.append(float(np.linalg.norm(out.plan[-1] - s.interaction_point)))
+        if out.chunk.shape[-1] != s.chunk.shape[-1]:
+            raise ConfigError(f"split {split!r}: the open-loop actions have {s.chunk.shape[-1]} "
+                              f"values and the policy's {out.chunk.shape[-1]}: evaluate "
+                              "checkpoints of one action space together")  # fmt: skip
         h = min(len(out.chunk), len(s.chunk))
         valid = s.valid[:h]
         chunk.append(float(np.abs(out.chunk[:h][valid] - s.chunk[:h][valid]).mean()))

@@ -31,13 +31,11 @@ for r in c_tce b_geometry a_privileged; do
   [ -e "$W/runs/$r/config.json" ] || { echo "training $r failed: see $W/train_*.log"; exit 1; }
 done
 
-evaluate() {  # $1 rung
+evaluate() {  # $1 rung: closed loop on id and layout, open-loop plan end, probe, switching
   step "$W/eval_$1.json" $RRS eval "$W/runs/$1" --variants "$1" \
     --split "$W/splits20/id.json" "$W/splits20/layout.json" --render-size 64 --open-loop \
-    --probe --quiet --json "$W/eval_$1.json" --table "$W/eval_$1.md"
+    --probe --switching --quiet --json "$W/eval_$1.json" --table "$W/eval_$1.md"
 }
-evaluate c_tce > "$W/eval_c.log" 2>&1 &
-evaluate b_geometry > "$W/eval_b.log" 2>&1 &
+for r in c_tce b_geometry a_privileged; do evaluate $r > "$W/eval_$r.log" 2>&1 & done
 wait
-evaluate a_privileged > "$W/eval_a.log" 2>&1
 echo "ladder done: $W/eval_*.md"
