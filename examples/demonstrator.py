@@ -186,18 +186,21 @@ class Demonstrator:
         yaw = (yaw + np.pi / 4) % (np.pi / 2) - np.pi / 4
         quat = top_down(yaw)
         z = min(spec.half_height, 0.025)
-        self._lift(OPEN)  # retreat straight up before moving across
+        self._lift(OPEN, only_up=True)  # retreat straight up before moving across
         self._line(np.array([p[0], p[1], LIFT_HEIGHT]), quat, OPEN)
         self._line(np.array([p[0], p[1], z]), quat, OPEN, slow=0.4)
         interaction = self.frame
         self._dwell(0.6, CLOSED)
         return interaction
 
-    def _lift(self, gripper: float) -> None:
-        """Retreat straight up to the transfer height, unless already there."""
+    def _lift(self, gripper: float, *, only_up: bool = False) -> None:
+        """Move straight to the transfer height (``only_up``: only from below it, by more
+        than 1 cm). Already there (within 1 mm; a state :meth:`perform` may start from), no
+        motion is needed."""
         pos, quat = self._ee()
-        if pos[2] < LIFT_HEIGHT - 0.01:
-            self._line(np.array([pos[0], pos[1], LIFT_HEIGHT]), quat, gripper, slow=0.6)
+        if abs(pos[2] - LIFT_HEIGHT) < 1e-3 or (only_up and pos[2] >= LIFT_HEIGHT - 0.01):
+            return
+        self._line(np.array([pos[0], pos[1], LIFT_HEIGHT]), quat, gripper, slow=0.6)
 
     def _release(self, obj: str, region: str) -> int:
         quat = self._ee()[1]

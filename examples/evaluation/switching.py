@@ -26,6 +26,7 @@ from examples.demonstrator import Demonstrator, DemoStatus
 from examples.evaluation.splits import Split
 from examples.sim import CAMERAS, TabletopSim
 from rain_model.completion_filter import COMPLETION_FILTERS, filtered
+from rain_model.configuration_rain import PRIVILEGED_TARGET
 from rrs.errors import RainError, choice_error
 
 if TYPE_CHECKING:
@@ -56,10 +57,12 @@ def collect_readings(policy: RainPolicy, split: Split, *, sim: TabletopSim, wind
             raise RainError(f"{spec.id}: the demonstrator failed ({ep.reason})")
         for rec in ep.subtasks:
             tid = scene.INSTANCE_IDS[rec.spec.target]
+            p_int = demo.robot.fk(ep.frames[rec.interaction_frame].state[:7].astype(float))[0]
             readings = []
             for t in range(rec.start, rec.end + 1):
                 sim.set_state(ep.frames[t].sim_state)
-                obs: dict[str, Any] = {"observation.state": ep.frames[t].state}
+                obs: dict[str, Any] = {"observation.state": ep.frames[t].state,
+                                       PRIVILEGED_TARGET: p_int}  # read if trained so
                 masks = {}
                 for v in views:
                     frame = sim.render(v, render_size)
