@@ -3,7 +3,9 @@
 ``rain-s``: DINOv2 ViT-S/14 (384) + CLIP ViT-B/32 text (512), hidden 768, 12 blocks / 12 heads.
 ``rain-l``: DINOv2 ViT-L/14 (1024) + CLIP ViT-L/14 text (768), hidden 1024, 12 blocks / 12 heads.
 ``rain-tiny``: a tiny random DINOv2 (32-wide, 2 layers, 8-px patches on 32-px images), hidden
-64, 2 blocks / 4 heads, for CPU tests and the demo; its schedule is short.
+64, 2 blocks / 4 heads, for CPU tests and the demo; its schedule is short. It adds the target
+geometry tokens beside TCE (``model.target_geometry``, what lifted it in the diagnostic
+ladder); ``rrs train --no-target-geometry`` trains the paper's TCE alone.
 """
 
 from __future__ import annotations
@@ -58,6 +60,9 @@ _PRESETS: dict[str, RainConfig] = {
             num_heads=4,
             head_dim=16,
             tarln_hidden=16,
+            # the mask's position at the input resolution (docs/results/ladder.md: 2/20 ->
+            # 13/20 in-distribution); --no-target-geometry is the paper's TCE alone
+            target_geometry=True,
         ),
         train=TrainConfig(
             lr=1e-3,

@@ -80,13 +80,15 @@ def test_the_model_appends_one_token_per_view_and_the_option_round_trips():
                                                  "action_types": ("grasp", "release"),
                                                  "state_dim": 8, "action_dim": 7})  # fmt: skip
     images, masks = torch.rand(2, 2, 3, 32, 32), (torch.rand(2, 2, 32, 32) > 0.8).float()
-    plain = RainModel(cfg.model).encode(images, masks)
+    plain = RainModel(cfg.replace(model={"target_geometry": False}).model).encode(images, masks)
     geo_cfg = cfg.replace(model={"target_geometry": True})
     with_geo = RainModel(geo_cfg.model)
     assert with_geo.encode(images, masks).shape == (2, plain.shape[1] + 2, plain.shape[2])
     trunk = {id(p) for p in with_geo.trunk_parameters()}
     assert all(id(p) in trunk for p in with_geo.geometry.parameters())  # type: ignore[union-attr]
     assert RainConfig.from_dict(geo_cfg.to_dict()).model.target_geometry
+    assert get_preset("rain-tiny").model.target_geometry  # the CPU preset's default
+    assert not get_preset("rain-s").model.target_geometry  # the paper's sizes keep its TCE
     old = cfg.to_dict()
     del old["model"]["target_geometry"], old["model"]["keypoints"]  # a checkpoint from before
     assert not RainConfig.from_dict(old).model.target_geometry
