@@ -14,7 +14,7 @@ target masks. Against the demonstration:
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
@@ -23,8 +23,8 @@ from numpy.typing import NDArray
 
 from dataset_tools.rain_meta import ActionSpace
 from examples import scene
-from examples.demonstrator import Demonstrator, DemoStatus
-from examples.evaluation.splits import Split
+from examples.demonstrator import Demonstrator, DemoStatus, Episode
+from examples.evaluation.splits import EpisodeSpec, Split
 from examples.sim import CAMERAS, TabletopSim
 from rain_model.configuration_rain import PRIVILEGED_TARGET
 from rrs.errors import ConfigError, RainError
@@ -68,6 +68,15 @@ class OpenLoopResult:
     chunk_mae: float
 
 
+def demonstrations(split: Split, demo: Demonstrator) -> Iterator[tuple[EpisodeSpec, Episode]]:
+    """Every episode of ``split`` as ``demo`` performs it; raises if one is not solved."""
+    for spec in split.episodes:
+        ep = demo.run(spec.task, spec.layout)
+        if ep.status is not DemoStatus.SUCCESS:
+            raise RainError(f"{spec.id}: the demonstrator failed ({ep.reason})")
+        yield spec, ep
+
+
 def collect_samples(split: Split, *, sim: TabletopSim, views: Sequence[str] = CAMERAS,
                     render_size: int = 64, stride: int = 8, chunk_size: int = 16,
                     action_space: ActionSpace | None = None) -> list[OpenLoopSample]:  # fmt: skip
@@ -80,10 +89,7 @@ def collect_samples(split: Split, *, sim: TabletopSim, views: Sequence[str] = CA
         raise ConfigError(f"stride={stride}, chunk_size={chunk_size}: both must be >= 1")
     demo = Demonstrator(sim, render_size=None, action_space=action_space)
     out: list[OpenLoopSample] = []
-    for spec in split.episodes:
-        ep = demo.run(spec.task, spec.layout)
-        if ep.status is not DemoStatus.SUCCESS:
-            raise RainError(f"{spec.id}: the demonstrator failed ({ep.reason})")
+    for spec, ep in demonstrations(split, demo):
         actions, n = ep.actions, len(ep.frames)
         for rec in ep.subtasks:
             p_int = demo.robot.fk(ep.frames[rec.interaction_frame].state[:7].astype(float))[0]

@@ -27,12 +27,13 @@ import numpy as np
 from numpy.typing import NDArray
 
 from examples import scene
-from examples.demonstrator import Demonstrator, DemoStatus
+from examples.demonstrator import Demonstrator
+from examples.evaluation.open_loop import demonstrations
 from examples.evaluation.splits import Split
 from examples.evaluation.targets import interaction_point
 from examples.sim import CAMERAS, TabletopSim
 from rain_model.configuration_rain import PRIVILEGED_TARGET
-from rrs.errors import ConfigError, RainError
+from rrs.errors import ConfigError
 
 if TYPE_CHECKING:
     from rain_model.policy import RainPolicy
@@ -92,10 +93,7 @@ def collect_probe_samples(split: Split, *, sim: TabletopSim, views: Sequence[str
         raise ConfigError(f"stride={stride}: must be >= 1")
     demo = Demonstrator(sim, render_size=None)
     out: list[ProbeSample] = []
-    for spec in split.episodes:
-        ep = demo.run(spec.task, spec.layout)
-        if ep.status is not DemoStatus.SUCCESS:
-            raise RainError(f"{spec.id}: the demonstrator failed ({ep.reason})")
+    for spec, ep in demonstrations(split, demo):
         for rec in ep.subtasks:
             p_orig = demo.robot.fk(ep.frames[rec.interaction_frame].state[:7].astype(float))[0]
             held = rec.held_object or (rec.spec.obj if rec.spec.action_type == "release" else "")

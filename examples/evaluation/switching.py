@@ -22,12 +22,13 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from examples import scene
-from examples.demonstrator import Demonstrator, DemoStatus
+from examples.demonstrator import Demonstrator
+from examples.evaluation.open_loop import demonstrations
 from examples.evaluation.splits import Split
 from examples.sim import CAMERAS, TabletopSim
 from rain_model.completion_filter import COMPLETION_FILTERS, filtered
 from rain_model.configuration_rain import PRIVILEGED_TARGET
-from rrs.errors import RainError, choice_error
+from rrs.errors import choice_error
 
 if TYPE_CHECKING:
     from rain_model.policy import RainPolicy
@@ -51,10 +52,7 @@ def collect_readings(policy: RainPolicy, split: Split, *, sim: TabletopSim, wind
     """Demonstrate every episode of ``split`` and query the Progress Head at every frame."""
     demo = Demonstrator(sim, render_size=None)
     out: list[SubtaskReadings] = []
-    for spec in split.episodes:
-        ep = demo.run(spec.task, spec.layout)
-        if ep.status is not DemoStatus.SUCCESS:
-            raise RainError(f"{spec.id}: the demonstrator failed ({ep.reason})")
+    for spec, ep in demonstrations(split, demo):
         for rec in ep.subtasks:
             tid = scene.INSTANCE_IDS[rec.spec.target]
             p_int = demo.robot.fk(ep.frames[rec.interaction_frame].state[:7].astype(float))[0]

@@ -51,9 +51,10 @@ def main(rrs_root: str, linear_root: str, out: str) -> None:
     print("|---|---|---|---|---|---|")
     for kind, row in rows.items():
         for f in FIGURES:
-            r, scale = row[f], (1 if f == "duration_ratio" else 100)
-            print(f"| {kind} | {row['pairs']} | {f.replace('_m', ' (cm)')} | {scale * r['rrs']:.2f} "
-                  f"| {scale * r['linear']:.2f} | {scale * r['diff']:+.2f} ± {scale * r['diff_se']:.2f} |")
+            r, k = row[f], (1 if f == "duration_ratio" else 100)
+            name = f.replace("_m", " (cm)")
+            print(f"| {kind} | {row['pairs']} | {name} | {k * r['rrs']:.2f} | "
+                  f"{k * r['linear']:.2f} | {k * r['diff']:+.2f} ± {k * r['diff_se']:.2f} |")
 
 
 if __name__ == "__main__":
