@@ -40,6 +40,9 @@ from rrs.errors import ConfigError, RainError
 from rrs.robot import RobotModel
 
 LIFT_HEIGHT = 0.16  # m, TCP height for transfers
+GRASP_Z_MAX = 0.025  # m, highest TCP height of a grasp (lower for flat objects)
+RELEASE_DROP = 0.012  # m, the held object's bottom above the plate at the release
+PUSH_Z, PUSH_STANDOFF = 0.04, 0.008  # m, TCP height of a drawer push; fingertip stand-off
 OPEN, CLOSED = -1.0, 1.0
 
 
@@ -185,7 +188,7 @@ class Demonstrator:
         yaw = Rotation.from_quat(np.roll(self.sim.data.body(obj).xquat, -1)).as_euler("xyz")[2]
         yaw = (yaw + np.pi / 4) % (np.pi / 2) - np.pi / 4
         quat = top_down(yaw)
-        z = min(spec.half_height, 0.025)
+        z = min(spec.half_height, GRASP_Z_MAX)
         self._lift(OPEN, only_up=True)  # retreat straight up before moving across
         self._line(np.array([p[0], p[1], LIFT_HEIGHT]), quat, OPEN)
         self._line(np.array([p[0], p[1], z]), quat, OPEN, slow=0.4)
@@ -207,7 +210,7 @@ class Demonstrator:
         self._lift(CLOSED)
         if not self.sim.is_held(obj):
             raise _TaskFailure(f"{obj} is not held after the lift")
-        drop = 0.012
+        drop = RELEASE_DROP
         below = self.sim.ee_pose()[0][2] - (self.sim.body_pos(obj)[2]
                                              - scene.object_spec(obj).half_height)  # fmt: skip
         if region == "drawer":
@@ -228,13 +231,13 @@ class Demonstrator:
     def _close_drawer(self) -> int:
         self._lift(OPEN)
         front = scene.drawer_front_x(0.0)
-        y, z, quat = scene.CABINET_POS[1], 0.04, top_down(0.0)  # hand clears the top
+        y, z, quat = scene.CABINET_POS[1], PUSH_Z, top_down(0.0)  # hand clears the top
         start = scene.drawer_front_x(self.sim.drawer_opening) - 0.05
         first = self.frame
         self._line(np.array([start, y, LIFT_HEIGHT]), quat, CLOSED)
         self._line(np.array([start, y, z]), quat, CLOSED, slow=0.5)
         # fingertips (8.75 mm half-thickness) stop where the closed front face will be
-        self._line(np.array([front - 0.008, y, z]), quat, CLOSED, slow=0.3)
+        self._line(np.array([front - PUSH_STANDOFF, y, z]), quat, CLOSED, slow=0.3)
         self._dwell(0.25, CLOSED)
         closed = [i for i in range(first, self.frame)
                   if self._frames[i].drawer_opening <= scene.DRAWER_CLOSED_TOL]  # fmt: skip

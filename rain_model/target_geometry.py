@@ -26,15 +26,20 @@ from torch import Tensor, nn
 MASK_FEATURES = 7
 
 
+def pixel_centres(n: int, like: Tensor) -> Tensor:
+    """Centres of ``n`` pixels (or grid cells) in [-1, 1], dtype and device of ``like``."""
+    return (torch.arange(n, device=like.device, dtype=like.dtype) + 0.5) / n * 2 - 1
+
+
 def mask_moments(masks: Tensor) -> Tensor:
-    """Per-view mask statistics (B, V, 7) of binary masks (B, V, H, W), coordinates in [-1, 1].
+    """Per-view statistics (B, V, 7) of masks (B, V, H, W) in [0, 1] (binary, or area-resized
+    and so fractional), coordinates in [-1, 1].
 
     A view whose mask is empty gives zeros (its ``present`` flag 0).
     """
     b, v, h, w = masks.shape
     m = masks.float()
-    ys = (torch.arange(h, device=m.device, dtype=m.dtype) + 0.5) / h * 2 - 1
-    xs = (torch.arange(w, device=m.device, dtype=m.dtype) + 0.5) / w * 2 - 1
+    ys, xs = pixel_centres(h, m), pixel_centres(w, m)
     mass = m.sum(dim=(2, 3))  # (B, V)
     present = (mass > 0).to(m.dtype)
     safe = mass.clamp_min(1e-6)  # soft (area-resized) masks of small targets weigh < 1
@@ -62,7 +67,7 @@ def spatial_softmax(features: Tensor, grid: int) -> Tensor:
         (B, V, 2K): x_1, y_1, ..., x_K, y_K.
     """
     weights = features.softmax(dim=2)
-    coords = (torch.arange(grid, device=features.device, dtype=features.dtype) + 0.5) / grid * 2 - 1
+    coords = pixel_centres(grid, features)
     ys, xs = torch.meshgrid(coords, coords, indexing="ij")
     x = (weights * xs.reshape(1, 1, -1, 1)).sum(dim=2)
     y = (weights * ys.reshape(1, 1, -1, 1)).sum(dim=2)

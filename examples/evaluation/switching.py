@@ -21,6 +21,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from annotators.progress import DEFAULT_COMPLETION_WINDOW
 from examples import scene
 from examples.demonstrator import Demonstrator
 from examples.evaluation.open_loop import demonstrations
@@ -46,7 +47,8 @@ class SubtaskReadings:
     window_start: int  # index into ``completion`` of the first frame labelled 1
 
 
-def collect_readings(policy: RainPolicy, split: Split, *, sim: TabletopSim, window: float = 0.45,
+def collect_readings(policy: RainPolicy, split: Split, *, sim: TabletopSim,
+                     window: float = DEFAULT_COMPLETION_WINDOW,
                      views: Sequence[str] = CAMERAS,
                      render_size: int = 64) -> list[SubtaskReadings]:  # fmt: skip
     """Demonstrate every episode of ``split`` and query the Progress Head at every frame."""

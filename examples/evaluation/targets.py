@@ -12,11 +12,10 @@ import numpy as np
 from numpy.typing import NDArray
 
 from examples import scene
+from examples.demonstrator import GRASP_Z_MAX, PUSH_STANDOFF, PUSH_Z, RELEASE_DROP
 from examples.sim import TabletopSim
 from rrs.errors import choice_error
 
-GRASP_Z_MAX, RELEASE_DROP = 0.025, 0.012  # as examples.demonstrator, m
-CLOSE_Z, CLOSE_STANDOFF = 0.04, 0.008  # TCP height and fingertip stand-off of a push, m
 ACTION_TYPES = ("grasp", "release", "close")
 
 
@@ -33,7 +32,8 @@ def interaction_point(sim: TabletopSim, action_type: str, target: str,
         sim: The scene in its current state.
         action_type: ``"grasp"``, ``"release"`` or ``"close"``.
         target: Object to grasp, plate to release on, or the drawer.
-        held: For a release, the object carried (default: the one in the hand now).
+        held: For a release, the object carried (default: the one in the hand now; with
+            none in the hand, an object GRASP_Z_MAX below the TCP is assumed).
     """
     if action_type == "grasp":
         p = sim.body_pos(target)
@@ -45,6 +45,6 @@ def interaction_point(sim: TabletopSim, action_type: str, target: str,
         x, y = sim.body_pos(target)[:2]
         return np.array([x, y, 2 * scene.PLATE_HALF_HEIGHT + below + RELEASE_DROP])
     if action_type == "close":
-        return np.array([scene.drawer_front_x(0.0) - CLOSE_STANDOFF, scene.CABINET_POS[1],
-                         CLOSE_Z])  # fmt: skip
+        return np.array([scene.drawer_front_x(0.0) - PUSH_STANDOFF, scene.CABINET_POS[1],
+                         PUSH_Z])  # fmt: skip
     raise choice_error("action_type", action_type, ACTION_TYPES)
