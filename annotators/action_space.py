@@ -2,7 +2,7 @@
 
 Precedence: the value the user gives (``--action-space``), then the one ``meta/rain``
 records, then the ``action`` feature's component names: names that match the robot's
-joints (:func:`rrs.joint_names.match_joints`) are joint-absolute (a ``lerobot-record``
+joints (:func:`rrs.core.joint_names.match_joints`) are joint-absolute (a ``lerobot-record``
 dataset: ``shoulder_pan.pos`` ... ``gripper.pos``); six delta names plus a gripper
 (``dx dy dz drx dry drz gripper`` and the like) are EE-delta (LIBERO scales, -1 open /
 +1 closed). Anything else is an error saying what to pass.
@@ -15,9 +15,9 @@ entry's (``joint_units``, ``joint_features``).
 from __future__ import annotations
 
 from dataset_tools.rain_meta import ActionSpace
-from rrs.errors import DatasetError, RainError, choice_error
-from rrs.joint_names import match_joints
-from rrs.robots import RobotSpec
+from rrs.core.errors import DatasetError, RainError, choice_error
+from rrs.core.joint_names import match_joints
+from rrs.core.robots import RobotSpec
 
 ACTION_SPACES = ("ee_delta", "joint_absolute")
 _DELTA_NAMES = (

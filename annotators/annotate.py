@@ -48,8 +48,8 @@ from dataset_tools.rain_meta import (
     read_rain_meta,
     write_rain_meta,
 )
-from rrs.errors import ConfigError, choice_error
-from rrs.robots import RobotSpec
+from rrs.core.errors import ConfigError, choice_error
+from rrs.core.robots import RobotSpec
 
 SUBTASK_SOURCES = ("auto", "events", "meta")
 

@@ -19,7 +19,7 @@ import numpy as np
 from numpy.typing import NDArray
 from scipy.ndimage import gaussian_filter
 
-from rrs.errors import ConfigError
+from rrs.core.errors import ConfigError
 
 
 def _index(img: NDArray[np.uint8], bins: int) -> NDArray[np.int64]:

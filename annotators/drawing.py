@@ -18,7 +18,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from dataset_tools.cameras import project
-from rrs._optional import require
+from rrs.core._optional import require
 
 Color = tuple[int, int, int]
 PLAN_COLOR: Color = (0, 220, 255)

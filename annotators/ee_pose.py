@@ -4,9 +4,9 @@
 the robot base frame. Two sources:
 
 - ``"fk"``: pinocchio forward kinematics of the arm joints in ``observation.state`` (the
-  follower). The robot is a :class:`rrs.robots.RobotSpec` (``--robot``, else ``meta/rain``
+  follower). The robot is a :class:`rrs.core.robots.RobotSpec` (``--robot``, else ``meta/rain``
   ``robot``, else lerobot's ``robot_type``, :func:`dataset_robot`). Its joints are found by
-  name (:func:`rrs.joint_names.match_joints`), never by position, and converted from the
+  name (:func:`rrs.core.joint_names.match_joints`), never by position, and converted from the
   dataset's units (degrees for an SO-101 recording) to URDF radians before FK.
 - ``"state"``: the state records the EE pose LIBERO-style: position (3) then axis-angle (3)
   starting at ``state_offset``.
@@ -21,11 +21,11 @@ import numpy as np
 from numpy.typing import NDArray
 from scipy.spatial.transform import Rotation
 
-from rrs.errors import ConfigError, DatasetError, choice_error
-from rrs.joint_names import JointColumns, match_joints
-from rrs.orientation import continuous_quaternions
-from rrs.robot import RobotModel
-from rrs.robots import PRESETS, ROBOT_ALIASES, RobotSpec, resolve_robot
+from rrs.core.errors import ConfigError, DatasetError, choice_error
+from rrs.core.joint_names import JointColumns, match_joints
+from rrs.core.orientation import continuous_quaternions
+from rrs.core.robot import RobotModel
+from rrs.core.robots import PRESETS, ROBOT_ALIASES, RobotSpec, resolve_robot, spec_from_dict
 
 EE_SOURCES = ("fk", "state")
 
@@ -57,7 +57,7 @@ def dataset_robot(
     if given is not None:
         return given
     if recorded:
-        return RobotSpec.from_dict(recorded)
+        return spec_from_dict(recorded)
     name = ROBOT_ALIASES.get(robot_type or "", robot_type or "")
     return resolve_robot(name) if name in PRESETS else None
 

@@ -23,7 +23,7 @@ from annotators.subtasks import rules_from_events, segment_episode, segmentation
 from annotators.target_naming import name_targets
 from dataset_tools import schema
 from dataset_tools.rain_meta import RainMeta, Subtask
-from rrs.robots import RobotSpec
+from rrs.core.robots import RobotSpec
 
 
 @dataclass(frozen=True)

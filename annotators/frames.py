@@ -12,8 +12,8 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from rrs._optional import require
-from rrs.errors import DatasetError
+from rrs.core._optional import require
+from rrs.core.errors import DatasetError
 
 
 def episode_frames(dataset: Any, episode: int, view: str) -> NDArray[np.uint8]:

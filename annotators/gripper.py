@@ -2,7 +2,7 @@
 
 The follower's gripper value ``g`` (the robot's own units: finger width in m for the Panda,
 0..100 for an SO-101) becomes the closure ``c = (g - open) / (closed - open)``: 0 fully
-open, 1 fully closed (:meth:`rrs.robots.RobotSpec.gripper_fraction`). Every threshold is a
+open, 1 fully closed (:meth:`rrs.core.robots.RobotSpec.gripper_fraction`). Every threshold is a
 fraction of that range, so no threshold is in metres:
 
 - a frame *moves* when ``|c[t] - c[t-1]| > move_fraction``; runs of moving frames in one
@@ -28,7 +28,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from rrs.errors import ConfigError
+from rrs.core.errors import ConfigError
 
 
 class EventKind(enum.Enum):

@@ -37,7 +37,7 @@ from dataset_tools.lerobot_io import open_dataset
 from dataset_tools.output_paths import atomic_output_dir, relocate
 from dataset_tools.rain_meta import RainMeta, read_rain_meta
 from dataset_tools.segmentation import read_segmentation, segmentation_views
-from rrs.errors import ConfigError, DatasetError
+from rrs.core.errors import ConfigError, DatasetError
 
 Labels = dict[str, NDArray[Any]]
 

@@ -17,7 +17,7 @@ from annotators.plan import plan_waypoints
 from annotators.progress import ProgressParams, completion, s_align, s_dist
 from annotators.subtasks import Segmentation
 from dataset_tools import schema
-from rrs.errors import ConfigError, DatasetError
+from rrs.core.errors import ConfigError, DatasetError
 
 
 @dataclass(frozen=True)

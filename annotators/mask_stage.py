@@ -24,7 +24,7 @@ from annotators.masks import MaskTracker, ObjectPrompt, compose_ids, object_bits
 from annotators.seeds import BoxSeed
 from annotators.source import SourceDataset
 from dataset_tools import schema
-from rrs.errors import ConfigError
+from rrs.core.errors import ConfigError
 
 
 class MaskMode(enum.Enum):

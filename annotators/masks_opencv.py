@@ -39,8 +39,8 @@ from numpy.typing import NDArray
 from annotators.colour_model import ColourModel, seed_mask
 from annotators.grabcut_refine import refine_grabcut
 from annotators.outline_seed import outline_mask
-from rrs._optional import require
-from rrs.errors import ConfigError
+from rrs.core._optional import require
+from rrs.core.errors import ConfigError
 
 
 @dataclass

@@ -33,9 +33,9 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from annotators.masks import ObjectPrompt
-from rrs._optional import require
-from rrs.errors import ConfigError
+from annotators.mask_tracker import ObjectPrompt
+from rrs.core._optional import require
+from rrs.core.errors import ConfigError
 
 DEVICES = ("auto", "cpu", "cuda")
 

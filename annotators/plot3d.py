@@ -9,7 +9,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from dataset_tools import schema
-from rrs._optional import require
+from rrs.core._optional import require
 
 
 def plot_plan_3d(path: str | Path, *, labels: dict[str, NDArray[Any]], t: int) -> Path:

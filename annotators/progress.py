@@ -16,7 +16,7 @@ import numpy as np
 from numpy.typing import NDArray
 from scipy.spatial.transform import Rotation
 
-from rrs.errors import ConfigError
+from rrs.core.errors import ConfigError
 
 #: Default alpha of S_dist, 1/m: S_dist = 0.37 at 10 cm, 0.9 at 1 cm.
 DEFAULT_ALPHA = 10.0

@@ -32,8 +32,9 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from annotators.seeds import BoxSeed, parse_seeds, read_yaml
-from rrs.errors import ConfigError, DatasetError, choice_error
+from annotators.seeds import BoxSeed, parse_seeds
+from rrs.core.errors import ConfigError, DatasetError, choice_error
+from rrs.core.yaml_file import read_yaml
 
 INTERACTIONS = ("gripper", "motion_stop", "sim_joint")
 ENDS = ("hold_end", "episode_end")

@@ -23,7 +23,6 @@ Only what the dataset has is logged, so a plain ``lerobot-record`` dataset (no l
 
 from __future__ import annotations
 
-import os
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -35,11 +34,12 @@ from annotators.frames import episode_frames
 from dataset_tools import schema
 from dataset_tools.cameras import project
 from dataset_tools.lerobot_io import check_output_path, open_dataset
+from dataset_tools.output_paths import atomic_output_file
 from dataset_tools.rain_meta import RainMeta, has_rain_meta, read_rain_meta
 from dataset_tools.segmentation import read_segmentation, segmentation_views
-from rrs._optional import require
-from rrs.actions import integrate_ee_delta
-from rrs.errors import ConfigError
+from rrs.core._optional import require
+from rrs.core.actions import integrate_ee_delta
+from rrs.core.errors import ConfigError
 
 _LABELS = (
     schema.EE_POSE, schema.SUBTASK, schema.TARGET_ID, schema.PLAN, schema.HAND_STATE,
@@ -165,8 +165,7 @@ def write_recording(dataset: str | Path, episode: int, *, out: str | Path, overw
         rec.log(path, item, static=static)
         logged.add(path)
 
-    tmp = out.with_name(f".{out.name}.tmp-{os.getpid()}")
-    try:
+    with atomic_output_file(out) as tmp:
         rec = rr.RecordingStream("rrs_view", recording_id=f"{root.name}-episode-{episode}")
         rec.save(tmp)
         log("/", _context(meta), static=True)
@@ -185,10 +184,6 @@ def write_recording(dataset: str | Path, episode: int, *, out: str | Path, overw
                         f"{s.end}, interaction {s.interaction_frame})")  # fmt: skip
                 log("subtasks", rr.TextLog(text))
         rec.disconnect()  # flushes the file sink
-    except BaseException:
-        tmp.unlink(missing_ok=True)
-        raise
-    os.replace(tmp, out)
     summary.entities = sorted(logged)
     return summary
 

@@ -13,8 +13,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from rrs._optional import require
-from rrs.errors import ConfigError
+from rrs.core._optional import require
+from rrs.core.errors import ConfigError
 
 
 def save_tiny_checkpoint(out: str | Path, *, image_size: int = 64, seed: int = 0) -> Path:

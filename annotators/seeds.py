@@ -17,8 +17,8 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from rrs._optional import require
-from rrs.errors import ConfigError
+from rrs.core.errors import ConfigError
+from rrs.core.yaml_file import read_yaml
 
 _KEYS = {"episode", "view", "frame", "object", "box"}
 
@@ -75,18 +75,6 @@ def parse_seeds(rows: Any, *, where: str) -> tuple[BoxSeed, ...]:
             )
         )
     return tuple(seeds)
-
-
-def read_yaml(path: str | Path) -> Any:
-    """Parse a YAML (or JSON) file; raises :class:`ConfigError` naming the file."""
-    yaml = require("yaml")
-    p = Path(path)
-    if not p.is_file():
-        raise ConfigError(f"{p} does not exist")
-    try:
-        return yaml.safe_load(p.read_text())
-    except yaml.YAMLError as exc:
-        raise ConfigError(f"{p} is not valid YAML/JSON: {exc}") from exc
 
 
 def load_seeds(path: str | Path) -> tuple[BoxSeed, ...]:

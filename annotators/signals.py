@@ -13,8 +13,8 @@ from annotators.source import EpisodeColumns, EpisodeSpan, SourceDataset
 from annotators.subtasks import EpisodeSignals
 from dataset_tools import schema
 from dataset_tools.rain_meta import ActionSpace, RainMeta
-from rrs.joint_names import JointColumns, match_joints
-from rrs.robots import RobotSpec
+from rrs.core.joint_names import JointColumns, match_joints
+from rrs.core.robots import RobotSpec
 
 JointSource = Callable[[], SimJointReader]
 

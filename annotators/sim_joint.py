@@ -15,8 +15,8 @@ import numpy as np
 from numpy.typing import NDArray
 
 from dataset_tools.rain_meta import RAIN_DIR
-from rrs._optional import require
-from rrs.errors import DatasetError
+from rrs.core._optional import require
+from rrs.core.errors import DatasetError
 
 
 class SimJointReader:

@@ -17,7 +17,7 @@ from numpy.typing import NDArray
 from dataset_tools import schema
 from dataset_tools.integrity import check_dataset
 from dataset_tools.lerobot_io import open_dataset
-from rrs.errors import DatasetError
+from rrs.core.errors import DatasetError
 
 
 @dataclass(frozen=True)

@@ -24,7 +24,7 @@ from annotators.motion import hold_end, motion_stop
 from annotators.registry import SubtaskRule
 from annotators.sim_joint import crossing
 from dataset_tools.rain_meta import Subtask
-from rrs.errors import DatasetError
+from rrs.core.errors import DatasetError
 
 
 @dataclass(frozen=True)

@@ -8,8 +8,8 @@ from pathlib import Path
 import numpy as np
 from numpy.typing import NDArray
 
-from rrs._optional import require
-from rrs.errors import ConfigError
+from rrs.core._optional import require
+from rrs.core.errors import ConfigError
 
 
 def write_mp4(path: str | Path, frames: list[NDArray[np.uint8]], *, fps: float) -> Path:

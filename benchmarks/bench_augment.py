@@ -39,6 +39,8 @@ import pyarrow as pa
 import pyarrow.compute as pc
 import pyarrow.parquet as pq
 
+from dataset_tools.lerobot_info import read_lerobot_info
+
 
 def run_one(src: Path, out: Path, workers: int) -> dict[str, float]:
     """Augment in this process; returns the summary figures and peak memory (MiB)."""
@@ -122,7 +124,7 @@ def replicate(src: Path, out: Path, copies: int) -> Path:
     meta = [_set(m, "data/file_index", [0]) for m in meta]
     (tmp / "meta/episodes/chunk-000").mkdir(parents=True)
     pq.write_table(pa.concat_tables(meta), tmp / "meta/episodes/chunk-000/file-000.parquet")
-    info = json.loads((src / "meta/info.json").read_text())
+    info = read_lerobot_info(src).to_dict()
     info.update(total_episodes=copies, total_frames=copies * n, splits={"train": f"0:{copies}"})
     (tmp / "meta/info.json").write_text(json.dumps(info, indent=4))
     rain = json.loads((src / "meta/rain/subtasks.json").read_text())

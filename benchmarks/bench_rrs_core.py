@@ -30,23 +30,23 @@ from collections import defaultdict  # noqa: E402
 import numpy as np  # noqa: E402
 
 from dataset_tools.rain_meta import ActionSpace  # noqa: E402
-from rrs._topp import (  # noqa: E402
+from rrs.core._topp import (  # noqa: E402
     TimeLaw,
     curve_path,
     make_accel_norm_constraint,
     make_speed_norm_constraint,
 )
-from rrs.actions import ee_delta_actions, joint_absolute_actions  # noqa: E402
-from rrs.hermite import HermiteCurve, hermite_approach  # noqa: E402
-from rrs.ik import solve_ik  # noqa: E402
-from rrs.joint_approach import joint_approach  # noqa: E402
-from rrs.junction import select_junction  # noqa: E402
-from rrs.orientation import slerp  # noqa: E402
-from rrs.retarget import reference_speed, retarget_ee  # noqa: E402
-from rrs.retarget_joint import retarget_joint  # noqa: E402
-from rrs.retarget_types import ApproachState, Reference, RetargetConfig  # noqa: E402
-from rrs.robot import PANDA_HOME, RobotModel  # noqa: E402
-from rrs.timing import (  # noqa: E402
+from rrs.core.actions import ee_delta_actions, joint_absolute_actions  # noqa: E402
+from rrs.core.hermite import HermiteCurve, hermite_approach  # noqa: E402
+from rrs.core.ik import solve_ik  # noqa: E402
+from rrs.core.joint_approach import joint_approach  # noqa: E402
+from rrs.core.junction import select_junction  # noqa: E402
+from rrs.core.orientation import slerp  # noqa: E402
+from rrs.core.retarget import reference_speed, retarget_ee  # noqa: E402
+from rrs.core.retarget_joint import retarget_joint  # noqa: E402
+from rrs.core.retarget_types import ApproachState, Reference, RetargetConfig  # noqa: E402
+from rrs.core.robot import PANDA_HOME, RobotModel  # noqa: E402
+from rrs.core.timing import (  # noqa: E402
     CartesianLimits,
     JointLimitsVA,
     TimingConfig,

@@ -129,10 +129,10 @@ def _write(src: Path, out: Path, *, lerobot: bool) -> int:
     import numpy as np
 
     from dataset_tools import schema
-    from dataset_tools.columns import lerobot_info
+    from dataset_tools.lerobot_info import read_lerobot_info
     from dataset_tools.parquet_labels import write_label_columns
 
-    n = int(lerobot_info(src)["total_frames"])
+    n = read_lerobot_info(src).total_frames
     feats = schema.frame_label_features(7)
     rng = np.random.default_rng(0)
     cols = {f.name: rng.normal(size=(n, f.size)).astype(f.dtype).squeeze() for f in feats}

@@ -21,8 +21,8 @@ from numpy.typing import NDArray
 
 from dataset_tools.ros_msgs import cdr_header_stamp_ns, stamp_ns
 from dataset_tools.ros_schemas import short_type
-from rrs._optional import require
-from rrs.errors import DatasetError
+from rrs.core._optional import require
+from rrs.core.errors import DatasetError
 
 MCAP_MAGIC = b"\x89MCAP0\r\n"
 #: (decoded message, index on its topic) -> value stored in a :class:`Series`.

@@ -18,7 +18,7 @@ from scipy.spatial.transform import Rotation
 
 from dataset_tools.ros_schemas import SCHEMA_NAMES, msgdef
 from dataset_tools.sync import NS
-from rrs._optional import require
+from rrs.core._optional import require
 
 START_NS = 1_700_000_000 * NS
 JOINTS = tuple(f"panda_joint{i}" for i in range(1, 8))

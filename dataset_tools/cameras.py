@@ -14,7 +14,7 @@ import numpy as np
 from numpy.typing import NDArray
 from scipy.spatial.transform import Rotation
 
-from rrs.errors import DatasetError
+from rrs.core.errors import DatasetError
 
 
 def pose_matrix(pos: NDArray[np.float64], quat_xyzw: NDArray[np.float64]) -> NDArray[np.float64]:

@@ -3,7 +3,7 @@
 One row per (frame, subtask row) decision of the rules, plus the outcome of the stages
 after them, in ``meta/rain/rrs_candidates.json``:
 
-- a rule's :class:`~rrs.candidate_types.RejectReason` (``not_future``, ``hand_state``, ...);
+- a rule's :class:`~rrs.core.candidate_types.RejectReason` (``not_future``, ``hand_state``, ...);
 - a retarget failure (``no_junction``, ``timing_failed``, ``ik_failed``);
 - a failed trajectory check (:mod:`validators.trajectory`): ``limits_exceeded``,
   ``junction_discontinuity``, ``saturated`` (an approach action leaves the unit box),
@@ -27,8 +27,8 @@ from typing import Any
 
 import numpy as np
 
-from rrs.candidate_types import CandidateDecision
-from rrs.errors import DatasetError
+from rrs.core.candidate_types import CandidateDecision
+from rrs.core.errors import DatasetError
 
 REPORT_FILE = "rrs_candidates.json"
 SUMMARY_FILE = "rrs_report.json"

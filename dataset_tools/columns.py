@@ -1,35 +1,22 @@
 """Column readers of a LeRobot v3 dataset's files (the data contract's reading side).
 
-``meta/info.json`` and the ``data/*/*.parquet`` columns, read with pyarrow (videos are
+The ``data/*/*.parquet`` columns, read with pyarrow (videos are
 never decoded). Fixed-size-list columns come back as (rows, D) arrays, scalars as (rows,),
-image columns as lists of PNG bytes. Every failure is a :class:`~rrs.errors.DatasetError`
+image columns as lists of PNG bytes. Every failure is a :class:`~rrs.core.errors.DatasetError`
 naming the file or feature. Producers (``rrs augment``) and checkers (``rrs validate``)
 both read through here; neither reads through the other.
 """
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
 
-from rrs._optional import require
-from rrs.errors import DatasetError
-
-
-def lerobot_info(root: Path) -> dict[str, Any]:
-    """``meta/info.json`` of a LeRobot dataset."""
-    path = Path(root) / "meta" / "info.json"
-    if not path.is_file():
-        raise DatasetError(f"{root} is not a LeRobot dataset: {path} is missing")
-    try:
-        info: dict[str, Any] = json.loads(path.read_text())
-    except json.JSONDecodeError as exc:
-        raise DatasetError(f"{path} is not valid JSON: {exc}") from exc
-    return info
+from rrs.core._optional import require
+from rrs.core.errors import DatasetError
 
 
 def data_files(root: Path) -> list[Path]:

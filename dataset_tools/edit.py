@@ -4,12 +4,11 @@ with ``meta/rain/`` and ``meta/subtasks.parquet`` carried along (see
 
 Sources are never modified; each output is written to a temporary sibling and renamed
 into place when complete. Episode lists are validated here, so a bad request fails with
-a :class:`~rrs.errors.ConfigError` before anything is written.
+a :class:`~rrs.core.errors.ConfigError` before anything is written.
 """
 
 from __future__ import annotations
 
-import json
 import os
 import time
 from collections.abc import Callable, Mapping, Sequence
@@ -20,6 +19,7 @@ from typing import Any
 import numpy as np
 
 from dataset_tools.integrity import check_dataset
+from dataset_tools.lerobot_info import read_lerobot_info
 from dataset_tools.lerobot_io import (
     atomic_output_dir,
     check_output_path,
@@ -27,8 +27,8 @@ from dataset_tools.lerobot_io import (
     write_marker,
 )
 from dataset_tools.rain_carry import CarryReport, carry_merge, carry_subset
-from rrs._optional import require
-from rrs.errors import ConfigError, DatasetError
+from rrs.core._optional import require
+from rrs.core.errors import ConfigError, DatasetError
 
 
 @dataclass
@@ -53,9 +53,9 @@ class EditSummary:
         return "\n".join(lines)
 
     def _add(self, out: Path, report: CarryReport) -> None:
-        info = json.loads((out / "meta" / "info.json").read_text())
-        self.outputs[str(out)] = {"episodes": info["total_episodes"],
-                                  "frames": info["total_frames"]}  # fmt: skip
+        info = read_lerobot_info(out)
+        self.outputs[str(out)] = {"episodes": info.total_episodes,
+                                  "frames": info.total_frames}  # fmt: skip
         self.carried = sorted(set(self.carried) | set(report.files))
         self.tables += report.tables
         self.notes += report.notes

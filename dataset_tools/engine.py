@@ -38,8 +38,8 @@ from dataclasses import dataclass
 from typing import Any, TypeVar
 
 from dataset_tools.worker_process import init_worker
-from rrs._optional import require
-from rrs.errors import ConfigError, choice_error
+from rrs.core._optional import require
+from rrs.core.errors import ConfigError, choice_error
 
 J = TypeVar("J")
 R = TypeVar("R")

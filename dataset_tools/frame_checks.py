@@ -11,14 +11,15 @@ from typing import Any
 
 import numpy as np
 
-from dataset_tools.integrity import TIMESTAMP_TOL_S, Problem
+from dataset_tools.lerobot_info import Feature, LeRobotInfo
+from dataset_tools.problems import TIMESTAMP_TOL_S, Problem
 
 _NUMERIC = ("observation.", "action", "label.")
 _INDEX = ("timestamp", "frame_index", "episode_index")
 
 
-def _float_feature(key: str, ft: dict[str, Any]) -> bool:
-    return str(ft.get("dtype", "")).startswith("float") and key.startswith(_NUMERIC)
+def _float_feature(key: str, ft: Feature) -> bool:
+    return ft.dtype.startswith("float") and key.startswith(_NUMERIC)
 
 
 def _stored_width(kind: Any) -> int | None:
@@ -46,7 +47,7 @@ def _first_non_finite(pieces: Iterable[tuple[int, np.ndarray]]
 
 def check_table(
     root: Path,
-    info: dict[str, Any],
+    info: LeRobotInfo,
     path: Path,
     schema: Any,
     table: Any,
@@ -57,7 +58,7 @@ def check_table(
 
     Args:
         root: Dataset root.
-        info: ``meta/info.json``.
+        info: The dataset's ``meta/info.json``.
         path: The data file.
         schema: Its Arrow schema.
         table: Its index columns (``timestamp``, ``frame_index``, ``episode_index``).
@@ -72,8 +73,8 @@ def check_table(
     names = set(schema.names)
     missing = [
         k
-        for k in (*info["features"], *_INDEX)
-        if k not in names and info["features"].get(k, {}).get("dtype") != "video"
+        for k in (*info.features, *_INDEX)
+        if k not in names and not (k in info.features and info.features[k].dtype == "video")
     ]
     out += [
         Problem("columns", f"{rel}: column {k!r} is missing (meta/info.json declares it)")
@@ -83,11 +84,11 @@ def check_table(
         return out, {}
     ep = matrix(table["episode_index"], n).reshape(-1).astype(np.int64)
     fi = matrix(table["frame_index"], n).reshape(-1).astype(np.int64)
-    for key, ft in info["features"].items():
-        if key in missing or ft.get("dtype") in ("video", "image", "string") or key in _INDEX:
+    for key, ft in info.features.items():
+        if key in missing or ft.dtype in ("video", "image", "string") or key in _INDEX:
             continue
-        width = int(np.prod(ft.get("shape", [1])))
-        floating = str(ft.get("dtype", "")).startswith("float")
+        width = ft.size
+        floating = ft.dtype.startswith("float")
         pieces = iter(slices(key)) if floating else iter(())
         first = next(pieces, None)
         have = first[1].shape[1] if first is not None else _stored_width(schema.field(key).type)
@@ -96,7 +97,7 @@ def check_table(
                 Problem(
                     "columns",
                     f"{rel}: {key} has {have} values per frame; "
-                    f"meta/info.json says shape {ft.get('shape')}",
+                    f"meta/info.json says shape {list(ft.shape)}",
                 )
             )
             continue
@@ -113,7 +114,7 @@ def check_table(
                 )
             )
     ts = matrix(table["timestamp"], n).reshape(-1).astype(np.float64)
-    step = 1.0 / float(info["fps"])
+    step = 1.0 / info.fps
     starts = np.flatnonzero(np.r_[True, ep[1:] != ep[:-1]]) if n else np.zeros(0, int)
     stops = np.r_[starts[1:], n]
     counts: dict[int, int] = {}
@@ -146,7 +147,7 @@ def check_table(
 
 
 def check_episode_table(
-    root: Path, info: dict[str, Any], eps: list[dict[str, Any]], rows: dict[int, int]
+    root: Path, info: LeRobotInfo, eps: list[dict[str, Any]], rows: dict[int, int]
 ) -> list[Problem]:
     """``meta/episodes`` against the data rows and the totals of ``meta/info.json``."""
     where, out = "meta/episodes", []
@@ -179,10 +180,9 @@ def check_episode_table(
     if extra:
         out.append(Problem("episodes", f"{where}: data rows of episode(s) {extra} are not in it"))
     for key, value in (("total_episodes", len(eps)), ("total_frames", sum(rows.values()))):
-        if int(info.get(key, value)) != value:
+        if key in info.raw and getattr(info, key) != value:
+            given = getattr(info, key)
             out.append(
-                Problem(
-                    "episodes", f"meta/info.json: {key} is {info.get(key)}, the dataset has {value}"
-                )
+                Problem("episodes", f"meta/info.json: {key} is {given}, the dataset has {value}")
             )
     return out

@@ -13,10 +13,11 @@ from typing import Any
 
 import numpy as np
 
-from dataset_tools.integrity import find_problems, read_info
+from dataset_tools.integrity import find_problems
+from dataset_tools.lerobot_info import read_lerobot_info
 from dataset_tools.rain_meta import RAIN_DIR, has_rain_meta, read_rain_meta
-from rrs._optional import require
-from rrs.errors import DatasetError
+from rrs.core._optional import require
+from rrs.core.errors import DatasetError
 
 RRS_VALID = "label.rrs.valid"
 
@@ -99,23 +100,20 @@ def dataset_info(root: str | Path) -> DatasetInfo:
         DatasetError: ``root`` has no ``meta/info.json``, or its RAIN metadata is malformed.
     """
     root = Path(root)
-    info = read_info(root)
+    info = read_lerobot_info(root)
     out = DatasetInfo(
         root=str(root),
-        episodes=info.get("total_episodes", 0),
-        frames=info.get("total_frames", 0),
-        fps=info.get("fps", 0),
-        robot_type=info.get("robot_type"),
-        tasks=info.get("total_tasks", 0),
+        episodes=info.total_episodes,
+        frames=info.total_frames,
+        fps=int(info.fps) if info.fps.is_integer() else info.fps,
+        robot_type=info.robot_type,
+        tasks=info.total_tasks,
     )
     meta = read_rain_meta(root) if has_rain_meta(root) else None
-    for key, ft in info.get("features", {}).items():
-        entry = {"dtype": ft["dtype"], "shape": list(ft["shape"])}
-        names = ft.get("names")
-        if isinstance(names, dict):  # lerobot's older {"motors": [...]}
-            names = next(iter(names.values()), None)
-        if isinstance(names, list) and ft["dtype"] not in ("image", "video") and len(names) <= 16:
-            entry["names"] = [str(n) for n in names]
+    for key, ft in info.features.items():
+        entry: dict[str, Any] = {"dtype": ft.dtype, "shape": list(ft.shape)}
+        if ft.names and not ft.is_media and len(ft.names) <= 16:
+            entry["names"] = list(ft.names)
         if meta is not None and key in meta.shapes:
             entry["logical_shape"] = meta.shapes[key]
         out.features[key] = entry

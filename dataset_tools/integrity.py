@@ -2,7 +2,7 @@
 
 :func:`find_problems` reads only metadata, the numeric parquet columns and (cheaply) the
 videos, and returns every :class:`Problem` it finds; :func:`check_dataset` raises the
-first few as one :class:`~rrs.errors.DatasetError`. Checks, each naming file, episode,
+first few as one :class:`~rrs.core.errors.DatasetError`. Checks, each naming file, episode,
 frame and feature:
 
 - ``files``: ``meta/info.json``, ``meta/tasks.parquet``, ``meta/episodes/``, and every data
@@ -19,42 +19,20 @@ frame and feature:
 from __future__ import annotations
 
 import functools
-import json
 from collections.abc import Iterator
-from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from rrs._optional import require
-from rrs.errors import DatasetError
+from dataset_tools.frame_checks import check_episode_table, check_table
+from dataset_tools.lerobot_info import LeRobotInfo, read_lerobot_info
+from dataset_tools.problems import Problem
+from dataset_tools.video_check import check_videos
+from rrs.core._optional import require
+from rrs.core.errors import DatasetError
 
-#: Largest deviation of a timestamp step from 1/fps, s (lerobot's own tolerance).
-TIMESTAMP_TOL_S = 1e-4
 _NUMERIC_PREFIXES = ("observation.", "action", "label.")
-
-
-@dataclass(frozen=True)
-class Problem:
-    """One failed input check: ``check`` is the check's name, ``message`` names the place."""
-
-    check: str
-    message: str
-
-
-def read_info(root: Path) -> dict[str, Any]:
-    """``meta/info.json``, or :class:`DatasetError` naming the file."""
-    path = root / "meta" / "info.json"
-    if not path.is_file():
-        raise DatasetError(f"{root} is not a LeRobot dataset: {path} is missing")
-    try:
-        info: dict[str, Any] = json.loads(path.read_text())
-    except (json.JSONDecodeError, UnicodeDecodeError) as exc:
-        raise DatasetError(f"{path} is not valid JSON: {exc}") from exc
-    if not isinstance(info.get("features"), dict) or "fps" not in info:
-        raise DatasetError(f"{path}: no 'features' or 'fps' entry; not a LeRobot v3 dataset")
-    return info
 
 
 def _read_parquet(path: Path, columns: list[str] | None = None) -> Any:
@@ -78,24 +56,18 @@ def read_episode_table(root: Path) -> list[dict[str, Any]]:
 
 
 def referenced_files(
-    root: Path, info: dict[str, Any], eps: list[dict[str, Any]]
+    root: Path, info: LeRobotInfo, eps: list[dict[str, Any]]
 ) -> dict[str, Path]:
     """Data and video files the episode table names: ``{"data" | video key: path}`` per file."""
     out: dict[str, Path] = {}
-    videos = [k for k, f in info["features"].items() if f.get("dtype") == "video"]
     for row in eps:
         e = row.get("episode_index")
         try:
-            d = info["data_path"].format(
-                chunk_index=row["data/chunk_index"], file_index=row["data/file_index"]
-            )
+            d = info.data_file(row["data/chunk_index"], row["data/file_index"])
             out[f"data:{d}"] = root / d
-            for key in videos:
-                v = info["video_path"].format(
-                    video_key=key,
-                    chunk_index=row[f"videos/{key}/chunk_index"],
-                    file_index=row[f"videos/{key}/file_index"],
-                )
+            for key in info.video_keys:
+                v = info.video_file(key, row[f"videos/{key}/chunk_index"],
+                                    row[f"videos/{key}/file_index"])  # fmt: skip
                 out[f"{key}:{v}"] = root / v
         except KeyError as exc:
             raise DatasetError(f"{root}/meta/episodes: episode {e} has no {exc} entry") from exc
@@ -105,7 +77,7 @@ def referenced_files(
 def check_files(root: str | Path) -> None:
     """Every file lerobot will open exists (raises :class:`DatasetError` naming the first)."""
     root = Path(root)
-    info = read_info(root)
+    info = read_lerobot_info(root)
     if not (root / "meta" / "tasks.parquet").is_file():
         raise DatasetError(f"{root}: {root / 'meta' / 'tasks.parquet'} is missing")
     for path in referenced_files(root, info, read_episode_table(root)).values():
@@ -127,7 +99,7 @@ def _matrix(column: Any, rows: int) -> np.ndarray:
 CHECK_ROWS = 16384
 
 
-def read_checked_columns(path: Path, info: dict[str, Any]) -> tuple[Any, Any]:
+def read_checked_columns(path: Path) -> tuple[Any, Any]:
     """(schema, table of the index columns) of one data file.
 
     The other numeric columns are read in slices by :func:`column_slices`; per-pixel maps
@@ -157,13 +129,10 @@ def column_slices(path: Path, key: str) -> Iterator[tuple[int, np.ndarray]]:
 
 def find_problems(root: str | Path, *, videos: bool = True) -> list[Problem]:
     """Every failed input check of the dataset at ``root`` (empty: the input is sound)."""
-    from dataset_tools.frame_checks import check_episode_table, check_table
-    from dataset_tools.video_check import check_videos
-
     root = Path(root)
     try:
         check_files(root)
-        info = read_info(root)
+        info = read_lerobot_info(root)
         eps = read_episode_table(root)
     except DatasetError as exc:
         return [Problem("files", str(exc))]
@@ -174,7 +143,7 @@ def find_problems(root: str | Path, *, videos: bool = True) -> list[Problem]:
     rows: dict[int, int] = {}
     for path in files:
         try:
-            schema, table = read_checked_columns(path, info)
+            schema, table = read_checked_columns(path)
             found, counts = check_table(root, info, path, schema, table, _matrix,
                                         functools.partial(column_slices, path))  # fmt: skip
         except DatasetError as exc:

@@ -23,10 +23,10 @@ from numpy.typing import NDArray
 
 from dataset_tools import schema
 from dataset_tools import stats as dstats
-from dataset_tools.columns import lerobot_info
+from dataset_tools.lerobot_info import read_lerobot_info
 from dataset_tools.parquet_labels import GROUP_BYTES, LabelColumnWriter
 from dataset_tools.schema import LabelFeature, flatten
-from rrs.errors import DatasetError
+from rrs.core.errors import DatasetError
 
 
 def episode_stats(values: NDArray[Any], feature: LabelFeature) -> dstats.Stats:
@@ -94,7 +94,7 @@ def add_label_columns(
             id maps (N, H, W).
         episodes: ``(episode_index, first_row, stop_row)`` of every episode, in data order.
     """
-    total = int(lerobot_info(Path(src))["total_frames"])
+    total = read_lerobot_info(src).total_frames
     for f in features:
         if len(labels[f.name]) != total:
             n = len(labels[f.name])

@@ -40,8 +40,8 @@ from dataset_tools.output_paths import (  # noqa: F401  (re-exported: one policy
     write_marker,
 )
 from dataset_tools.schema import LabelFeature
-from rrs._optional import require
-from rrs.errors import DatasetError
+from rrs.core._optional import require
+from rrs.core.errors import DatasetError
 
 VIDEO_BACKEND = "pyav"
 

@@ -32,8 +32,8 @@ from dataclasses import dataclass, field, fields
 from pathlib import Path
 from typing import Any
 
-from rrs._optional import require
-from rrs.errors import ConfigError, choice_error
+from rrs.core.errors import ConfigError, choice_error
+from rrs.core.yaml_file import read_yaml
 
 TIME_SOURCES = ("header", "log")
 
@@ -213,16 +213,15 @@ def load_mapping(path: str | Path) -> McapMapping:
     path = Path(path)
     if not path.is_file():
         raise ConfigError(f"mapping file {path} does not exist")
-    text = path.read_text()
-    try:
-        if path.suffix == ".toml":
-            data = tomllib.loads(text)
-        elif path.suffix in (".yaml", ".yml"):
-            data = require("yaml").safe_load(text)
-        else:
-            raise choice_error("mapping file suffix", path.suffix, (".yaml", ".yml", ".toml"))
-    except (tomllib.TOMLDecodeError, require("yaml").YAMLError) as exc:
-        raise ConfigError(f"mapping file {path} does not parse: {exc}") from exc
+    if path.suffix in (".yaml", ".yml"):
+        data = read_yaml(path)
+    elif path.suffix == ".toml":
+        try:
+            data = tomllib.loads(path.read_text())
+        except tomllib.TOMLDecodeError as exc:
+            raise ConfigError(f"mapping file {path} does not parse: {exc}") from exc
+    else:
+        raise choice_error("mapping file suffix", path.suffix, (".yaml", ".yml", ".toml"))
     if not isinstance(data, dict):
         raise ConfigError(f"mapping file {path}: the top level must be a mapping")
     return mapping_from_dict(data, base_dir=path.parent)

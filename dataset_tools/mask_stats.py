@@ -21,7 +21,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-from rrs.errors import DatasetError
+from rrs.core.errors import DatasetError
 
 IDS = 256  # uint8 instance ids
 

@@ -12,8 +12,8 @@ from dataset_tools.bag_reader import Bag
 from dataset_tools.mapping import CameraMap, McapMapping
 from dataset_tools.mcap_plan import EpisodePlan
 from dataset_tools.ros_msgs import decode_image
-from rrs._optional import require
-from rrs.errors import DatasetError
+from rrs.core._optional import require
+from rrs.core.errors import DatasetError
 
 
 def image_shape(bag: Bag, plan: EpisodePlan, cam: CameraMap) -> tuple[int, int, int]:

@@ -35,7 +35,7 @@ from dataset_tools.mapping import McapMapping
 from dataset_tools.mcap_frames import EpisodeFrames, image_shape
 from dataset_tools.mcap_plan import EpisodePlan, plan_bag
 from dataset_tools.rain_meta import ActionSpace, RainMeta, write_rain_meta
-from rrs.errors import ConfigError, DatasetError
+from rrs.core.errors import ConfigError, DatasetError
 
 
 @dataclass

@@ -21,7 +21,7 @@ from dataset_tools.mapping import McapMapping
 from dataset_tools.markers import Window, marker_windows
 from dataset_tools.ros_msgs import joint_positions, pose7
 from dataset_tools.sync import NS, interpolate, interpolate_pose, nearest_within, reference_frames
-from rrs.errors import ConfigError, DatasetError
+from rrs.core.errors import ConfigError, DatasetError
 
 IMAGE_TYPES = ("sensor_msgs/Image", "sensor_msgs/CompressedImage")
 

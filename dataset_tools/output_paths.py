@@ -8,9 +8,10 @@ Rules (:func:`check_output_path`), checked before any work starts:
 - its parent must be a writable folder.
 
 Outputs are written to a temporary sibling ``.<out>.tmp-<host>-<pid>`` and renamed into
-place when complete (:func:`atomic_output_dir`). A sibling left by a killed run on this
-machine (its process is gone) is removed by the next run; one written from another host
-on shared storage is never touched. The marker's content is fixed (no time, no pid), so
+place when complete (:func:`atomic_output_dir`; one file: :func:`atomic_output_file`, the
+toolkit's one atomic file writer). A sibling left by a killed run on this machine (its
+process is gone) is removed by the next run; one written from another host on shared
+storage is never touched. The marker's content is fixed (no time, no pid), so
 outputs stay byte-identical; lerobot ignores files at a dataset's root.
 """
 
@@ -24,7 +25,7 @@ import socket
 from collections.abc import Iterable, Iterator
 from pathlib import Path
 
-from rrs.errors import ConfigError
+from rrs.core.errors import ConfigError
 
 #: File at the root of every output folder the toolkit writes.
 MARKER = ".rain-output"
@@ -220,6 +221,30 @@ def atomic_output_dir(out: str | Path, *, overwrite: bool = False, create: bool 
         shutil.rmtree(tmp, ignore_errors=True)
         raise
     replace_dir(tmp, out)
+
+
+@contextlib.contextmanager
+def atomic_output_file(out: str | Path) -> Iterator[Path]:
+    """Yield a temporary sibling of the file ``out`` to write; rename it to ``out`` on success.
+
+    A reader sees the old file or the new one, never a part of it; on an exception, Ctrl-C
+    or SIGTERM the temporary file is removed and ``out`` is left as it was.
+    """
+    out = Path(out)
+    tmp = temp_sibling(out)
+    try:
+        yield tmp
+        os.replace(tmp, out)
+    except BaseException:
+        tmp.unlink(missing_ok=True)
+        raise
+
+
+def atomic_write_text(out: str | Path, text: str) -> Path:
+    """Write ``text`` to the file ``out`` atomically (:func:`atomic_output_file`)."""
+    with atomic_output_file(out) as tmp:
+        tmp.write_text(text)
+    return Path(out)
 
 
 def relocate(path: str, tmp: Path, out: str | Path) -> str:

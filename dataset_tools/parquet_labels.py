@@ -24,7 +24,6 @@ added features are the caller's (:mod:`dataset_tools.stats`).
 
 from __future__ import annotations
 
-import json
 import shutil
 from collections.abc import Iterator
 from pathlib import Path
@@ -33,8 +32,9 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from rrs._optional import require
-from rrs.errors import DatasetError
+from dataset_tools.lerobot_info import read_lerobot_info
+from rrs.core._optional import require
+from rrs.core.errors import DatasetError
 
 
 def _lerobot_features(info: dict[str, Any]) -> dict[str, Any]:
@@ -122,7 +122,7 @@ class LabelColumnWriter:
         pq = require("pyarrow.parquet")
         utils = require("lerobot.datasets.utils")
         self.src, self.dst = Path(src), Path(dst)
-        info = json.loads((self.src / "meta" / "info.json").read_text())
+        info = read_lerobot_info(self.src).to_dict()
         top = self.src
         shutil.copytree(top, self.dst, ignore=lambda d, _n: ["data"] if Path(d) == top else [])
         features = {**info["features"], **{k: dict(v) for k, v in infos.items()}}
@@ -262,7 +262,7 @@ def write_label_columns(
     Raises:
         DatasetError: A column's length or width does not match the dataset.
     """
-    total = int(json.loads((Path(src) / "meta" / "info.json").read_text())["total_frames"])
+    total = read_lerobot_info(src).total_frames
     for name, values in columns.items():
         if len(values) != total:
             raise DatasetError(f"{src}: {name} has {len(values)} rows, the dataset {total}")

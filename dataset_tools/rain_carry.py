@@ -27,8 +27,8 @@ from pathlib import Path
 from typing import Any
 
 from dataset_tools.rain_meta import RAIN_DIR
-from rrs._optional import require
-from rrs.errors import DatasetError
+from rrs.core._optional import require
+from rrs.core.errors import DatasetError
 
 SUBTASKS_PARQUET = Path("meta") / "subtasks.parquet"
 

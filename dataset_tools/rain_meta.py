@@ -16,12 +16,12 @@ anywhere the data engine's core runs.
 from __future__ import annotations
 
 import json
-import os
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any
 
-from rrs.errors import DatasetError
+from dataset_tools.output_paths import atomic_write_text
+from rrs.core.errors import DatasetError
 
 SCHEMA_VERSION = 1
 RAIN_DIR = Path("meta") / "rain"
@@ -118,12 +118,6 @@ class RainMeta:
         return sorted((s for s in self.subtasks if s.episode == episode), key=lambda s: s.index)
 
 
-def _atomic_write_text(path: Path, text: str) -> None:
-    tmp = path.with_name(path.name + ".tmp")
-    tmp.write_text(text)
-    os.replace(tmp, path)
-
-
 def write_rain_meta(root: str | Path, meta: RainMeta, *, scene_xml: str | None = None) -> None:
     """Write ``meta`` (and optionally the scene MJCF) under ``<root>/meta/rain/``.
 
@@ -134,10 +128,10 @@ def write_rain_meta(root: str | Path, meta: RainMeta, *, scene_xml: str | None =
     info = asdict(meta)
     subtasks = info.pop("subtasks")
     info["objects"] = {str(k): v for k, v in meta.objects.items()}
-    _atomic_write_text(d / "info.json", json.dumps(info, indent=2, sort_keys=True) + "\n")
-    _atomic_write_text(d / "subtasks.json", json.dumps(subtasks, indent=1, sort_keys=True) + "\n")
+    atomic_write_text(d / "info.json", json.dumps(info, indent=2, sort_keys=True) + "\n")
+    atomic_write_text(d / "subtasks.json", json.dumps(subtasks, indent=1, sort_keys=True) + "\n")
     if scene_xml is not None:
-        _atomic_write_text(d / "scene.xml", scene_xml)
+        atomic_write_text(d / "scene.xml", scene_xml)
 
 
 def has_rain_meta(root: str | Path) -> bool:

@@ -29,11 +29,12 @@ from pathlib import Path
 import numpy as np
 
 from dataset_tools import schema
-from dataset_tools.columns import lerobot_info, read_columns
+from dataset_tools.columns import read_columns
+from dataset_tools.lerobot_info import read_lerobot_info
 from dataset_tools.lerobot_io import atomic_output_dir
 from dataset_tools.rain_carry import carry_merge, carry_subset
 from dataset_tools.rain_meta import RAIN_DIR
-from rrs.errors import ConfigError, DatasetError
+from rrs.core.errors import ConfigError, DatasetError
 
 _KEYS = (schema.ACTION, schema.STATE)
 
@@ -63,8 +64,8 @@ class ReattachSummary:
 
 def episode_fingerprints(root: Path) -> list[str]:
     """Per episode (in episode order), a hash of its length and its action and state values."""
-    info = lerobot_info(root)
-    keys = [k for k in _KEYS if k in info["features"]]
+    info = read_lerobot_info(root)
+    keys = [k for k in _KEYS if k in info.features]
     if not keys:
         raise DatasetError(f"{root}: neither action nor observation.state to match episodes by")
     cols = read_columns(root, ["episode_index", *keys], [])
@@ -135,7 +136,7 @@ def reattach(dataset: str | Path, sources: Sequence[str | Path], *, out: str | P
                     "reattach: with several sources the dataset must be their merge in the "
                     "order given (every episode of each, one source after the other)"
                 )
-            indexed = "subtask_index" in lerobot_info(dst)["features"]
+            indexed = "subtask_index" in read_lerobot_info(dst).features
             report = carry_merge(srcs, tmp, offsets, subtask_indexed=indexed)
     summary.files, summary.tables, summary.notes = report.files, report.tables, report.notes
     return summary

@@ -14,8 +14,8 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from rrs._optional import require
-from rrs.errors import DatasetError
+from rrs.core._optional import require
+from rrs.core.errors import DatasetError
 
 #: Raw ``sensor_msgs/Image`` encodings -> (channels, channel order giving RGB). ``8UC1`` and
 #: ``8UC3`` follow cv_bridge (mono and BGR).

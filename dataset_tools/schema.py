@@ -26,7 +26,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from rrs.errors import DatasetError
+from rrs.core.errors import DatasetError
 
 PREFIX = "label."
 EE_POSE = "label.ee_pose"

@@ -21,7 +21,6 @@ Example::
 
 from __future__ import annotations
 
-import json
 from collections.abc import Iterable, Iterator, Mapping, Sequence
 from pathlib import Path
 from typing import Any
@@ -30,23 +29,16 @@ import numpy as np
 from numpy.typing import NDArray
 
 from dataset_tools import schema
-from dataset_tools.rain_meta import RAIN_DIR
-from rrs._optional import require
-from rrs.errors import DatasetError
+from dataset_tools.lerobot_info import read_lerobot_info
+from dataset_tools.rain_meta import has_rain_meta, read_rain_meta
+from rrs.core._optional import require
+from rrs.core.errors import DatasetError
 
 
 def segmentation_views(features: Mapping[str, Any]) -> list[str]:
     """Views with a ``label.segmentation.<view>`` feature, in feature order."""
     p = schema.SEGMENTATION_PREFIX
     return [k[len(p) :] for k in features if k.startswith(p)]
-
-
-def _json(path: Path) -> dict[str, Any]:
-    try:
-        out: dict[str, Any] = json.loads(path.read_text())
-    except (OSError, json.JSONDecodeError) as exc:
-        raise DatasetError(f"{path}: cannot be read: {exc}") from exc
-    return out
 
 
 def map_shape(root: str | Path, name: str) -> tuple[int, int]:
@@ -58,16 +50,15 @@ def map_shape(root: str | Path, name: str) -> tuple[int, int]:
         DatasetError: The feature is missing, or no shape matches its stored size.
     """
     root = Path(root)
-    features = _json(root / "meta" / "info.json")["features"]
+    features = read_lerobot_info(root).features
     if name not in features:
         raise DatasetError(f"{root}: no feature {name}")
-    size = int(np.prod(features[name]["shape"]))
-    rain = root / RAIN_DIR / "info.json"
-    shape = _json(rain).get("shapes", {}).get(name) if rain.is_file() else None
+    size = features[name].size
+    shape = read_rain_meta(root).shapes.get(name) if has_rain_meta(root) else None
     if shape is None:
         view = name.split(".", 2)[-1]
         cam = features.get(f"{schema.IMAGE_PREFIX}{view}")
-        shape = list(cam["shape"][:2]) if cam else None
+        shape = list(cam.shape[:2]) if cam else None
     if shape is None or len(shape) != 2 or int(np.prod(shape)) != size:
         raise DatasetError(
             f"{root}: {name} holds {size} values per frame but its logical shape is "

@@ -30,8 +30,8 @@ import numpy as np
 from numpy.typing import NDArray
 
 from dataset_tools import schema
-from rrs._optional import require
-from rrs.errors import DatasetError
+from rrs.core._optional import require
+from rrs.core.errors import DatasetError
 
 Stats = dict[str, NDArray[Any]]
 

@@ -16,7 +16,7 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import NDArray
 
-from rrs.orientation import slerp_pairs
+from rrs.core.orientation import slerp_pairs
 
 NS = 1_000_000_000
 

@@ -12,8 +12,9 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any
 
-from dataset_tools.integrity import Problem
-from rrs._optional import require
+from dataset_tools.lerobot_info import LeRobotInfo
+from dataset_tools.problems import Problem
+from rrs.core._optional import require
 
 _FPS_TOL = 1e-3
 
@@ -73,13 +74,11 @@ def check_video(path: Path, rel: str, fps: float, frames: int) -> list[Problem]:
     return []
 
 
-def check_videos(root: Path, info: dict[str, Any], eps: list[dict[str, Any]]) -> list[Problem]:
+def check_videos(root: Path, info: LeRobotInfo, eps: list[dict[str, Any]]) -> list[Problem]:
     """Every video file of every camera (see the module docstring)."""
-    fps, out = float(info["fps"]), []
-    for key, ft in info["features"].items():
-        if ft.get("dtype") != "video":
-            continue
-        declared = (ft.get("info") or {}).get("video.fps")
+    fps, out = info.fps, []
+    for key in info.video_keys:
+        declared = info.features[key].info.get("video.fps")
         if declared is not None and abs(float(declared) - fps) > _FPS_TOL:
             out.append(
                 Problem(
@@ -88,7 +87,7 @@ def check_videos(root: Path, info: dict[str, Any], eps: list[dict[str, Any]]) ->
                 )
             )
         for (chunk, file), frames in sorted(_expected_frames(eps, key, fps).items()):
-            rel = info["video_path"].format(video_key=key, chunk_index=chunk, file_index=file)
+            rel = info.video_file(key, chunk, file)
             if frames > 0:
                 out += check_video(root / rel, rel, fps, frames)
     return out

@@ -24,18 +24,41 @@ from typing import Any
 
 from dataset_tools.worker_process import bind_to_parent
 from examples.demo_rig import ACTION_SPACES
-from rrs.errors import ConfigError, RainError, choice_error
+from rrs.core.errors import ConfigError, RainError, choice_error
 
 VARIANTS: tuple[str, ...] = ("plain", "linear", "rrs")
 
 
 @dataclass(frozen=True)
 class AblationConfig:
-    """Options of ``rrs ablate`` (see ``rrs ablate --help``).
+    """Options of ``rrs ablate``.
 
-    ``data`` is the directory of the demo, plain, linear and rrs datasets (default
-    ``out/data``); pointing several seeds' runs at one directory makes the seeds differ in
-    training only (the datasets are made once, by the first run, with its seed).
+    Attributes:
+        out: Work directory (datasets, runs, table).
+        episodes: Demo episodes (every perturbed copy counts).
+        resolution: Demo image size, pixels.
+        seed: Demo, augment and training seed.
+        stage1_steps: Training steps of stage 1 per variant.
+        stage2_steps: Training steps of stage 2 per variant.
+        variants: Which of no retargeting (``plain``), ``linear`` and ``rrs`` to run.
+        splits: Evaluation splits (names, ``all``, or split JSON files).
+        max_episodes: Only the first N episodes of each split.
+        open_loop: Also the open-loop errors.
+        resume: Skip steps whose output already exists in ``out``.
+        probe: Also the retarget probe.
+        closed_loop: Run the rollouts (off: open-loop and probe figures only).
+        data: Directory of the demo, plain, linear and rrs datasets (default ``out/data``);
+            share one between seeds' runs to vary the training seed only (the datasets are
+            made once, by the first run, with its seed).
+        groups_per_batch: Subtask groups of 4 frames per batch (None: the preset's, 2).
+        action_space: The demonstrations' actions: ``ee_delta`` (LIBERO's) or ``joint``
+            (joint-absolute targets, ``rrs demo-data --action-space``).
+        image_shift: Random shift of the training images, pixels (``rrs train
+            --image-shift``).
+        joint_noise: DART perturbation of the demonstrations, rad (``rrs demo-data
+            --joint-noise``).
+        noisy_copies: Perturbed copies per layout (``rrs demo-data --noisy-copies``).
+        cache_frames: Decoded-frame cache of each training (``rrs train --cache-frames``).
     """
 
     out: str

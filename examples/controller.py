@@ -31,9 +31,9 @@ from scipy.spatial.transform import Rotation
 from dataset_tools.rain_meta import ActionSpace
 from examples import scene
 from examples.sim import TabletopSim
-from rrs.errors import ConfigError
-from rrs.ik import IKConfig, solve_ik
-from rrs.robot import RobotModel
+from rrs.core.errors import ConfigError
+from rrs.core.ik import IKConfig, solve_ik
+from rrs.core.robot import RobotModel
 
 _IK = IKConfig(max_iterations=50, position_tolerance=2e-4, rotation_tolerance=2e-3)
 #: Largest distance between the commanded and the measured TCP position, m.

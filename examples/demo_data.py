@@ -36,7 +36,7 @@ from examples.demo_rig import ACTION_SPACES, RIGS, Rig, get_rig
 from examples.demonstrator import Episode
 from examples.perturbation import JointNoise
 from examples.sim import STATE_SPEC
-from rrs.errors import ConfigError, choice_error
+from rrs.core.errors import ConfigError, choice_error
 
 ROBOTS: tuple[str, ...] = tuple(RIGS)
 

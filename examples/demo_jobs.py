@@ -32,7 +32,7 @@ from examples.demo_rig import get_rig
 from examples.demonstrator import DemoStatus, Episode
 from examples.perturbation import JointNoise, OrnsteinUhlenbeck
 from examples.tasks import make_task
-from rrs.errors import RainError
+from rrs.core.errors import RainError
 
 
 @dataclass(frozen=True)

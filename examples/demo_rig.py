@@ -16,8 +16,8 @@ from typing import Any
 import numpy as np
 
 from dataset_tools.rain_meta import ActionSpace
-from rrs.errors import ConfigError, choice_error
-from rrs.robots import PRESETS, RobotSpec
+from rrs.core.errors import ConfigError, choice_error
+from rrs.core.robots import PRESETS, RobotSpec
 
 #: ``rrs demo-data --action-space`` choices (:meth:`Rig.action_space`): EE deltas (LIBERO's)
 #: or joint-absolute targets.

@@ -35,9 +35,9 @@ from examples.motions import JointMotion, MotionError, MotionPlanner, top_down
 from examples.perturbation import OrnsteinUhlenbeck
 from examples.sim import CAMERAS, CameraFrame, TabletopSim
 from examples.tasks import Layout, SubtaskSpec, Task
-from rrs.actions import ee_delta_actions
-from rrs.errors import ConfigError, RainError
-from rrs.robot import RobotModel
+from rrs.core.actions import ee_delta_actions
+from rrs.core.errors import ConfigError, RainError
+from rrs.core.robot import RobotModel
 
 LIFT_HEIGHT = 0.16  # m, TCP height for transfers
 GRASP_Z_MAX = 0.025  # m, highest TCP height of a grasp (lower for flat objects)

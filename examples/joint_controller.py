@@ -18,7 +18,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from dataset_tools.rain_meta import ActionSpace
-from rrs.errors import ConfigError
+from rrs.core.errors import ConfigError
 
 
 @dataclass(frozen=True)
@@ -51,7 +51,7 @@ class JointPositionController:
             caller restored.
         space: The dataset's action space (``kind == "joint_absolute"``).
         unit: Radians per action unit of the arm joints (1.0 or ``np.pi / 180``).
-        robot: Optional kinematics (:class:`rrs.robot.RobotModel`) to report TCP errors.
+        robot: Optional kinematics (:class:`rrs.core.robot.RobotModel`) to report TCP errors.
     """
 
     def __init__(self, sim: Any, space: ActionSpace, *, unit: float = 1.0,
@@ -102,7 +102,7 @@ class JointPositionController:
         Raises:
             ConfigError: No kinematics were given.
         """
-        from rrs.ik import solve_ik
+        from rrs.core.ik import solve_ik
 
         if self.robot is None:
             raise ConfigError("JointPositionController.lift needs the robot's kinematics")

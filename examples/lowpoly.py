@@ -14,7 +14,7 @@ from pathlib import Path
 import numpy as np
 from numpy.typing import NDArray
 
-from rrs.errors import DatasetError
+from rrs.core.errors import DatasetError
 
 
 def read_stl(path: Path) -> NDArray[np.float32]:

@@ -13,11 +13,11 @@ import numpy as np
 from numpy.typing import NDArray
 from scipy.spatial.transform import Rotation
 
-from rrs.errors import RainError
-from rrs.ik import IKConfig, solve_ik_path
-from rrs.orientation import angle_between, slerp
-from rrs.robot import RobotModel
-from rrs.timing import JointLimitsVA, time_joint_path
+from rrs.core.errors import RainError
+from rrs.core.ik import IKConfig, solve_ik_path
+from rrs.core.orientation import angle_between, slerp
+from rrs.core.robot import RobotModel
+from rrs.core.timing import JointLimitsVA, time_joint_path
 
 #: Top-down grasp orientation at yaw 0: the hand's z axis points down, fingers close along y.
 TOP_DOWN = Rotation.from_euler("x", np.pi)

@@ -25,7 +25,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-from rrs.errors import ConfigError
+from rrs.core.errors import ConfigError
 
 
 @dataclass(frozen=True)

@@ -37,7 +37,7 @@ from examples.demonstrator import Demonstrator
 from examples.motions import MotionError
 from examples.replay_scene import open_scene
 from examples.tasks import SubtaskSpec
-from rrs.errors import DatasetError, RainError
+from rrs.core.errors import DatasetError, RainError
 from validators.label_sets import LabelSetRef, label_sets
 from validators.loading import DatasetView, load_view
 from validators.validate import replay_sample
@@ -108,7 +108,7 @@ def realism(root: str | Path, n: int, *, seed: int = 0) -> list[RealismSample]:
     if not view.has_rrs or view.report is None:
         raise DatasetError(f"{root}: no label sets (label.rrs.*) or candidate report: "
                            "pass the output of rrs augment")  # fmt: skip
-    if schema.SIM_STATE not in view.info["features"]:
+    if schema.SIM_STATE not in view.info.features:
         raise DatasetError(f"{root}: no {schema.SIM_STATE}: --realism restores the simulator "
                            "state of each label set's frame (a simulator dataset)")  # fmt: skip
     states = read_columns(view.root, [schema.SIM_STATE], [])[schema.SIM_STATE]

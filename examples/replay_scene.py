@@ -19,9 +19,9 @@ from dataset_tools.rain_meta import RAIN_DIR, ActionSpace, read_rain_meta
 from examples.controller import EEDeltaController, StepReport
 from examples.joint_controller import JointPositionController, JointStepReport
 from examples.sim import TabletopSim
-from rrs.errors import DatasetError
-from rrs.robot import RobotModel
-from rrs.robots import RobotSpec
+from rrs.core.errors import DatasetError
+from rrs.core.robot import RobotModel
+from rrs.core.robots import spec_from_dict
 from validators.replay import LIFT_STEP, LIFT_STEPS, lift_actions
 
 
@@ -97,7 +97,7 @@ def open_scene(root: Path, space: ActionSpace) -> SceneReplay:
     if not xml.is_file():
         raise DatasetError(f"{root}: no {RAIN_DIR}/scene.xml; physics replay needs the scene")
     entry = read_rain_meta(root).robot
-    spec = RobotSpec.from_dict(entry) if entry else None
+    spec = spec_from_dict(entry) if entry else None
     model = mujoco.MjModel.from_xml_path(str(xml))
     if spec is not None and spec.name == "so101":
         from examples.so101_sim import So101Sim

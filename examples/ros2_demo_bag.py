@@ -34,8 +34,8 @@ from examples import scene
 from examples.demonstrator import Demonstrator, DemoStatus, Episode
 from examples.sim import CAMERAS, TabletopSim
 from examples.tasks import make_task, sample_layout
-from rrs._optional import require
-from rrs.errors import RainError
+from rrs.core._optional import require
+from rrs.core.errors import RainError
 
 START_NS = 1_750_000_000 * 10**9
 JOINT_RATE_HZ = 100

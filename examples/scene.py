@@ -26,8 +26,8 @@ from pathlib import Path
 import mujoco
 import numpy as np
 
-from rrs.errors import ConfigError
-from rrs.robot import panda_urdf_path
+from rrs.core.errors import ConfigError
+from rrs.core.robot import panda_urdf_path
 
 ARM_JOINTS: tuple[str, ...] = tuple(f"panda_joint{i}" for i in range(1, 8))
 FINGER_JOINTS: tuple[str, ...] = ("panda_finger_joint1", "panda_finger_joint2")

@@ -17,7 +17,7 @@ from scipy.spatial.transform import Rotation
 
 from examples import scene
 from examples.tasks import Layout
-from rrs.errors import RainError, choice_error
+from rrs.core.errors import RainError, choice_error
 
 #: The state a dataset frame stores (``label.sim_state``), as ``mj_getState`` returns it:
 #: physics plus controls, mocap bodies (the plates) and warm start, so restoring it

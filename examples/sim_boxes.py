@@ -8,16 +8,16 @@ the file a user of a real recording would write by hand.
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
 from dataset_tools.columns import read_columns
+from dataset_tools.lerobot_info import read_lerobot_info
 from dataset_tools.rain_meta import RAIN_DIR, read_rain_meta
 from examples.scene import INSTANCE_IDS
-from rrs.errors import DatasetError
+from rrs.core.errors import DatasetError
 
 #: What a user boxes: the graspable objects and the place regions.
 ITEMS = ("red_cube", "green_cylinder", "blue_block", "left_plate", "right_plate", "drawer")
@@ -32,13 +32,12 @@ def first_frame_boxes(root: str | Path, *, min_pixels: int = 6) -> list[dict[str
     import mujoco
 
     root = Path(root)
-    info = json.loads((root / "meta" / "info.json").read_text())
-    feats = info["features"]
+    feats = read_lerobot_info(root).features
     if "label.sim_state" not in feats or not (root / RAIN_DIR / "scene.xml").is_file():
         raise DatasetError(f"{root}: box seeds from the simulator need label.sim_state and "
                            f"{RAIN_DIR}/scene.xml")  # fmt: skip
     views = [k.split(".", 2)[2] for k in feats if k.startswith("observation.images.")]
-    size = int(feats[f"observation.images.{views[0]}"]["shape"][0])
+    size = feats[f"observation.images.{views[0]}"].shape[0]
     cols = read_columns(root, ["label.sim_state", "episode_index", "frame_index"], [])
     model = mujoco.MjModel.from_xml_path(str(root / RAIN_DIR / "scene.xml"))
     from examples.sim import TabletopSim

@@ -24,7 +24,7 @@ from examples.demonstrator import DemoStatus, Episode, Frame, SubtaskRecord
 from examples.motions import JointMotion, MotionError, MotionPlanner, top_down
 from examples.so101_sim import CAMERAS, So101Sim
 from examples.tasks import Layout, Task
-from rrs.robot import RobotModel
+from rrs.core.robot import RobotModel
 
 LIFT_HEIGHT = 0.075  # m, TCP height for transfers
 GRIP_RAMP_S, GRIP_HOLD_S = 0.4, 0.4  # s: leader trigger travel, then a hold

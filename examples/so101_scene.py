@@ -26,7 +26,7 @@ import numpy as np
 
 from examples.lowpoly import cluster, read_stl
 from examples.scene import INSTANCE_IDS, ObjectSpec, _look_at
-from rrs.robots import PRESETS
+from rrs.core.robots import PRESETS
 
 SPEC = PRESETS["so101"]
 ARM_JOINTS: tuple[str, ...] = SPEC.arm_joints
@@ -64,7 +64,7 @@ GRIP_KP, GRIP_KV, GRIP_TORQUE = 4.0, 0.2, 0.4
 
 def object_spec(name: str) -> ObjectSpec:
     """The SO-101 scene's object called ``name``."""
-    from rrs.errors import ConfigError
+    from rrs.core.errors import ConfigError
 
     for obj in OBJECTS:
         if obj.name == name:

@@ -18,7 +18,7 @@ from scipy.spatial.transform import Rotation
 from examples import so101_scene as so
 from examples.sim import TabletopSim
 from examples.tasks import Layout
-from rrs.errors import choice_error
+from rrs.core.errors import choice_error
 
 CAMERAS: tuple[str, ...] = ("front", "wrist")
 JAW_BODIES = frozenset({so.FIXED_JAW_BODY, so.MOVING_JAW_BODY})

@@ -12,7 +12,7 @@ import numpy as np
 
 from examples import so101_scene as so
 from examples.tasks import Layout
-from rrs.errors import RainError
+from rrs.core.errors import RainError
 
 FAMILIES: tuple[str, ...] = ("place_one", "place_two")
 RADIUS = (0.14, 0.24)  # m from the base axis

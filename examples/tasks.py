@@ -10,24 +10,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from dataset_tools.subtask_spec import SubtaskSpec
 from examples import scene
-from rrs.errors import RainError, choice_error
-
-
-@dataclass(frozen=True)
-class SubtaskSpec:
-    """One step of a task.
-
-    Attributes:
-        action_type: ``"grasp"``, ``"release"`` or ``"close"``.
-        target: What the interaction is directed at: the object to grasp, the place region
-            (a plate or ``"drawer"``) to release on or in, the articulated object to close.
-        obj: The object grasped or carried ("" for close).
-    """
-
-    action_type: str
-    target: str
-    obj: str = ""
+from rrs.core.errors import RainError, choice_error
 
 
 @dataclass(frozen=True)

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from rrs.errors import ConfigError
+from rrs.core.errors import ConfigError
 
 
 def check_positive(name: str, value: float) -> None:

@@ -14,7 +14,7 @@ import torch
 import torch.nn.functional as F
 from torch import Tensor
 
-from rrs.errors import ConfigError
+from rrs.core.errors import ConfigError
 
 
 def random_shift(

@@ -9,7 +9,6 @@ A training checkpoint ``<output>/checkpoints/step_<N>/`` adds ``training_state.p
 from __future__ import annotations
 
 import json
-import os
 import shutil
 from pathlib import Path
 from typing import Any
@@ -17,10 +16,11 @@ from typing import Any
 import torch
 from safetensors.torch import load_file, save_file
 
+from dataset_tools.output_paths import atomic_output_file, atomic_write_text, replace_dir
 from rain_model.configuration_rain import RainConfig
 from rain_model.encoders import load_dinov2
 from rain_model.modeling_rain import RainModel
-from rrs.errors import DatasetError
+from rrs.core.errors import DatasetError
 
 WEIGHTS, CONFIG, ENCODER_CONFIG, STATE = (
     "model.safetensors",
@@ -31,9 +31,7 @@ WEIGHTS, CONFIG, ENCODER_CONFIG, STATE = (
 
 
 def _write_json(path: Path, data: Any) -> None:
-    tmp = path.with_name(path.name + ".tmp")
-    tmp.write_text(json.dumps(data, indent=2, sort_keys=True) + "\n")
-    os.replace(tmp, path)
+    atomic_write_text(path, json.dumps(data, indent=2, sort_keys=True) + "\n")
 
 
 def save_pretrained(model: RainModel, config: RainConfig, directory: str | Path) -> Path:
@@ -41,8 +39,8 @@ def save_pretrained(model: RainModel, config: RainConfig, directory: str | Path)
     d = Path(directory)
     d.mkdir(parents=True, exist_ok=True)
     state = {k: v.detach().cpu().contiguous() for k, v in model.state_dict().items()}
-    save_file(state, str(d / (WEIGHTS + ".tmp")))
-    os.replace(d / (WEIGHTS + ".tmp"), d / WEIGHTS)
+    with atomic_output_file(d / WEIGHTS) as tmp:
+        save_file(state, str(tmp))
     _write_json(d / CONFIG, config.to_dict())
     _write_json(d / ENCODER_CONFIG, model.encoder.model.config.to_dict())
     return d
@@ -85,8 +83,7 @@ def save_checkpoint(
     shutil.rmtree(tmp, ignore_errors=True)
     save_pretrained(model, config, tmp)
     torch.save(training_state, tmp / STATE)
-    shutil.rmtree(final, ignore_errors=True)
-    os.replace(tmp, final)
+    replace_dir(tmp, final)
     for old in list_checkpoints(output_dir)[:-keep_last]:
         shutil.rmtree(old)
     return final

@@ -16,7 +16,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from rrs.errors import choice_error
+from rrs.core.errors import choice_error
 
 COMPLETION_FILTERS = ("none", "median3", "mean3")
 

@@ -16,7 +16,7 @@ from typing import Any
 from dataset_tools.rain_meta import ActionSpace
 from rain_model._validate import check_positive, check_probability, check_range
 from rain_model.completion_filter import COMPLETION_FILTERS
-from rrs.errors import ConfigError, choice_error
+from rrs.core.errors import ConfigError, choice_error
 
 ACTION_EMBEDDINGS = ("learned", "clip")
 TIME_CONDITIONINGS = ("adaln_zero", "adaln_single")

@@ -25,8 +25,8 @@ from dataset_tools.rain_meta import RainMeta, read_rain_meta
 from dataset_tools.segmentation import id_maps, map_shape, segmentation_views
 from rain_model.data_stats import dataset_norm_stats
 from rain_model.normalize import NormStats
-from rrs._optional import require
-from rrs.errors import DatasetError
+from rrs.core._optional import require
+from rrs.core.errors import DatasetError
 
 IMAGE_PREFIX = "observation.images."
 SEG_PREFIX = "label.segmentation."

@@ -7,7 +7,7 @@ from typing import Any
 import numpy as np
 
 from rain_model.normalize import NormStats
-from rrs.errors import DatasetError
+from rrs.core.errors import DatasetError
 
 
 def _column(lerobot: Any, key: str) -> np.ndarray:

@@ -17,8 +17,8 @@ import torch.nn.functional as F
 from torch import Tensor, nn
 
 from rain_model.configuration_rain import EncoderConfig
-from rrs._optional import require
-from rrs.errors import ConfigError
+from rrs.core._optional import require
+from rrs.core.errors import ConfigError
 
 _IMAGENET_MEAN = (0.485, 0.456, 0.406)
 _IMAGENET_STD = (0.229, 0.224, 0.225)

@@ -26,7 +26,7 @@ from rain_model.plan_dit import PlanDiT
 from rain_model.progress_head import ActionTypeEmbedding, Progress, ProgressHead
 from rain_model.target_geometry import TargetGeometry
 from rain_model.tce import TCE, masks_to_grid
-from rrs.errors import ConfigError
+from rrs.core.errors import ConfigError
 
 
 @dataclass(frozen=True)

@@ -21,7 +21,7 @@ from torch import Tensor, nn
 
 from rain_model.configuration_rain import TIME_CONDITIONINGS
 from rain_model.layers import KV, Attention, FeedForward, FlowTimeEmbedding, modulate
-from rrs.errors import choice_error
+from rrs.core.errors import choice_error
 
 NUM_CONDITION_TOKENS = 2  # e_c, e_q
 

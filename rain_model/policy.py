@@ -24,7 +24,7 @@ from rain_model.checkpoint import load_pretrained
 from rain_model.configuration_rain import PRIVILEGED_TARGET, RainConfig
 from rain_model.data import IMAGE_PREFIX
 from rain_model.modeling_rain import RainModel
-from rrs.errors import ConfigError, choice_error
+from rrs.core.errors import ConfigError, choice_error
 
 
 @dataclass(frozen=True)

@@ -17,7 +17,7 @@ from rain_model.configuration_rain import (
     RainConfig,
     TrainConfig,
 )
-from rrs.errors import choice_error
+from rrs.core.errors import choice_error
 
 _PRESETS: dict[str, RainConfig] = {
     "rain-s": RainConfig(

@@ -7,7 +7,7 @@ from dataclasses import dataclass
 import torch
 from torch import Tensor, nn
 
-from rrs.errors import ConfigError
+from rrs.core.errors import ConfigError
 
 
 class ActionTypeEmbedding(nn.Module):

@@ -28,9 +28,18 @@ class TrainRequest:
             tokens beside TCE; False: the paper's TCE alone), or None to keep it.
         privileged_target: Give the model the true interaction point (the diagnostic
             ladder's upper bound; not deployable).
-        stage1_steps, stage2_steps, groups_per_batch, frames_per_group, lr, rrs_probability,
-            num_workers, seed, image_shift, cache_frames: Overrides of the training
-                section.
+        stage1_steps: Steps of stage 1 (everything but the Progress Head).
+        stage2_steps: Steps of stage 2 (the Progress Head on the frozen trunk).
+        groups_per_batch: Subtask groups per batch (each ``frames_per_group`` frames).
+        frames_per_group: Frames drawn per subtask group (the consistency loss compares them).
+        lr: Peak learning rate of AdamW.
+        rrs_probability: Probability of training on a retarget label set when a frame has one.
+        num_workers: Data-loading processes.
+        seed: Training seed.
+        image_shift: Shift each view and its mask by up to this many pixels of the encoder's
+            input during training (DrQ's random shift; 0: none).
+        cache_frames: Decoded frames each data process keeps in memory (give at least the
+            dataset's frames, or every batch decodes video again).
         device: ``cpu``, ``cuda`` or ``None`` (CUDA when available).
         resume: Continue the run in ``output_dir``.
         overwrite: Replace a non-empty ``output_dir``.

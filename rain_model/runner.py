@@ -24,18 +24,11 @@ from typing import Any, Protocol
 import numpy as np
 
 from dataset_tools.rain_meta import RainMeta
+from dataset_tools.subtask_spec import SubtaskSpec
 from rain_model.completion_filter import filtered
 from rain_model.configuration_rain import PRIVILEGED_TARGET, DeployConfig
 from rain_model.policy import PolicyOutput
-from rrs.errors import ConfigError
-
-
-@dataclass(frozen=True)
-class SubtaskSpec:
-    """One registry entry: what to do and to which target."""
-
-    action_type: str
-    target: str
+from rrs.core.errors import ConfigError
 
 
 def registry_from_meta(meta: RainMeta, episode: int) -> list[SubtaskSpec]:

@@ -13,7 +13,7 @@ from collections.abc import Iterator, Sequence
 
 import numpy as np
 
-from rrs.errors import DatasetError
+from rrs.core.errors import DatasetError
 
 
 class GroupBatchSampler:

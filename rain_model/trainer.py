@@ -32,7 +32,7 @@ from rain_model.distributed import DistContext, setup
 from rain_model.modeling_rain import RainModel
 from rain_model.presets import get_preset
 from rain_model.train_stage import run_stage
-from rrs.errors import ConfigError
+from rrs.core.errors import ConfigError
 
 
 @dataclass(frozen=True)

@@ -1,9 +1,9 @@
 """The joint checks (:mod:`validators.joint_trajectory`) on every label set of a dataset.
 
 For a joint-absolute dataset the arm's kinematics come from the ``robot`` entry of
-``meta/rain`` (URDF, EE frame, arm joints, units; :class:`rrs.robots.RobotSpec`), its
+``meta/rain`` (URDF, EE frame, arm joints, units; :class:`rrs.core.robots.RobotSpec`), its
 joints are found in ``observation.state`` and ``action`` by name
-(:func:`rrs.joint_names.match_joints`), and the limits from the URDF and the joint limits
+(:func:`rrs.core.joint_names.match_joints`), and the limits from the URDF and the joint limits
 ``rrs augment`` recorded. Everything is converted to URDF radians before checking.
 """
 
@@ -27,21 +27,18 @@ from validators.report import CheckResult, tally_per_check
 
 
 def _names(view: DatasetView, key: str) -> list[str] | None:
-    names = view.info["features"][key].get("names")
-    if isinstance(names, dict):
-        names = next(iter(names.values()), None)
-    return [str(n) for n in names] if names else None
+    return list(view.info.features[key].names) or None
 
 
 class JointReader:
     """The robot of a joint-absolute dataset, as the checks read it."""
 
     def __init__(self, view: DatasetView) -> None:
-        from rrs.joint_names import match_joints
-        from rrs.robot import RobotModel
-        from rrs.robots import RobotSpec
+        from rrs.core.joint_names import match_joints
+        from rrs.core.robot import RobotModel
+        from rrs.core.robots import spec_from_dict
 
-        self.spec = RobotSpec.from_dict(view.meta.robot)
+        self.spec = spec_from_dict(view.meta.robot)
         self.model = RobotModel.from_spec(self.spec)
         self.state = match_joints(self.spec, _names(view, schema.STATE), feature=schema.STATE)
         self.action = match_joints(self.spec, _names(view, schema.ACTION), feature=schema.ACTION)
@@ -64,7 +61,7 @@ def joint_tolerances(view: DatasetView, reader: JointReader) -> JointTolerances:
         upper=np.asarray(lim.upper, float),
         velocity=np.asarray(rec.get("velocity", lim.velocity), float),
         acceleration=np.asarray(rec.get("acceleration", lim.acceleration), float),
-        fps=float(view.info["fps"]),
+        fps=view.info.fps,
         joint_gap=float(rec.get("joint_gap", 1e-4)),
         ik_residual=float(rec.get("ik_residual", 5e-3)),
         reach=float(rec.get("reach", 1e-3)),

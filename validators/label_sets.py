@@ -65,7 +65,7 @@ class LabelSetRef:
 def label_sets(view: DatasetView) -> Iterator[LabelSetRef]:
     """The accepted label sets of the report, in report order."""
     rep = view.report or {}
-    a_dim = int(view.info["features"][schema.ACTION]["shape"][0])
+    a_dim = view.info.features[schema.ACTION].shape[0]
     for i, ok in enumerate(rep.get("accepted", [])):
         if not ok:
             continue
@@ -162,11 +162,8 @@ def gripper_column(view: DatasetView) -> int:
     """The gripper's column in ``action``: last for EE-delta, by name for joint-absolute."""
     if view.meta.action_space.kind != "joint_absolute":
         return -1
-    names = view.info["features"][schema.ACTION].get("names")
-    if isinstance(names, dict):
-        names = next(iter(names.values()), None)
+    names = list(view.info.features[schema.ACTION].names)
     want = str(view.meta.robot.get("gripper_feature", ""))
-    names = [str(n) for n in names or []]
     return names.index(want) if want in names else -1
 
 

@@ -18,7 +18,8 @@ from numpy.typing import NDArray
 
 from dataset_tools import schema
 from dataset_tools.candidate_report import REPORT_FILE, SUMMARY_FILE, read_report
-from dataset_tools.columns import lerobot_info, read_columns
+from dataset_tools.columns import read_columns
+from dataset_tools.lerobot_info import LeRobotInfo, read_lerobot_info
 from dataset_tools.rain_meta import RAIN_DIR, RainMeta, Subtask, read_rain_meta
 from dataset_tools.segmentation import read_segmentation, segmentation_views
 
@@ -40,7 +41,7 @@ class DatasetView:
     """
 
     root: Path
-    info: dict[str, Any]
+    info: LeRobotInfo
     meta: RainMeta
     columns: dict[str, NDArray[Any]]
     segmentation: dict[str, NDArray[np.uint8]]
@@ -51,7 +52,7 @@ class DatasetView:
     @property
     def has_rrs(self) -> bool:
         """Whether the dataset carries retarget label sets."""
-        return any(k.startswith(schema.RRS_PREFIX) for k in self.info["features"])
+        return any(k.startswith(schema.RRS_PREFIX) for k in self.info.features)
 
     def subtask(self, episode: int, index: int) -> Subtask | None:
         """Row ``index`` of an episode's subtask table."""
@@ -63,12 +64,12 @@ class DatasetView:
         return slice(a, b)
 
 
-def _numeric_keys(info: dict[str, Any]) -> list[str]:
+def _numeric_keys(info: LeRobotInfo) -> list[str]:
     keep = {"episode_index", "frame_index", schema.ACTION, schema.STATE}
     return [
         k
-        for k, f in info["features"].items()
-        if f["dtype"] not in ("video", "image", "string")
+        for k, f in info.features.items()
+        if f.dtype not in ("video", "image", "string")
         and (k in keep or k.startswith(schema.PREFIX))
         and k != schema.SIM_STATE
         and not schema.is_id_map(k)
@@ -76,9 +77,9 @@ def _numeric_keys(info: dict[str, Any]) -> list[str]:
 
 
 def load_view(root: str | Path) -> DatasetView:
-    """Read a dataset for validation (raises :class:`~rrs.errors.DatasetError` naming files)."""
+    """Read a dataset for validation (raises :class:`~rrs.core.errors.DatasetError`)."""
     root = Path(root)
-    info, meta = lerobot_info(root), read_rain_meta(root)
+    info, meta = read_lerobot_info(root), read_rain_meta(root)
     cols = read_columns(root, _numeric_keys(info), [])
     for name, shape in meta.shapes.items():
         if name in cols and not schema.is_id_map(name):
@@ -88,7 +89,7 @@ def load_view(root: str | Path) -> DatasetView:
                 continue  # the schema check reports the mismatch
             scalar = list(shape) == [1] and not name.startswith(schema.RRS_PREFIX)
             cols[name] = arr.reshape(-1) if scalar else arr.reshape(len(arr), *shape)
-    seg = {v: read_segmentation(root, v) for v in segmentation_views(info["features"])}
+    seg = {v: read_segmentation(root, v) for v in segmentation_views(info.features)}
     ep = cols["episode_index"].reshape(-1)
     starts = np.flatnonzero(np.r_[True, ep[1:] != ep[:-1]])
     stops = np.r_[starts[1:], len(ep)]

@@ -24,7 +24,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from dataset_tools.rain_meta import ActionSpace
-from rrs.errors import DatasetError
+from rrs.core.errors import DatasetError
 
 LIFT_STEPS = 12
 LIFT_STEP = 0.005  # m per frame: 6 cm in 0.6 s at 20 Hz

@@ -20,7 +20,7 @@ import numpy as np
 
 from dataset_tools import schema
 from dataset_tools.lerobot_io import open_dataset
-from rrs.errors import RainError
+from rrs.core.errors import RainError
 from validators.loading import DatasetView
 from validators.report import CheckResult, CheckStatus, tally
 
@@ -28,13 +28,13 @@ from validators.report import CheckResult, CheckStatus, tally
 def is_annotated(view: DatasetView) -> bool:
     """Whether the dataset carries any per-frame label of ``rrs annotate`` (else: a source)."""
     names = {f.name for f in schema.frame_label_features(1)}
-    return any(k in names for k in view.info["features"])
+    return any(k in names for k in view.info.features)
 
 
 def _expected(view: DatasetView) -> list[schema.LabelFeature]:
     if not is_annotated(view):  # a source (demo, import, recording): nothing to expect yet
         return []
-    a = int(view.info["features"][schema.ACTION]["shape"][0])
+    a = view.info.features[schema.ACTION].shape[0]
     p = view.meta.label_params
     h, n = int(p.get("H", schema.CHUNK_SIZE)), int(p.get("N", schema.PLAN_POINTS))
     feats = list(schema.frame_label_features(a, chunk=h, plan=n))
@@ -45,17 +45,17 @@ def _expected(view: DatasetView) -> list[schema.LabelFeature]:
 
 def check_features(view: DatasetView) -> CheckResult:
     """Every contract feature exists with its dtype and flattened size."""
-    have = view.info["features"]
+    have = view.info.features
     bad = []
     for f in _expected(view):
         got = have.get(f.name)
         if got is None:
             bad.append(f"{f.name} missing")
-        elif got["dtype"] != f.dtype or int(np.prod(got["shape"])) != f.size:
-            bad.append(f"{f.name}: {got['dtype']} {got['shape']}, expected {f.dtype} ({f.size},)")
+        elif got.dtype != f.dtype or got.size != f.size:
+            bad.append(f"{f.name}: {got.dtype} {list(got.shape)}, expected {f.dtype} ({f.size},)")
     for k, got in have.items():
-        if schema.is_id_map(k) and got["dtype"] not in ("uint8", "uint16"):
-            bad.append(f"{k}: {got['dtype']}, expected a flat uint8/uint16 id map (not an image)")
+        if schema.is_id_map(k) and got.dtype not in ("uint8", "uint16"):
+            bad.append(f"{k}: {got.dtype}, expected a flat uint8/uint16 id map (not an image)")
     views = [k for k in have if k.startswith(schema.IMAGE_PREFIX)]
     if not views:
         bad.append("no camera observation.images.<view>")
@@ -65,21 +65,21 @@ def check_features(view: DatasetView) -> CheckResult:
 def check_meta_rain(view: DatasetView) -> CheckResult:
     """Logical shapes, label parameters and the report in ``meta/rain``."""
     bad = []
-    for k, f in view.info["features"].items():
+    for k, f in view.info.features.items():
         if not k.startswith(schema.PREFIX) or k == schema.SIM_STATE:
             continue
         shape = view.meta.shapes.get(k)
         if shape is None:
             bad.append(f"no logical shape for {k}")
-        elif int(np.prod(shape)) != int(np.prod(f["shape"])):
-            bad.append(f"{k}: logical {shape} != stored {f['shape']}")
+        elif int(np.prod(shape)) != f.size:
+            bad.append(f"{k}: logical {shape} != stored {list(f.shape)}")
     need = (["H", "N", "alpha"] if is_annotated(view) else []) + (["K"] if view.has_rrs else [])
     bad += [f"label_params.{k} missing" for k in need if k not in view.meta.label_params]
     if view.has_rrs and (view.report is None or view.report_doc is None):
         bad.append("label.rrs.* present but the candidate report is missing from meta/rain")
     if not view.meta.action_types:
         bad.append("empty action-type vocabulary")
-    return tally("schema.meta_rain", bad, len(view.info["features"]), what="entries")
+    return tally("schema.meta_rain", bad, len(view.info.features), what="entries")
 
 
 def check_subtasks(view: DatasetView) -> CheckResult:
@@ -113,11 +113,11 @@ def check_stats(view: DatasetView) -> CheckResult:
     """``meta/stats.json`` covers every label feature."""
     path = view.root / "meta" / "stats.json"
     stats = json.loads(path.read_text()) if path.is_file() else {}
-    names = [k for k in view.info["features"] if k.startswith(schema.PREFIX)]
+    names = [k for k in view.info.features if k.startswith(schema.PREFIX)]
     bad = [f"{k} has no statistics" for k in names if k not in stats]
     for k in names:
         size = {"uint8": schema.SEGMENTATION_IDS, "uint16": schema.OBJECT_MASK_BITS}
-        want = size.get(view.info["features"][k]["dtype"]) if schema.is_id_map(k) else None
+        want = size.get(view.info.features[k].dtype) if schema.is_id_map(k) else None
         got = len(stats.get(k, {}).get("mean", [])) if want else want
         if want and got != want:
             bad.append(f"{k}: {got} statistics per key, expected {want} per-id coverages")

@@ -30,7 +30,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-from rrs.actions import ActionSpaceLike, integrate_ee_delta
+from rrs.core.actions import ActionSpaceLike, integrate_ee_delta
 
 
 @dataclass(frozen=True)

@@ -20,7 +20,7 @@ from dataset_tools import schema
 from dataset_tools.columns import read_columns
 from dataset_tools.engine import Engine, run_ordered
 from dataset_tools.rain_meta import ActionSpace
-from rrs.errors import ConfigError
+from rrs.core.errors import ConfigError
 from validators.input_checks import check_inputs
 from validators.label_sets import (
     LabelSetRef,
@@ -178,7 +178,7 @@ def _replay_check(
     cfg: ValidateConfig,
     report: ValidationReport,
 ) -> CheckResult:
-    if schema.SIM_STATE not in view.info["features"]:
+    if schema.SIM_STATE not in view.info.features:
         return CheckResult(
             "replay.success", CheckStatus.SKIP, "no label.sim_state: not a simulation dataset"
         )

@@ -23,7 +23,7 @@ from examples.evaluation.splits import SPLIT_DIR, SPLIT_NAMES, EpisodeSpec, Spli
 from examples.evaluation.success import Outcome, judge
 from examples.sim import TabletopSim
 from examples.tasks import Task
-from rrs.errors import RainError
+from rrs.core.errors import RainError
 
 BASE_SEED = 8_000
 EPISODES_PER_SPLIT = 6

@@ -75,12 +75,11 @@ class SplitResult:
 def run_episode(policy: RainPolicy, env: SimEnv, episode: EpisodeSpec, *,
                 settle_steps: int = 10) -> EpisodeResult:  # fmt: skip
     """Roll ``policy`` out on one episode in ``env``."""
-    from rain_model.runner import RunStatus, SubtaskRunner, SubtaskSpec
+    from rain_model.runner import RunStatus, SubtaskRunner
 
     env.reset(episode)
     policy.generator.manual_seed(episode.seed)
-    registry = [SubtaskSpec(s.action_type, s.target) for s in episode.registry]
-    runner = SubtaskRunner(policy, registry, deploy=policy.config.deploy)
+    runner = SubtaskRunner(policy, list(episode.registry), deploy=policy.config.deploy)
     completed = 0
     try:
         result = runner.run(env, max_env_steps=episode.max_env_steps)

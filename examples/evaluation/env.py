@@ -27,9 +27,9 @@ from examples.evaluation.success import Outcome, judge
 from examples.evaluation.targets import interaction_point
 from examples.joint_controller import JointPositionController
 from examples.sim import CAMERAS, TabletopSim
-from rrs.errors import ConfigError, choice_error
-from rrs.ik import solve_ik
-from rrs.robot import RobotModel
+from rrs.core.errors import ConfigError, choice_error
+from rrs.core.ik import solve_ik
+from rrs.core.robot import RobotModel
 
 IMAGE_PREFIX = "observation.images."
 

@@ -27,7 +27,7 @@ from examples.demonstrator import Demonstrator, DemoStatus, Episode
 from examples.evaluation.splits import EpisodeSpec, Split
 from examples.sim import CAMERAS, TabletopSim
 from rain_model.configuration_rain import PRIVILEGED_TARGET
-from rrs.errors import ConfigError, RainError
+from rrs.core.errors import ConfigError, RainError
 
 if TYPE_CHECKING:
     from rain_model.policy import RainPolicy

@@ -20,7 +20,7 @@ from numpy.typing import NDArray
 from annotators.progress import completion
 from rain_model.configuration_rain import DeployConfig
 from rain_model.policy import PolicyOutput
-from rrs.errors import ConfigError
+from rrs.core.errors import ConfigError
 
 
 class OraclePolicy:

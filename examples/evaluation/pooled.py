@@ -19,7 +19,7 @@ from pathlib import Path
 from typing import Any
 
 from examples.ablation import VARIANTS
-from rrs.errors import DatasetError
+from rrs.core.errors import DatasetError
 
 PROBE_FIELDS = ("new_error_m", "orig_error_m", "closer_fraction", "completion")
 ALL = "all"

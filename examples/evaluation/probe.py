@@ -33,7 +33,7 @@ from examples.evaluation.splits import Split
 from examples.evaluation.targets import interaction_point
 from examples.sim import CAMERAS, TabletopSim
 from rain_model.configuration_rain import PRIVILEGED_TARGET
-from rrs.errors import ConfigError
+from rrs.core.errors import ConfigError
 
 if TYPE_CHECKING:
     from rain_model.policy import RainPolicy

@@ -16,7 +16,7 @@ from pathlib import Path
 from typing import Any
 
 from examples.tasks import Layout, SubtaskSpec, Task
-from rrs.errors import ConfigError, DatasetError, choice_error
+from rrs.core.errors import ConfigError, DatasetError, choice_error
 
 SCHEMA_VERSION = 1
 SPLIT_NAMES: tuple[str, ...] = ("id", "object", "layout", "task")

@@ -29,7 +29,7 @@ from examples.evaluation.splits import Split
 from examples.sim import CAMERAS, TabletopSim
 from rain_model.completion_filter import COMPLETION_FILTERS, filtered
 from rain_model.configuration_rain import PRIVILEGED_TARGET
-from rrs.errors import choice_error
+from rrs.core.errors import choice_error
 
 if TYPE_CHECKING:
     from rain_model.policy import RainPolicy

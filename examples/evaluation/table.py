@@ -12,7 +12,7 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from rrs.errors import DatasetError
+from rrs.core.errors import DatasetError
 
 
 @dataclass(frozen=True)

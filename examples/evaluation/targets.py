@@ -14,7 +14,7 @@ from numpy.typing import NDArray
 from examples import scene
 from examples.demonstrator import GRASP_Z_MAX, PUSH_STANDOFF, PUSH_Z, RELEASE_DROP
 from examples.sim import TabletopSim
-from rrs.errors import choice_error
+from rrs.core.errors import choice_error
 
 ACTION_TYPES = ("grasp", "release", "close")
 

@@ -17,7 +17,7 @@ from dataset_tools.rain_meta import read_rain_meta
 from examples.evaluation.splits import EpisodeSpec, Split
 from examples.evaluation.success import conditions_for
 from examples.tasks import Layout, SubtaskSpec
-from rrs.errors import DatasetError
+from rrs.core.errors import DatasetError
 
 BUDGET_FACTOR = 1.4
 

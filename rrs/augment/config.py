@@ -9,10 +9,10 @@ from typing import TypeVar
 
 from dataset_tools.engine import Engine
 from rrs.augment.workspace import Workspace
-from rrs.candidate_types import CandidateRules
-from rrs.errors import ConfigError, choice_error
-from rrs.retarget_types import RETARGET_PRESETS
-from rrs.timing import CartesianLimits
+from rrs.core.candidate_types import CandidateRules
+from rrs.core.errors import ConfigError, choice_error
+from rrs.core.retarget_types import RETARGET_PRESETS
+from rrs.core.timing import CartesianLimits
 
 T = TypeVar("T")
 

@@ -3,7 +3,7 @@
 At each frame t the rules decide on every subtask row; the accepted rows are tried in a
 seeded random order (``default_rng([seed, episode, t])``, so the result does not depend on
 the worker count or the shard) until K label sets are synthesised: junction, approach,
-TOPP-RA timing, action conversion (:func:`rrs.retarget.retarget_ee`), then the stored label
+TOPP-RA timing, action conversion (:func:`rrs.core.retarget.retarget_ee`), then the stored label
 set must pass the trajectory checks of :mod:`validators.trajectory` (limits at the dataset
 rate across the junction, continuity, no saturation, workspace, 3 cm). A joint-absolute
 dataset takes :func:`rrs.augment.joint_label_set.try_joint` instead (IK, joint TOPP-RA,
@@ -27,9 +27,9 @@ from rrs.augment.inputs import EpisodeData
 from rrs.augment.joint_label_set import joint_reference, try_joint
 from rrs.augment.label_set import LabelSet, approach_state, build_label_set, reference_of
 from rrs.augment.run_settings import AugmentSettings
-from rrs.candidate_types import CandidateDecision
-from rrs.errors import ConfigError
-from rrs.retarget import retarget_ee
+from rrs.core.candidate_types import CandidateDecision
+from rrs.core.errors import ConfigError
+from rrs.core.retarget import retarget_ee
 from validators.trajectory import LabelSetTrajectory, check_trajectory
 
 

@@ -1,4 +1,4 @@
-"""Retarget candidates at frame t, from the episode's labels (the rules of ``rrs.candidates``).
+"""Retarget candidates at frame t, from the episode's labels (the rules of ``rrs.core.candidates``).
 
 The rules need, at t: the hand state (``label.hand_state``), the held object, the EE
 position (``label.ee_pose``), each subtask's interaction point (the EE position at its
@@ -16,8 +16,8 @@ from numpy.typing import NDArray
 from dataset_tools.mask_stats import ObjectOverlaps, overlap_fractions
 from rrs.augment.inputs import EpisodeData
 from rrs.augment.run_settings import AugmentSettings
-from rrs.candidate_types import CandidateDecision, HandState, SubtaskLike
-from rrs.candidates import current_subtask, evaluate_candidates
+from rrs.core.candidate_types import CandidateDecision, HandState, SubtaskLike
+from rrs.core.candidates import current_subtask, evaluate_candidates
 
 
 def held_object(current: SubtaskLike, hand: HandState) -> str:

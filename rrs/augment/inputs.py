@@ -7,7 +7,7 @@ layer's column reader (:mod:`dataset_tools.columns`; videos are never decoded):
 :func:`~dataset_tools.segmentation.iter_id_maps`. :func:`load_episodes` reads the small
 per-frame columns of every episode (the settings need all of them); :func:`with_maps`
 then streams the id maps episode by episode, so the maps of one episode at a time are in
-memory. Every failure is a :class:`~rrs.errors.DatasetError` naming the file, feature or
+memory. Every failure is a :class:`~rrs.core.errors.DatasetError` naming the file, feature or
 episode.
 """
 
@@ -23,11 +23,11 @@ import numpy as np
 from numpy.typing import NDArray
 
 from dataset_tools import schema
-from dataset_tools.columns import lerobot_info, read_columns
+from dataset_tools.columns import read_columns
+from dataset_tools.lerobot_info import read_lerobot_info
 from dataset_tools.rain_meta import RainMeta, Subtask
 from dataset_tools.segmentation import iter_id_maps
-from rrs._optional import require
-from rrs.errors import DatasetError
+from rrs.core.errors import DatasetError
 
 #: Labels augment reads; a source without them is annotated first.
 REQUIRED_LABELS = (schema.EE_POSE, schema.SUBTASK, schema.HAND_STATE)
@@ -71,35 +71,14 @@ class EpisodeData:
 
 def has_labels(root: Path) -> bool:
     """Whether the dataset carries the per-frame labels augment needs."""
-    return all(k in lerobot_info(root)["features"] for k in REQUIRED_LABELS)
+    return all(k in read_lerobot_info(root).features for k in REQUIRED_LABELS)
 
 
 def missing_labels(root: Path) -> list[str]:
     """The per-frame labels of ``rrs annotate`` a labelled dataset lacks (augment copies the
     source's labels into its output, and a policy trains on all of them)."""
-    features = lerobot_info(root)["features"]
+    features = read_lerobot_info(root).features
     return [f.name for f in schema.frame_label_features(1) if f.name not in features]
-
-
-def check_videos(root: Path, info: dict[str, Any]) -> None:
-    """Every episode's video files exist (augment copies them unchanged)."""
-    pq = require("pyarrow.parquet")
-    keys = [k for k, f in info["features"].items() if f["dtype"] == "video"]
-    if not keys:
-        return
-    for path in sorted((Path(root) / "meta" / "episodes").glob("*/*.parquet")):
-        rows = pq.read_table(path).to_pylist()
-        for row in rows:
-            for key in keys:
-                rel = info["video_path"].format(
-                    video_key=key,
-                    chunk_index=row[f"videos/{key}/chunk_index"],
-                    file_index=row[f"videos/{key}/file_index"],
-                )
-                if not (Path(root) / rel).is_file():
-                    raise DatasetError(
-                        f"{root}: episode {row['episode_index']}: video {rel} of {key} is missing"
-                    )
 
 
 def load_episodes(
@@ -163,7 +142,7 @@ def with_maps(root: Path, episodes: list[EpisodeData], views: list[str]) -> Iter
         Each episode with ``segmentation`` and (where stored) ``object_masks`` filled.
     """
     seg = [f"{schema.SEGMENTATION_PREFIX}{v}" for v in views]
-    bits = sorted(k for k in lerobot_info(root)["features"]
+    bits = sorted(k for k in read_lerobot_info(root).features
                   if k.startswith(schema.OBJECT_MASKS_PREFIX))  # fmt: skip
     blocks = iter_id_maps(root, [*seg, *bits], [e.length for e in episodes])
     for ep, maps in zip(episodes, blocks, strict=True):

@@ -30,9 +30,9 @@ from dataset_tools import schema
 from dataset_tools.integrity import check_dataset
 from dataset_tools.lerobot_io import open_dataset
 from dataset_tools.output_paths import atomic_output_dir, relocate
-from rrs.actions import integrate_ee_delta
 from rrs.augment import features as F
-from rrs.errors import ConfigError, DatasetError
+from rrs.core.actions import integrate_ee_delta
+from rrs.core.errors import ConfigError, DatasetError
 
 
 @dataclass

@@ -1,7 +1,7 @@
 """One joint-absolute retarget label set: IK + joint TOPP-RA, the chunk in the dataset's units.
 
 Junction and approach shape are Cartesian, on the FK poses ``label.ee_pose`` (Eq. 7-10);
-:func:`rrs.retarget_joint.retarget_joint` solves IK along the approach seeded at the joints
+:func:`rrs.core.retarget_joint.retarget_joint` solves IK along the approach seeded at the joints
 at t and ending on the reference's recorded command a_{k*-1}, and times it in joint space
 (the URDF's velocity limits, accelerations from the data). The approach targets go back to
 the dataset's own action columns and units (degrees for an SO-101); after the junction the
@@ -17,15 +17,15 @@ import numpy as np
 
 from dataset_tools.candidate_report import CHECK_REASONS
 from dataset_tools.rain_meta import Subtask
-from rrs.actions import gripper_command
 from rrs.augment.inputs import EpisodeData
 from rrs.augment.joint_space import JointSpace
 from rrs.augment.label_set import LabelSet, build_label_set
 from rrs.augment.run_settings import AugmentSettings
-from rrs.candidate_types import HandState
-from rrs.errors import ConfigError
-from rrs.retarget_joint import retarget_joint
-from rrs.retarget_types import ApproachState, Reference
+from rrs.core.actions import gripper_command
+from rrs.core.candidate_types import HandState
+from rrs.core.errors import ConfigError
+from rrs.core.retarget_joint import retarget_joint
+from rrs.core.retarget_types import ApproachState, Reference
 from validators.joint_trajectory import JointLabelSet, check_joint_label_set
 
 

@@ -5,8 +5,8 @@ dataset's units, e.g. degrees for an SO-101 ``lerobot-record`` session, then the
 its own units). Augment needs, per episode, the arm joints of ``observation.state`` in URDF
 radians (the IK seed and the reference's joints) and a way back from the synthesised joint
 targets (rad) to the dataset's own action columns. The robot comes from ``meta/rain``'s
-``robot`` entry (:class:`rrs.robots.RobotSpec`); its joints are matched to the features'
-component names (:func:`rrs.joint_names.match_joints`), never by position.
+``robot`` entry (:class:`rrs.core.robots.RobotSpec`); its joints are matched to the features'
+component names (:func:`rrs.core.joint_names.match_joints`), never by position.
 
 :class:`JointSpace` is frozen and picklable (it is sent to worker processes); its
 :meth:`JointSpace.model` builds the pinocchio model once per process.
@@ -22,8 +22,9 @@ import numpy as np
 from numpy.typing import NDArray
 
 from dataset_tools import schema
-from rrs.errors import DatasetError
-from rrs.robot import RobotModel
+from dataset_tools.lerobot_info import LeRobotInfo
+from rrs.core.errors import DatasetError
+from rrs.core.robot import RobotModel
 
 
 @dataclass(frozen=True)
@@ -46,10 +47,10 @@ class JointSpace:
 
     @property
     def robot(self) -> Any:
-        """The :class:`rrs.robots.RobotSpec`."""
-        from rrs.robots import RobotSpec
+        """The :class:`rrs.core.robots.RobotSpec`."""
+        from rrs.core.robots import spec_from_dict
 
-        return RobotSpec.from_dict(self.spec)
+        return spec_from_dict(self.spec)
 
     def model(self) -> RobotModel:
         """The arm's kinematics (arm joints free, every other joint locked), cached."""
@@ -80,13 +81,13 @@ def _hashable(v: Any) -> Any:
 
 @functools.lru_cache(maxsize=4)
 def _model(items: tuple[tuple[str, Any], ...]) -> RobotModel:
-    from rrs.robots import RobotSpec
+    from rrs.core.robots import spec_from_dict
 
-    spec = RobotSpec.from_dict({k: list(v) if isinstance(v, tuple) else v for k, v in items})
+    spec = spec_from_dict({k: list(v) if isinstance(v, tuple) else v for k, v in items})
     return RobotModel.from_spec(spec)
 
 
-def joint_space_of(info: dict[str, Any], robot: dict[str, Any]) -> JointSpace:
+def joint_space_of(info: LeRobotInfo, robot: dict[str, Any]) -> JointSpace:
     """The joint layout of a joint-absolute dataset.
 
     Args:
@@ -96,19 +97,18 @@ def joint_space_of(info: dict[str, Any], robot: dict[str, Any]) -> JointSpace:
     Raises:
         DatasetError: No robot entry, or a joint without a component (names both sides).
     """
-    from rrs.joint_names import match_joints
-    from rrs.robots import RobotSpec
+    from rrs.core.joint_names import match_joints
+    from rrs.core.robots import spec_from_dict
 
     if not robot:
         raise DatasetError(
             "a joint-absolute dataset needs its robot in meta/rain (annotate it with "
             "rrs annotate --robot panda|so101|URDF)"
         )
-    spec = RobotSpec.from_dict(robot)
-    feats = info["features"]
-    state = match_joints(spec, _names(feats.get(schema.STATE)), feature=schema.STATE)
+    spec = spec_from_dict(robot)
+    state = match_joints(spec, _names(info, schema.STATE), feature=schema.STATE)
     action = match_joints(
-        spec, _names(feats.get(schema.ACTION)), feature=schema.ACTION, require_gripper=True
+        spec, _names(info, schema.ACTION), feature=schema.ACTION, require_gripper=True
     )
     if action.gripper is None:
         raise DatasetError(f"robot {spec.name!r}: action has no gripper component")
@@ -117,17 +117,13 @@ def joint_space_of(info: dict[str, Any], robot: dict[str, Any]) -> JointSpace:
         state_arm=tuple(state.arm),
         action_arm=tuple(action.arm),
         action_gripper=int(action.gripper),
-        action_dim=int(feats[schema.ACTION]["shape"][0]),
+        action_dim=info.feature(schema.ACTION).shape[0],
     )
 
 
-def _names(feature: dict[str, Any] | None) -> list[str] | None:
-    if not feature:
-        return None
-    names = feature.get("names")
-    if isinstance(names, dict):  # {"axes": [...]} in some lerobot versions
-        names = next(iter(names.values()), None)
-    return [str(n) for n in names] if names else None
+def _names(info: LeRobotInfo, key: str) -> list[str] | None:
+    feature = info.features.get(key)
+    return (list(feature.names) or None) if feature is not None else None
 
 
 def joint_limits(
@@ -138,7 +134,7 @@ def joint_limits(
     Velocity: the URDF's limits. Acceleration: the ``percentile`` of every episode's
     joint accelerations (rad/s^2, per joint) of the recorded commands (the chunk continues
     them), floored at 10 % of and capped at the robot's acceleration limits
-    (:func:`rrs.limits.joint_limits_from_demos`).
+    (:func:`rrs.core.limits.joint_limits_from_demos`).
 
     Args:
         js: The joint layout.
@@ -147,10 +143,11 @@ def joint_limits(
         percentile: Percentile of the data-derived accelerations.
 
     Returns:
-        (:class:`rrs.timing.JointLimitsVA`, :class:`validators.joint_trajectory.JointTolerances`).
+        (:class:`rrs.core.timing.JointLimitsVA`,
+        :class:`validators.joint_trajectory.JointTolerances`).
     """
-    from rrs.limits import joint_limits_from_demos
-    from rrs.timing import JointLimitsVA
+    from rrs.core.limits import joint_limits_from_demos
+    from rrs.core.timing import JointLimitsVA
     from validators.joint_trajectory import JointTolerances
 
     model = js.model()

@@ -4,7 +4,7 @@ The reference is the subtask's recorded span ``start..end`` (EE poses and action
 approach starts at the EE pose at t with the gripper command of the hand state. From the
 synthesised trajectory (approach samples p_0..p_T, then r_{k*+1}..r_{M-1}; actions: the
 approach's, then the recorded a_{k*}..a_{M-1}, their gripper channel held closed while the
-hand holds an object, :mod:`rrs.gripper_hold`):
+hand holds an object, :mod:`rrs.core.gripper_hold`):
 
 - chunk: actions 0..H-1, the last one repeated with pad flag 1 past the trajectory's end;
 - plan: the annotators' plan waypoints of frame 0 of the trajectory toward its
@@ -24,12 +24,12 @@ from numpy.typing import NDArray
 from annotators.plan import plan_waypoints
 from annotators.progress import s_align, s_dist
 from dataset_tools.rain_meta import Subtask
-from rrs.actions import gripper_command
 from rrs.augment.features import METHOD_CODES
 from rrs.augment.inputs import EpisodeData
 from rrs.augment.run_settings import AugmentSettings
-from rrs.candidate_types import HandState
-from rrs.retarget_types import ApproachState, Reference, RetargetResult
+from rrs.core.actions import gripper_command
+from rrs.core.candidate_types import HandState
+from rrs.core.retarget_types import ApproachState, Reference, RetargetResult
 
 
 @dataclass(frozen=True)

@@ -12,7 +12,7 @@
    under ``meta/rain/``, :class:`rrs.augment.report_files.ReportStream`), so memory does not
    grow with the dataset; or, for ``--shard I/N``, a shard directory (:mod:`rrs.augment.shards`).
    A full run (or merge) with 0 label sets writes nothing and raises
-   :class:`~rrs.errors.EmptyOutputError` saying why in one line.
+   :class:`~rrs.core.errors.EmptyOutputError` saying why in one line.
 """
 
 from __future__ import annotations
@@ -26,10 +26,10 @@ import numpy as np
 from tqdm import tqdm
 
 from dataset_tools.candidate_report import CandidateRows
-from dataset_tools.columns import lerobot_info
 from dataset_tools.engine import run_ordered
 from dataset_tools.integrity import check_dataset
 from dataset_tools.label_output import labelled_output
+from dataset_tools.lerobot_info import read_lerobot_info
 from dataset_tools.lerobot_io import check_output_path
 from dataset_tools.rain_meta import RAIN_DIR, read_rain_meta, write_rain_meta
 from dataset_tools.segmentation import segmentation_views
@@ -39,7 +39,6 @@ from rrs.augment.episode import EpisodeResult, augment_episode
 from rrs.augment.inputs import (
     REQUIRED_LABELS,
     EpisodeData,
-    check_videos,
     has_labels,
     load_episodes,
     missing_labels,
@@ -50,7 +49,7 @@ from rrs.augment.report_files import ReportStream, augmented_meta, settings_reco
 from rrs.augment.run_settings import AugmentSettings, build_settings
 from rrs.augment.shards import Block, read_shards, source_fingerprint, write_shard
 from rrs.augment.summary import AugmentSummary
-from rrs.errors import DatasetError, EmptyOutputError
+from rrs.core.errors import DatasetError, EmptyOutputError
 
 
 def _collect(results: Iterator[EpisodeResult], eps: list[EpisodeData]) -> Block:
@@ -106,16 +105,15 @@ def augment(cfg: AugmentConfig, *, merge: list[Path] | None = None) -> AugmentSu
         )
     t1 = time.perf_counter()
     check_dataset(src)  # finite numbers, timestamps, videos, episode table
-    info, meta = lerobot_info(src), read_rain_meta(src)
-    views = segmentation_views(info["features"])
+    info, meta = read_lerobot_info(src), read_rain_meta(src)
+    views = segmentation_views(info.features)
     if not views:
         raise DatasetError(
             f"{src}: no label.segmentation.<view> feature; the candidate rules need target masks"
         )
-    check_videos(src, info)
     joint = joint_space_of(info, meta.robot) if meta.action_space.kind == "joint_absolute" else None
     episodes = load_episodes(src, meta, views, joints=joint)
-    settings = build_settings(cfg, meta, episodes, float(info["fps"]), joint)
+    settings = build_settings(cfg, meta, episodes, info.fps, joint)
     record = settings_record(cfg, settings)
     summary.seconds["load"] = time.perf_counter() - t1
     t2 = time.perf_counter()

@@ -26,7 +26,7 @@ from dataset_tools.schema import LabelFeature, logical_shapes
 from rrs.augment.config import AugmentConfig
 from rrs.augment.features import METHOD_CODES
 from rrs.augment.run_settings import AugmentSettings
-from rrs.errors import ConfigError
+from rrs.core.errors import ConfigError
 
 REPORT_VERSION = 1
 

@@ -24,9 +24,9 @@ from rrs.augment.config import AugmentConfig
 from rrs.augment.inputs import EpisodeData
 from rrs.augment.joint_space import JointSpace, joint_limits
 from rrs.augment.workspace import Workspace
-from rrs.candidate_types import CandidateRules
-from rrs.limits import cartesian_limits_from_demos
-from rrs.retarget_types import RETARGET_PRESETS, RetargetConfig
+from rrs.core.candidate_types import CandidateRules
+from rrs.core.limits import cartesian_limits_from_demos
+from rrs.core.retarget_types import RETARGET_PRESETS, RetargetConfig
 from validators.joint_trajectory import JointTolerances
 from validators.trajectory import TrajectoryTolerances
 

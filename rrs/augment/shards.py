@@ -24,7 +24,7 @@ from dataset_tools.candidate_report import REPORT_FILE, CandidateRows, read_repo
 from dataset_tools.columns import data_files
 from dataset_tools.lerobot_io import atomic_output_dir
 from dataset_tools.rain_meta import RAIN_DIR
-from rrs.errors import DatasetError
+from rrs.core.errors import DatasetError
 
 MANIFEST = "shard.json"
 LABELS = "labels.npz"

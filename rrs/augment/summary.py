@@ -5,7 +5,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 from dataset_tools.candidate_report import CandidateRows
-from rrs.candidate_types import RejectReason
+from rrs.core.candidate_types import RejectReason
 
 _RULES = {r.value for r in RejectReason}
 

@@ -21,43 +21,48 @@ from typing import TYPE_CHECKING, Any
 if TYPE_CHECKING:
     from rrs.augment import AugmentConfig, AugmentSummary
 
-from rrs.cli.options import (
-    add_engine_options,
-    add_json_option,
-    add_out_option,
-    add_overwrite_option,
-    add_quiet_option,
-)
+from rrs.cli.config_options import ConfigOptions, Flag
+from rrs.cli.options import add_json_option, add_out_option, add_quiet_option
 from rrs.cli.robot_options import add_robot_options, robot_from_args
+
+
+def augment_options() -> ConfigOptions:
+    """``AugmentConfig``'s fields as options (imported when ``rrs augment`` runs)."""
+    from dataset_tools.engine import ENGINES
+    from rrs.augment import AugmentConfig
+    from rrs.core.retarget_types import RETARGET_PRESETS
+
+    return ConfigOptions(
+        AugmentConfig,
+        exclude={"shard": "--shard I/N", "limits": "--speed and --acceleration",
+                 "workspace": "the Python API (default: the demos' EE box + margin)",
+                 "rules": "the Python API (the paper's hand-state table)",
+                 "progress": "--quiet"},
+        flags={"src": Flag("src", help="source dataset (labelled by rrs annotate, or "
+                                       "annotated first)"),
+               "out": Flag(metavar="DIR"), "method": Flag(choices=tuple(RETARGET_PRESETS)),
+               "max_candidates": Flag(metavar="K"), "engine": Flag(choices=ENGINES),
+               "ray_address": Flag(metavar="ADDR"), "d_max": Flag(metavar="M"),
+               "percentile": Flag(metavar="P"), "workspace_margin": Flag(metavar="M"),
+               "tangent_deg": Flag(metavar="DEG")},
+    )  # fmt: skip
 
 
 def cmd_augment(args: argparse.Namespace) -> Any:
     """``rrs augment``: add K retarget label sets per frame to a labelled dataset."""
-    from rrs.augment import AugmentConfig, ShardSpec
-    from rrs.errors import ConfigError
-    from rrs.timing import CartesianLimits
+    from rrs.augment import ShardSpec
+    from rrs.core.errors import ConfigError
+    from rrs.core.timing import CartesianLimits
 
     if (args.speed is None) != (args.acceleration is None):
         raise ConfigError("--speed and --acceleration go together (explicit limits)")
     if args.merge and args.shard:
         raise ConfigError("--merge joins shards into DST; it does not take --shard")
     limits = None if args.speed is None else CartesianLimits(args.speed, args.acceleration)
-    cfg = AugmentConfig(
-        src=Path(args.src),
-        out=Path(args.out) if args.out else None,
-        method=args.method,
-        max_candidates=args.max_candidates,
-        seed=args.seed,
-        workers=args.workers,
-        engine=args.engine,
-        ray_address=args.ray_address,
-        shard=ShardSpec.parse(args.shard) if args.shard else None,
-        limits=limits,
-        percentile=args.percentile,
-        d_max=args.d_max,
-        overwrite=args.overwrite,
+    cfg = augment_options().build(
+        args, shard=ShardSpec.parse(args.shard) if args.shard else None, limits=limits,
         progress=not args.quiet,
-    )
+    )  # fmt: skip
     merge = [Path(m) for m in args.merge] if args.merge else None
     summary = annotate_then_augment(
         cfg,
@@ -87,7 +92,7 @@ def annotate_then_augment(
         registry: Task registry for annotating an unlabelled source (``rrs annotate
             --registry``).
         boxes: Mask seed boxes for annotating an unlabelled source (``--boxes``).
-        robot: :class:`rrs.robots.RobotSpec` for annotating (``None``: the dataset's).
+        robot: :class:`rrs.core.robots.RobotSpec` for annotating (``None``: the dataset's).
         action_space: ``ee_delta`` / ``joint_absolute`` for annotating (``None``: detected).
         merge: Shard directories to join instead of computing (see ``augment``).
 
@@ -102,7 +107,7 @@ def annotate_then_augment(
     from dataset_tools.output_paths import temp_sibling
     from rrs.augment import augment
     from rrs.augment.inputs import has_labels
-    from rrs.errors import ConfigError
+    from rrs.core.errors import ConfigError
 
     src = Path(cfg.src)
     if not src.is_dir():
@@ -144,62 +149,18 @@ def annotate_then_augment(
     return summary
 
 
-def register_augment(sub: Any) -> None:
-    """Add ``rrs augment`` to the subcommand parsers ``sub``."""
-    p = sub.add_parser("augment", help="synthesise RRS retarget label sets for every frame")
-    p.add_argument("src", help="source dataset (labelled by rrs annotate, or annotated first)")
-    add_out_option(
-        p,
-        required=False,
-        help="output dataset (default: <src>_<method> beside SRC; "
-        "with --shard: <src>_<method>.shard-I-of-N)",
-    )
-    p.add_argument(
-        "--method",
-        default="rrs",
-        choices=["rrs", "linear"],
-        help="approach: rrs (tangent Hermite, default) or linear (ablation)",
-    )
-    p.add_argument(
-        "--max-candidates",
-        type=int,
-        default=4,
-        metavar="K",
-        help="label-set slots per frame (default 4)",
-    )
-    p.add_argument("--seed", type=int, default=0, help="seed of the candidate order")
-    p.add_argument("--workers", type=int, default=1, help="worker processes (default 1)")
-    add_engine_options(p)
-    p.add_argument(
-        "--shard",
-        metavar="I/N",
-        help="process episode range I of N (0-based) into a shard directory",
-    )
-    p.add_argument(
-        "--merge",
-        nargs="+",
-        metavar="SHARD",
-        help="join shard directories of SRC into the output dataset",
-    )
+def register_augment(p: argparse.ArgumentParser) -> None:
+    """Add the options of ``rrs augment`` to its parser ``p``."""
+    augment_options().add(p)
+    p.add_argument("--shard", metavar="I/N",
+                   help="process episode range I of N (0-based) into a shard directory")
+    p.add_argument("--merge", nargs="+", metavar="SHARD",
+                   help="join shard directories of SRC into the output dataset")
     p.add_argument("--speed", type=float, help="explicit EE speed limit, m/s")
     p.add_argument("--acceleration", type=float, help="explicit EE acceleration limit, m/s^2")
-    p.add_argument(
-        "--percentile",
-        type=float,
-        default=99.0,
-        help="percentile of the data-derived limits over all episodes (default 99)",
-    )
-    p.add_argument(
-        "--d-max",
-        type=float,
-        metavar="M",
-        help="junction radius of Eq. 7, m (default: the workspace scale, the diagonal of "
-        "the demos' EE box)",
-    )
     p.add_argument("--registry", help="task registry for annotating an unlabelled SRC")
     p.add_argument("--boxes", help="mask seed boxes for annotating an unlabelled SRC")
     add_robot_options(p)
-    add_overwrite_option(p)
     add_quiet_option(p)
     add_json_option(p)
     p.set_defaults(func=cmd_augment)
@@ -216,13 +177,8 @@ def cmd_inspect_rrs(args: argparse.Namespace) -> Any:
     return summary
 
 
-def register_inspect_rrs(sub: Any) -> None:
+def register_inspect_rrs(p: argparse.ArgumentParser) -> None:
     """Add ``rrs inspect-rrs`` to the subcommand parsers ``sub``."""
-    p = sub.add_parser(
-        "inspect-rrs",
-        help="draw a few retarget label sets of an augmented "
-        "dataset (approach, junction, reference, retarget mask)",
-    )
     p.add_argument("dataset", help="augmented dataset")
     add_out_option(p, help="output directory for the PNG files")
     p.add_argument("--count", type=int, default=3, help="label sets to draw (default 3)")

@@ -11,7 +11,7 @@ from pathlib import Path
 from typing import Any
 
 from rrs.cli.options import add_json_option, add_out_option, add_overwrite_option, add_quiet_option
-from rrs.errors import ConfigError, DatasetError
+from rrs.core.errors import ConfigError, DatasetError
 
 
 def cmd_import_mcap(args: argparse.Namespace) -> Any:
@@ -28,9 +28,8 @@ def cmd_import_mcap(args: argparse.Namespace) -> Any:
     return summary
 
 
-def register_import_mcap(sub: Any) -> None:
+def register_import_mcap(p: argparse.ArgumentParser) -> None:
     """Add ``rrs import-mcap``."""
-    p = sub.add_parser("import-mcap", help="import ROS 2 MCAP recordings as a LeRobot dataset")
     p.add_argument("bags", nargs="+", help="MCAP files (one episode each unless markers split)")
     p.add_argument("--config", required=True, help="mapping file (YAML or TOML)")
     add_out_option(p, help="output dataset directory (must not exist)")
@@ -52,9 +51,8 @@ def cmd_info(args: argparse.Namespace) -> Any:
     return info
 
 
-def register_info(sub: Any) -> None:
+def register_info(p: argparse.ArgumentParser) -> None:
     """Add ``rrs info``."""
-    p = sub.add_parser("info", help="summarise a LeRobot / RAIN dataset")
     p.add_argument("dataset", help="dataset directory")
     add_json_option(p)
     p.set_defaults(func=cmd_info)
@@ -69,9 +67,8 @@ def cmd_merge(args: argparse.Namespace) -> Any:
     return summary
 
 
-def register_merge(sub: Any) -> None:
+def register_merge(p: argparse.ArgumentParser) -> None:
     """Add ``rrs merge``."""
-    p = sub.add_parser("merge", help="merge datasets, keeping meta/rain consistent")
     p.add_argument("datasets", nargs="+", help="dataset directories, in episode order")
     add_out_option(p)
     add_overwrite_option(p)
@@ -112,9 +109,8 @@ def cmd_split(args: argparse.Namespace) -> Any:
     return summary
 
 
-def register_split(sub: Any) -> None:
+def register_split(p: argparse.ArgumentParser) -> None:
     """Add ``rrs split``."""
-    p = sub.add_parser("split", help="split a dataset by episodes, keeping meta/rain")
     p.add_argument("dataset", help="dataset directory")
     p.add_argument(
         "splits",
@@ -138,9 +134,8 @@ def cmd_delete_episodes(args: argparse.Namespace) -> Any:
     return summary
 
 
-def register_delete_episodes(sub: Any) -> None:
+def register_delete_episodes(p: argparse.ArgumentParser) -> None:
     """Add ``rrs delete-episodes``."""
-    p = sub.add_parser("delete-episodes", help="copy a dataset without some episodes")
     p.add_argument("dataset", help="dataset directory")
     p.add_argument("--episodes", required=True, help="episodes to delete, e.g. 0-3,7")
     add_out_option(p)
@@ -158,12 +153,8 @@ def cmd_reattach(args: argparse.Namespace) -> Any:
     return summary
 
 
-def register_reattach(sub: Any) -> None:
+def register_reattach(p: argparse.ArgumentParser) -> None:
     """Add ``rrs reattach``."""
-    p = sub.add_parser(
-        "reattach",
-        help="give meta/rain back to a dataset lerobot's own edit tools wrote (a copy at --out)",
-    )
     p.add_argument("dataset", help="the dataset lerobot wrote (delete, split, merge, remove)")
     p.add_argument(
         "--source",

@@ -5,8 +5,8 @@ code   meaning
 =====  ==========================================================================
 0      ok
 1      an unexpected exception: one line naming it, with a bug-report hint
-2      bad input (:class:`~rrs.errors.RainError`), or a failed ``rrs validate`` check
-3      the run worked but produced nothing (:class:`~rrs.errors.EmptyOutputError`)
+2      bad input (:class:`~rrs.core.errors.RainError`), or a failed ``rrs validate`` check
+3      the run worked but produced nothing (:class:`~rrs.core.errors.EmptyOutputError`)
 130    SIGINT (Ctrl-C); the temporary output was removed
 143    SIGTERM (``timeout``, SLURM, ``docker stop``); the temporary output was removed
 =====  ==========================================================================
@@ -23,7 +23,7 @@ from collections.abc import Callable
 from typing import Any
 
 from rrs.cli.signals import interrupts_as_exceptions
-from rrs.errors import EmptyOutputError, Interrupted, RainError
+from rrs.core.errors import EmptyOutputError, Interrupted, RainError
 
 OK, UNEXPECTED, BAD_INPUT, EMPTY_OUTPUT, SIGINT, SIGTERM = 0, 1, 2, 3, 130, 143
 BUG_HINT = (

@@ -1,8 +1,9 @@
-"""The options every ``rrs`` command shares, each written one way (standard library only).
+"""The options every ``rrs`` command shares, each written one way.
 
-``--json PATH`` (the command's summary as JSON), ``--out DIR``, ``--overwrite`` and
-``--quiet``. Command modules add them with these functions so that names, help texts and
-the JSON encoding agree across commands; :func:`write_json` is the only JSON writer.
+``--json PATH`` (the command's summary as JSON), ``--out DIR``, ``--overwrite``,
+``--quiet`` and the engine options (:func:`engine_options`). Command modules add them with
+these functions so that names, help texts and the JSON encoding agree across commands;
+:func:`write_json` is the only JSON writer.
 """
 
 from __future__ import annotations
@@ -12,6 +13,9 @@ import dataclasses
 import json
 from pathlib import Path
 from typing import Any
+
+from dataset_tools.output_paths import atomic_write_text
+from rrs.cli.config_options import ConfigOptions, Flag
 
 
 def add_json_option(parser: argparse.ArgumentParser) -> None:
@@ -41,21 +45,14 @@ def add_quiet_option(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--quiet", action="store_true", help="no progress bars")
 
 
-def add_engine_options(parser: argparse.ArgumentParser) -> None:
-    """Add ``--engine local|ray`` and ``--ray-address ADDR`` (where episode jobs run)."""
-    parser.add_argument(
-        "--engine",
-        default="local",
-        choices=["local", "ray"],
-        help="run episodes in local processes (default) or as Ray tasks",
-    )
-    parser.add_argument(
-        "--ray-address",
-        metavar="ADDR",
-        default=None,
-        help="join a running Ray cluster ('auto', 'ray://head:10001'); "
-        "default: start a local instance with --workers CPUs",
-    )
+def engine_options() -> ConfigOptions:
+    """``--engine local|ray``, ``--workers N`` and ``--ray-address ADDR`` (where episode jobs
+    run), from :class:`dataset_tools.engine.Engine`."""
+    from dataset_tools.engine import ENGINES, Engine
+
+    return ConfigOptions(Engine, exclude={"max_retries": "the Python API (Ray retries, 3)"},
+                         flags={"kind": Flag("--engine", choices=ENGINES),
+                                "ray_address": Flag(metavar="ADDR")})  # fmt: skip
 
 
 def to_jsonable(summary: Any) -> Any:
@@ -75,4 +72,4 @@ def write_json(path: str | Path | None, summary: Any) -> None:
     if path is None or summary is None:
         return
     text = json.dumps(to_jsonable(summary), indent=2, sort_keys=True, default=str)
-    Path(path).write_text(text + "\n")
+    atomic_write_text(path, text + "\n")

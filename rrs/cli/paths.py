@@ -31,7 +31,7 @@ def command_inputs(args: argparse.Namespace) -> list[Path]:
 
 
 def check_command_paths(args: argparse.Namespace) -> None:
-    """Raise :class:`~rrs.errors.ConfigError` when an output overlaps an input."""
+    """Raise :class:`~rrs.core.errors.ConfigError` when an output overlaps an input."""
     inputs = command_inputs(args)
     for key in OUTPUTS:
         value = getattr(args, key, None)

@@ -2,7 +2,7 @@
 
 ``--robot`` takes a preset name (``panda``, ``so101``), a URDF path (then ``--ee-frame``;
 ``--joints`` default to the URDF's movable joints but ``--gripper-joint``) or a robot file
-(JSON/YAML with :class:`rrs.robots.RobotSpec` fields). The other options override single
+(JSON/YAML with :class:`rrs.core.robots.RobotSpec` fields). The other options override single
 fields of whichever it names. ``--action-space`` says how ``action`` is to be read where
 the dataset does not record it.
 """
@@ -73,14 +73,14 @@ def add_robot_options(parser: argparse.ArgumentParser, *, action_space: bool = T
 
 
 def robot_from_args(args: argparse.Namespace) -> Any:
-    """The :class:`rrs.robots.RobotSpec` the options name, or ``None`` without ``--robot``.
+    """The :class:`rrs.core.robots.RobotSpec` the options name, or ``None`` without ``--robot``.
 
     Raises:
         ConfigError: Field options without ``--robot``, or anything
-            :func:`rrs.robots.resolve_robot` refuses.
+            :func:`rrs.core.robots.resolve_robot` refuses.
     """
-    from rrs.errors import ConfigError
-    from rrs.robots import resolve_robot
+    from rrs.core.errors import ConfigError
+    from rrs.core.robots import resolve_robot
 
     fields = {
         "ee_frame": args.ee_frame,

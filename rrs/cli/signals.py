@@ -3,7 +3,7 @@
 ``timeout``, SLURM and ``docker stop`` send SIGTERM, whose default action kills Python
 without running any ``finally``: the temporary sibling of an output folder would stay
 behind. Inside :func:`interrupts_as_exceptions` both signals raise
-:class:`~rrs.errors.Interrupted` in the main thread instead; a second signal during the
+:class:`~rrs.core.errors.Interrupted` in the main thread instead; a second signal during the
 clean-up is ignored so the clean-up finishes. Standard library only.
 """
 
@@ -16,7 +16,7 @@ from collections.abc import Iterator
 from types import FrameType
 from typing import Any
 
-from rrs.errors import Interrupted
+from rrs.core.errors import Interrupted
 
 #: The signals turned into :class:`Interrupted`, with their exit codes 130 and 143.
 SIGNALS = (signal.SIGINT, signal.SIGTERM)

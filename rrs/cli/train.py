@@ -13,65 +13,32 @@ from typing import Any
 
 from rain_model.presets import PRESET_NAMES
 from rain_model.request import TrainRequest, train
-from rrs.cli.options import (
-    add_json_option,
-    add_out_option,
-    add_overwrite_option,
-    add_quiet_option,
-    write_json,
-)
+from rrs.cli.config_options import ConfigOptions, Flag
+from rrs.cli.options import add_json_option, write_json
+
+
+def train_options() -> ConfigOptions:
+    """The fields of :class:`rain_model.request.TrainRequest` as ``rrs train`` options; a
+    training field left out keeps the preset's value."""
+    return ConfigOptions(TrainRequest, flags={
+        "dataset": Flag("dataset", help="root of a labelled LeRobot v3 dataset"),
+        "output_dir": Flag("--out", metavar="DIR", aliases=("--output-dir",),
+                           help="run directory (checkpoints, loss log)"),
+        "preset": Flag(choices=PRESET_NAMES), "encoder_path": Flag(metavar="DIR"),
+        "clip_path": Flag(metavar="DIR"), "image_shift": Flag(metavar="PX"),
+        "cache_frames": Flag(metavar="N"), "device": Flag(choices=("cpu", "cuda"))})  # fmt: skip
 
 
 def add_train_arguments(parser: argparse.ArgumentParser) -> None:
     """Add the ``train`` options to ``parser``."""
-    parser.add_argument("dataset", help="root of a labelled LeRobot v3 dataset")
-    parser.add_argument("--preset", default="rain-s", choices=PRESET_NAMES)
-    add_out_option(parser, help="run directory (checkpoints, loss log)",
-                   aliases=("--output-dir",), dest="output_dir")  # fmt: skip
-    parser.add_argument("--encoder-path", help="local DINOv2 directory (save_pretrained layout)")
-    parser.add_argument("--clip-path", help="local CLIP text directory (model + tokenizer)")
-    parser.add_argument(
-        "--random-encoder",
-        action="store_true",
-        help="random-initialised encoder of the preset's size",
-    )
-    parser.add_argument("--target-geometry", action=argparse.BooleanOptionalAction,
-                        default=None, help="tokens of each view's target-mask centroid, extent "
-                        "and feature keypoints beside TCE (--no-target-geometry: the paper's "
-                        "TCE alone; default: the preset's)")  # fmt: skip
-    parser.add_argument("--privileged-target", action="store_true",
-                        help="give the model the true interaction point as an input (the "
-                        "diagnostic ladder's upper bound; evaluation reads it from the "
-                        "simulator; not a deployable policy)")  # fmt: skip
-    for name, typ in (
-        ("stage1-steps", int),
-        ("stage2-steps", int),
-        ("groups-per-batch", int),
-        ("frames-per-group", int),
-        ("lr", float),
-        ("rrs-probability", float),
-        ("num-workers", int),
-        ("seed", int),
-    ):
-        parser.add_argument(f"--{name}", type=typ)
-    parser.add_argument("--image-shift", type=int, metavar="PX",
-                        help="shift each view and its mask by up to PX pixels of the encoder's "
-                        "input during training (DrQ's random shift; default 0)")  # fmt: skip
-    parser.add_argument("--cache-frames", type=int, metavar="N",
-                        help="decoded frames each data process keeps in memory (rain-tiny: "
-                        "16384; give at least the dataset's frames, or every batch decodes "
-                        "video again)")  # fmt: skip
-    parser.add_argument("--device", choices=("cpu", "cuda"))
-    parser.add_argument("--resume", action="store_true")
-    add_overwrite_option(parser)
-    add_quiet_option(parser)
+    train_options().add(parser)
     add_json_option(parser)
 
 
 def request_from_args(ns: argparse.Namespace) -> TrainRequest:
     """The :class:`rain_model.request.TrainRequest` of parsed ``train`` options."""
-    fields = TrainRequest.__dataclass_fields__
-    return TrainRequest(**{k: v for k, v in vars(ns).items() if k in fields})
+    request: TrainRequest = train_options().build(ns)
+    return request
 
 
 def cmd_train(ns: argparse.Namespace) -> dict[str, Any] | None:
@@ -96,9 +63,8 @@ def cmd_train(ns: argparse.Namespace) -> dict[str, Any] | None:
     }
 
 
-def register_train(sub: Any) -> None:
+def register_train(parser: argparse.ArgumentParser) -> None:
     """Add ``rrs train`` to the ``rrs`` subcommand parsers ``sub``."""
-    parser = sub.add_parser("train", help="train a RAIN policy on a labelled dataset")
     add_train_arguments(parser)
     parser.set_defaults(func=cmd_train)
 

@@ -7,33 +7,39 @@ JSON report is written before the failure is raised, so a failing dataset still 
 from __future__ import annotations
 
 import argparse
-from pathlib import Path
 from typing import Any
 
-from rrs.cli.options import add_engine_options, add_json_option, add_quiet_option, write_json
-from rrs.errors import DatasetError
+from rrs.cli.config_options import ConfigOptions, Flag
+from rrs.cli.options import add_json_option, add_quiet_option, engine_options, write_json
+from rrs.core.errors import DatasetError
 
 
 class ValidationFailed(DatasetError):
     """At least one check failed (``rrs validate`` exits with code 2)."""
 
 
+def validate_options() -> tuple[ConfigOptions, ...]:
+    """The config fields ``rrs validate`` exposes: its own and the engine's."""
+    from validators.validate import ValidateConfig
+
+    return (
+        ConfigOptions(ValidateConfig, exclude={
+            "lerobot": "the Python API (lerobot loads the dataset: always checked)",
+            "progress": "--quiet", "scene": "the embedded demo scene (replay)",
+            "engine": "--engine, --workers, --ray-address"},
+            flags={"dataset": Flag("dataset", help="dataset to check"),
+                   "replay": Flag(metavar="N"), "tangent_deg": Flag(metavar="DEG")}),
+        engine_options(),
+    )  # fmt: skip
+
+
 def cmd_validate(args: argparse.Namespace) -> Any:
     """``rrs validate``: schema, labels, label-set trajectories and physics replay."""
-    from dataset_tools.engine import Engine
     from examples.replay_scene import open_scene
-    from validators.validate import ValidateConfig, validate
+    from validators.validate import validate
 
-    cfg = ValidateConfig(
-        dataset=Path(args.dataset),
-        replay=args.replay,
-        seed=args.seed,
-        min_replay_success=args.min_replay_success,
-        tangent_deg=args.tangent_deg,
-        progress=not args.quiet,
-        scene=open_scene,
-        engine=Engine(kind=args.engine, workers=args.workers, ray_address=args.ray_address),
-    )
+    own, engine = validate_options()
+    cfg = own.build(args, progress=not args.quiet, scene=open_scene, engine=engine.build(args))
     report = validate(cfg)
     print(report.to_text())
     doc = report.to_dict()
@@ -59,19 +65,10 @@ def _realism(args: argparse.Namespace) -> dict[str, Any]:
     return {"table": table, "samples": [dataclasses.asdict(r) for r in samples]}
 
 
-def register_validate(sub: Any) -> None:
-    """Add ``rrs validate`` to the subcommand parsers ``sub``."""
-    p = sub.add_parser(
-        "validate", help="check a RAIN dataset (schema, labels, trajectories, physics replay)"
-    )
-    p.add_argument("dataset", help="dataset to check")
-    p.add_argument(
-        "--replay",
-        type=int,
-        default=0,
-        metavar="N",
-        help="replay N label sets in MuJoCo (demo-scene datasets; default 0)",
-    )
+def register_validate(p: argparse.ArgumentParser) -> None:
+    """Add the options of ``rrs validate`` to its parser ``p``."""
+    for options in validate_options():
+        options.add(p)
     p.add_argument(
         "--realism",
         type=int,
@@ -80,21 +77,6 @@ def register_validate(sub: Any) -> None:
         help="compare N label sets' paths with the scripted demonstrator's from the same "
         "state (Panda demo-scene datasets; default 0)",
     )
-    p.add_argument("--seed", type=int, default=0, help="seed of the replay and realism samples")
-    p.add_argument(
-        "--min-replay-success",
-        type=float,
-        default=0.8,
-        help="replay success rate below which validation fails (default 0.8)",
-    )
-    p.add_argument(
-        "--tangent-deg",
-        type=float,
-        default=None,
-        help="largest junction tangent angle of a Hermite approach (default: what augment used)",
-    )
-    p.add_argument("--workers", type=int, default=1, help="replay processes (default 1)")
-    add_engine_options(p)
     add_quiet_option(p)
     add_json_option(p)
     p.set_defaults(func=cmd_validate)

@@ -23,9 +23,8 @@ def cmd_view(args: argparse.Namespace) -> Any:
     return summary
 
 
-def register_view(sub: Any) -> None:
+def register_view(p: argparse.ArgumentParser) -> None:
     """Add ``rrs view``."""
-    p = sub.add_parser("view", help="write one episode as a rerun recording (.rrd)")
     p.add_argument("dataset", help="LeRobot dataset (labels and meta/rain optional)")
     p.add_argument("--episode", type=int, required=True)
     add_out_option(p, help="the .rrd file to write (open it with `rerun FILE.rrd`)")

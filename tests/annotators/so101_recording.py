@@ -15,7 +15,7 @@ from pathlib import Path
 
 import numpy as np
 
-from rrs.robots import PRESETS
+from rrs.core.robots import PRESETS
 
 LAG = 3
 FPS = 30

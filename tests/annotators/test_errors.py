@@ -10,7 +10,7 @@ from annotator_cases import Annotated, tiny_dataset
 from annotators.annotate import AnnotateConfig, annotate
 from annotators.registry import load_registry
 from rrs.cli import main
-from rrs.errors import ConfigError, DatasetError
+from rrs.core.errors import ConfigError, DatasetError
 
 
 def _run(src: Path, tmp_path: Path, **kw: object) -> None:
@@ -40,7 +40,7 @@ def test_no_gripper_events_and_no_registry(tmp_path: Path) -> None:
 
 
 def _panda_fk() -> object:
-    from rrs.robots import resolve_robot
+    from rrs.core.robots import resolve_robot
 
     return resolve_robot("panda")
 

@@ -10,9 +10,9 @@ from annotators.action_space import detect_action_space
 from annotators.ee_pose import EEPoser, EESource, dataset_robot
 from annotators.gripper import EventKind, GripperConfig, command_events, follower_events
 from dataset_tools.rain_meta import ActionSpace
-from rrs.errors import ConfigError, DatasetError
-from rrs.robot import RobotModel
-from rrs.robots import PRESETS
+from rrs.core.errors import ConfigError, DatasetError
+from rrs.core.robot import RobotModel
+from rrs.core.robots import PRESETS
 
 SO101 = PRESETS["so101"]
 NAMES = [*SO101.joint_features, "gripper.pos"]

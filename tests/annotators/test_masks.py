@@ -18,7 +18,7 @@ from annotators.source import SourceDataset
 from dataset_tools.lerobot_io import open_dataset
 from dataset_tools.rain_meta import RAIN_DIR
 from dataset_tools.segmentation import read_segmentation
-from rrs.errors import ConfigError
+from rrs.core.errors import ConfigError
 
 
 @pytest.fixture(scope="module")

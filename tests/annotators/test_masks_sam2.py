@@ -10,7 +10,7 @@ import pytest
 from annotators.masks import ObjectPrompt, load_tracker, track_all
 from annotators.masks_sam2 import Sam2Tracker
 from annotators.sam2_tiny import save_tiny_checkpoint
-from rrs.errors import ConfigError
+from rrs.core.errors import ConfigError
 
 T, H, W = 6, 48, 64
 

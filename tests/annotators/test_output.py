@@ -10,6 +10,7 @@ import pyarrow.parquet as pq
 from annotator_cases import Annotated, tree_hashes
 
 from dataset_tools import schema
+from dataset_tools.lerobot_info import read_lerobot_info
 from dataset_tools.lerobot_io import open_dataset
 from dataset_tools.rain_meta import read_rain_meta
 from rrs.cli import main
@@ -88,6 +89,6 @@ def test_cli_gives_the_same_bytes_and_writes_the_summary(
     summary = json.loads(js.read_text())
     # every frame of the source is labelled (its count comes from this machine's physics,
     # so it is read from the source, not written down from another machine)
-    frames = json.loads((annotated.src / "meta" / "info.json").read_text())["total_frames"]
+    frames = read_lerobot_info(annotated.src).total_frames
     assert summary["frames"] == frames > 0 and summary["boundary"]["max_end_error"] == 0
     assert summary["action_types"] == {"grasp": 4, "release": 4, "close": 1}

@@ -7,7 +7,7 @@ import pytest
 
 from dataset_tools import schema
 from dataset_tools.stats import aggregate, image_stats, numeric_stats
-from rrs.errors import DatasetError
+from rrs.core.errors import DatasetError
 
 
 def test_frame_labels_are_the_design_table() -> None:

@@ -15,7 +15,7 @@ from so101_recording import BOXES, LAG, REGISTRY, Recording, write_recording
 
 from dataset_tools.lerobot_io import open_dataset
 from rrs.cli import main
-from rrs.robots import PRESETS, resolve_robot
+from rrs.core.robots import PRESETS, resolve_robot
 
 pytestmark = pytest.mark.slow
 

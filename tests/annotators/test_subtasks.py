@@ -13,8 +13,8 @@ from annotators.motion import MotionConfig, still_frames
 from annotators.registry import load_registry, registry_from_dict
 from annotators.subtasks import EpisodeSignals, rules_from_events, segment_episode
 from dataset_tools.rain_meta import read_rain_meta
-from rrs.errors import DatasetError
-from rrs.robots import PRESETS
+from rrs.core.errors import DatasetError
+from rrs.core.robots import PRESETS
 
 
 def test_boundaries_targets_and_types_match_ground_truth(annotated: Annotated) -> None:

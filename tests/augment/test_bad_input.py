@@ -13,7 +13,7 @@ import pytest
 
 from rrs.augment import AugmentConfig, augment
 from rrs.cli import main
-from rrs.errors import ConfigError, DatasetError
+from rrs.core.errors import ConfigError, DatasetError
 
 
 def _copy(src: Path, tmp_path: Path) -> Path:

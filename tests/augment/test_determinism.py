@@ -10,7 +10,7 @@ import pytest
 import dataset_tools.stats
 from rrs.augment import AugmentConfig, ShardSpec, augment
 from rrs.cli.augment import annotate_then_augment
-from rrs.errors import ConfigError, DatasetError
+from rrs.core.errors import ConfigError, DatasetError
 
 
 def tree(root: Path) -> dict[str, str]:

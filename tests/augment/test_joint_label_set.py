@@ -14,8 +14,8 @@ from rrs.augment.inputs import EpisodeData
 from rrs.augment.joint_label_set import joint_reference, try_joint
 from rrs.augment.joint_space import JointSpace
 from rrs.augment.run_settings import build_settings
-from rrs.robot import PANDA_HOME
-from rrs.robots import PRESETS
+from rrs.core.robot import PANDA_HOME
+from rrs.core.robots import PRESETS
 from validators.joint_trajectory import JointLabelSet, check_joint_label_set
 
 FPS = 20.0

@@ -7,8 +7,8 @@ import numpy as np
 from annotators.masks import compose_ids, object_bits
 from dataset_tools.mask_stats import object_overlaps, overlap_fractions, pixel_counts
 from dataset_tools.rain_meta import Subtask
-from rrs.candidate_types import HandState, RejectReason
-from rrs.candidates import evaluate_candidates
+from rrs.core.candidate_types import HandState, RejectReason
+from rrs.core.candidates import evaluate_candidates
 
 CUBE, BLOCK, OTHER, PLATE = 1, 2, 4, 5
 

@@ -9,11 +9,12 @@ import numpy as np
 import pyarrow.parquet as pq
 import pytest
 
+from dataset_tools.lerobot_info import read_lerobot_info
 from dataset_tools.lerobot_io import open_dataset
 from dataset_tools.rain_meta import read_rain_meta
-from rrs.actions import integrate_ee_delta
 from rrs.augment import features as F
 from rrs.augment.report_files import report_totals
+from rrs.core.actions import integrate_ee_delta
 from validators.loading import DatasetView, load_view
 from validators.report import CheckStatus
 from validators.validate import ValidateConfig, validate
@@ -129,8 +130,8 @@ def test_lerobot_loads_it_with_stats_and_logical_shapes(augmented: Path) -> None
 
 
 def test_source_is_untouched(labelled: Path, augmented: Path) -> None:
-    src = json.loads((labelled / "meta/info.json").read_text())
-    assert not any(k.startswith("label.rrs.") for k in src["features"])
+    src = read_lerobot_info(labelled)
+    assert not any(k.startswith("label.rrs.") for k in src.features)
     assert not (labelled / "meta/rain/rrs_candidates.json").exists()
 
 

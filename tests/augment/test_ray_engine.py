@@ -13,7 +13,7 @@ from test_determinism import tree
 
 from dataset_tools.engine import Engine, run_ordered
 from rrs.augment import AugmentConfig, augment
-from rrs.errors import ConfigError
+from rrs.core.errors import ConfigError
 
 pytestmark = pytest.mark.slow
 

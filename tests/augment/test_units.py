@@ -14,8 +14,8 @@ from dataset_tools.rain_meta import Subtask
 from rrs.augment.frame_candidates import held_object
 from rrs.augment.label_set import chunk_of
 from rrs.augment.workspace import Workspace
-from rrs.candidate_types import CandidateDecision, HandState, RejectReason
-from rrs.errors import ConfigError
+from rrs.core.candidate_types import CandidateDecision, HandState, RejectReason
+from rrs.core.errors import ConfigError
 
 
 def test_pixel_counts_sum_over_views() -> None:

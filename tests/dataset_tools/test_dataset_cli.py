@@ -13,7 +13,7 @@ from dataset_tools.bag_synth import SynthRecord
 from dataset_tools.mcap_import import ImportSummary
 from rrs.cli import main
 from rrs.cli.datasets import parse_episodes, parse_splits
-from rrs.errors import ConfigError
+from rrs.core.errors import ConfigError
 
 
 def test_import_and_info_commands(main_bag: tuple[Path, SynthRecord],

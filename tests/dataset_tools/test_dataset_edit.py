@@ -14,7 +14,7 @@ from mcap_cases import leftovers
 from dataset_tools.edit import delete_episodes, merge_datasets, split_dataset, split_indices
 from dataset_tools.lerobot_io import open_dataset
 from dataset_tools.rain_meta import RAIN_DIR, read_rain_meta
-from rrs.errors import ConfigError, DatasetError
+from rrs.core.errors import ConfigError, DatasetError
 
 
 def _digest(root: Path) -> str:

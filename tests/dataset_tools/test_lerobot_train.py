@@ -15,6 +15,8 @@ from typing import Any
 
 import pytest
 
+from dataset_tools.lerobot_info import read_lerobot_info
+
 
 def _policy(kind: str) -> Any:
     if kind == "act":
@@ -81,7 +83,7 @@ def test_stock_lerobot_train_runs_with_observation_inputs_only(
     monkeypatch.setenv("HF_HUB_OFFLINE", "1")
     monkeypatch.setenv("HF_DATASETS_OFFLINE", "1")
     saved = _train(root, kind, tmp_path / "run")
-    features = json.loads((root / "meta" / "info.json").read_text())["features"]
+    features = read_lerobot_info(root).features
     observed = {k for k in features if k.startswith("observation.")}
     assert set(saved["input_features"]) == observed
     assert "observation.state" in observed and sum(k.startswith("observation.images.")

@@ -9,7 +9,7 @@ from mcap_cases import FRONT, leftovers, mapping
 
 from dataset_tools.bag_synth import SynthBag, SynthCamera, write_bag
 from dataset_tools.mcap_import import import_mcap
-from rrs.errors import ConfigError, DatasetError
+from rrs.core.errors import ConfigError, DatasetError
 
 SMALL = SynthBag(cameras=(SynthCamera(FRONT, 30.0),), duration_s=0.5)
 ONE_CAM = {"front": {"topic": FRONT}}

@@ -24,7 +24,7 @@ from dataset_tools.lerobot_io import open_dataset
 from dataset_tools.mcap_import import ImportSummary, import_mcap
 from dataset_tools.rain_meta import read_rain_meta
 from dataset_tools.sync import NS
-from rrs.errors import DatasetError
+from rrs.core.errors import DatasetError
 
 
 def _frames(root: Path) -> list[dict[str, np.ndarray]]:

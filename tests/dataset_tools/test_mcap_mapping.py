@@ -9,7 +9,7 @@ import yaml
 from mcap_cases import mapping, mapping_dict
 
 from dataset_tools.mapping import load_mapping, mapping_from_dict
-from rrs.errors import ConfigError
+from rrs.core.errors import ConfigError
 
 TOML = """
 fps = 30

@@ -12,7 +12,7 @@ import pytest
 from dataset_tools.bag_synth import SynthRecord
 from dataset_tools.ros_msgs import cdr_header_stamp_ns, decode_image, joint_positions, stamp_ns
 from dataset_tools.ros_schemas import SCHEMA_NAMES, msgdef
-from rrs.errors import DatasetError
+from rrs.core.errors import DatasetError
 
 RGB = np.random.default_rng(0).integers(0, 256, (5, 7, 3), dtype=np.uint8)
 

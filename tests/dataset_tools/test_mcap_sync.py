@@ -14,7 +14,7 @@ from dataset_tools.sync import (
     nearest_within,
     reference_frames,
 )
-from rrs.errors import DatasetError
+from rrs.core.errors import DatasetError
 
 P30 = round(NS / 30)
 

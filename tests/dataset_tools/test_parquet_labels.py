@@ -2,15 +2,15 @@
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
 
 import numpy as np
 import pytest
 
+from dataset_tools.lerobot_info import read_lerobot_info
 from dataset_tools.lerobot_io import DatasetWriter, open_dataset
 from dataset_tools.parquet_labels import LabelColumnWriter, write_label_columns
-from rrs.errors import DatasetError
+from rrs.core.errors import DatasetError
 
 LENGTHS = (5, 7)
 FEATURES = {
@@ -68,8 +68,8 @@ def test_columns_match_lerobot_add_features_and_sources_keep_their_values(
         np.testing.assert_array_equal(ours[k], theirs[k], err_msg=k)
     for k in src:
         np.testing.assert_array_equal(ours[k], src[k], err_msg=k)
-    info = json.loads((tmp_path / "ours/meta/info.json").read_text())
-    assert info["features"]["label.plan"]["shape"] == [24]
+    info = read_lerobot_info(tmp_path / "ours")
+    assert info.features["label.plan"].shape == (24,)
     assert (tmp_path / "ours/meta/episodes").is_dir()
 
 

@@ -9,7 +9,7 @@ import pandas as pd
 import pytest
 
 from dataset_tools.rain_carry import carry_merge, carry_subset, is_episode_table
-from rrs.errors import DatasetError
+from rrs.core.errors import DatasetError
 
 
 def _root(tmp: Path, name: str, files: dict[str, object]) -> Path:

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import json
 import shutil
 from pathlib import Path
 
@@ -10,6 +9,7 @@ import numpy as np
 import pytest
 
 from dataset_tools import schema
+from dataset_tools.lerobot_info import read_lerobot_info
 from dataset_tools.lerobot_io import DatasetWriter, open_dataset
 from dataset_tools.rain_meta import RAIN_DIR, RainMeta, write_rain_meta
 from dataset_tools.segmentation import (
@@ -20,7 +20,7 @@ from dataset_tools.segmentation import (
 )
 from dataset_tools.stats import aggregate, coverage, id_map_stats
 from rrs.augment.features import VALID, augment_features, empty_slots
-from rrs.errors import DatasetError
+from rrs.core.errors import DatasetError
 
 H, W = 6, 10
 
@@ -111,8 +111,8 @@ def tiny(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, np.ndarray]:
 
 def test_writer_stores_a_flat_uint8_feature_and_the_reader_round_trips(tiny) -> None:
     root, maps = tiny
-    info = json.loads((root / "meta/info.json").read_text())["features"]["label.segmentation.cam"]
-    assert info["dtype"] == "uint8" and info["shape"] == [H * W]
+    info = read_lerobot_info(root).features["label.segmentation.cam"]
+    assert info.dtype == "uint8" and info.shape == (H * W,)
     np.testing.assert_array_equal(read_segmentation(root, "cam"), maps)
     np.testing.assert_array_equal(read_segmentation(root, "cam", start=4, stop=7), maps[4:7])
     ds = open_dataset(root)

@@ -23,7 +23,7 @@ from examples.joint_controller import JointPositionController
 from rain_model.policy import PolicyOutput
 from rain_model.runner import SubtaskSpec
 from rrs.cli import main
-from rrs.errors import ConfigError
+from rrs.core.errors import ConfigError
 
 ID = load_split("id")
 

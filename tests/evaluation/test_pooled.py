@@ -8,7 +8,7 @@ import pytest
 
 from examples.evaluation.pooled import pool_ablations
 from rrs.cli import main
-from rrs.errors import DatasetError
+from rrs.core.errors import DatasetError
 
 
 def _entry(outcomes: list[str], probe: dict | None = None) -> dict:

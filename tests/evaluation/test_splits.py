@@ -14,7 +14,7 @@ from examples.evaluation.recipes import UNSEEN_ZONES, clear
 from examples.evaluation.splits import SPLIT_NAMES, EpisodeSpec, load_split, split_path
 from examples.evaluation.success import Outcome, judge
 from examples.tasks import OBJECT_MIN_Y, REGION, SubtaskSpec, Task
-from rrs.errors import ConfigError, DatasetError
+from rrs.core.errors import ConfigError, DatasetError
 
 SPLITS = {n: load_split(n) for n in SPLIT_NAMES}
 

@@ -11,7 +11,7 @@ import pytest
 from dataset_tools.rain_meta import read_rain_meta
 from examples.controller import EEDeltaController
 from examples.sim import TabletopSim
-from rrs.errors import ConfigError
+from rrs.core.errors import ConfigError
 
 
 def _episodes(root: Path):

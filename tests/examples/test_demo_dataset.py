@@ -17,7 +17,7 @@ from dataset_tools.segmentation import read_segmentation
 from examples import scene
 from examples.demo_data import DemoDataConfig, generate
 from examples.sim import CAMERAS, TabletopSim
-from rrs.robot import RobotModel
+from rrs.core.robot import RobotModel
 
 
 def _table(root: Path):

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
 
 import numpy as np
@@ -10,12 +9,13 @@ import pandas as pd
 import pyarrow.parquet as pq
 import pytest
 
+from dataset_tools.lerobot_info import read_lerobot_info
 from dataset_tools.rain_meta import RAIN_DIR, ActionSpace, read_rain_meta
 from examples.joint_controller import JointPositionController
 from examples.sim import TabletopSim
-from rrs.errors import ConfigError
-from rrs.robot import RobotModel
-from rrs.robots import PRESETS
+from rrs.core.errors import ConfigError
+from rrs.core.robot import RobotModel
+from rrs.core.robots import PRESETS
 
 pytestmark = [pytest.mark.slow, pytest.mark.timeout(1800)]  # fixtures render demos
 
@@ -113,9 +113,9 @@ def test_like_recording_has_no_simulator_labels(
     panda_joint_recording: Path, panda_joint_dataset: Path
 ) -> None:
     """Same seed, same motions; only what a real recording lacks is gone."""
-    info = json.loads((panda_joint_recording / "meta/info.json").read_text())
-    assert not [k for k in info["features"] if k.startswith("label.segmentation")]
-    assert "label.sim_state" in info["features"]
+    info = read_lerobot_info(panda_joint_recording)
+    assert not [k for k in info.features if k.startswith("label.segmentation")]
+    assert "label.sim_state" in info.features
     meta = read_rain_meta(panda_joint_recording)
     assert meta.subtasks == [] and meta.objects == {} and meta.cameras == {}
     assert meta.action_space.kind == "joint_absolute"

@@ -11,6 +11,7 @@ import pandas as pd
 import pyarrow.parquet as pq
 import pytest
 
+from dataset_tools.lerobot_info import read_lerobot_info
 from dataset_tools.rain_meta import RAIN_DIR, read_rain_meta
 from examples import so101_scene as so
 from examples.replay_scene import open_scene
@@ -117,8 +118,8 @@ def test_recorded_segments_replay_in_degrees(so101_dataset: Path) -> None:
 
 
 def test_like_recording(so101_recording: Path, so101_dataset: Path) -> None:
-    info = json.loads((so101_recording / "meta/info.json").read_text())
-    assert not [k for k in info["features"] if k.startswith("label.segmentation")]
+    info = read_lerobot_info(so101_recording)
+    assert not [k for k in info.features if k.startswith("label.segmentation")]
     meta = read_rain_meta(so101_recording)
     assert meta.subtasks == [] and meta.objects == {}
     assert (so101_recording / RAIN_DIR / "scene.xml").is_file()

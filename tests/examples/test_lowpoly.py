@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from examples.lowpoly import cluster, read_stl
-from rrs.errors import DatasetError
+from rrs.core.errors import DatasetError
 
 
 def _sphere(n: int) -> np.ndarray:

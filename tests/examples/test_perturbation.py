@@ -13,8 +13,8 @@ from examples.demonstrator import Demonstrator, DemoStatus
 from examples.perturbation import JointNoise, OrnsteinUhlenbeck
 from examples.sim import TabletopSim
 from examples.tasks import make_task, sample_layout
-from rrs.errors import ConfigError
-from rrs.robot import RobotModel
+from rrs.core.errors import ConfigError
+from rrs.core.robot import RobotModel
 
 DT = 0.002  # s, the tabletop's physics step
 

@@ -10,7 +10,7 @@ import pytest
 
 from examples.realism import compare_paths, realism, resample
 from rrs.cli import main
-from rrs.errors import DatasetError
+from rrs.core.errors import DatasetError
 
 
 def test_resample_spaces_points_evenly_in_arc_length():

@@ -9,7 +9,7 @@ import pytest
 from examples import scene
 from examples.sim import TabletopSim
 from examples.tasks import sample_layout
-from rrs.robot import RobotModel
+from rrs.core.robot import RobotModel
 
 
 @pytest.fixture(scope="module")

@@ -8,7 +8,7 @@ import pytest
 
 from dataset_tools.lerobot_io import atomic_output_dir
 from dataset_tools.output_paths import MARKER, MARKER_TEXT
-from rrs.errors import ConfigError
+from rrs.core.errors import ConfigError
 
 
 def test_success_renames_into_place(tmp_path: Path) -> None:

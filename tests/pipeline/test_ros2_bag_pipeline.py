@@ -23,7 +23,7 @@ from engine_steps import JOINT_CHECKS, annotate_from_boxes, augment, train_rain_
 
 from dataset_tools.rain_meta import read_rain_meta
 from rrs.cli import main
-from rrs.robots import PRESETS
+from rrs.core.robots import PRESETS
 
 pytestmark = pytest.mark.slow
 

@@ -20,10 +20,11 @@ import pytest
 import yaml
 from engine_steps import JOINT_CHECKS, annotate_from_boxes, augment, train_rain_tiny, urdf_limits
 
+from dataset_tools.lerobot_info import read_lerobot_info
 from dataset_tools.lerobot_io import open_dataset
 from dataset_tools.rain_meta import read_rain_meta
 from rrs.cli import main
-from rrs.robots import PRESETS
+from rrs.core.robots import PRESETS
 
 pytestmark = [pytest.mark.slow, pytest.mark.timeout(1800)]  # the fixtures render demos
 
@@ -66,8 +67,8 @@ def test_annotate_finds_the_generators_subtasks_from_boxes_and_registry(
 
 
 def test_label_sets_are_joint_absolute_degrees_under_the_so101_names(augmented: Path) -> None:
-    info = json.loads((augmented / "meta" / "info.json").read_text())["features"]
-    assert info["action"]["names"] == NAMES and info["observation.state"]["names"] == NAMES
+    info = read_lerobot_info(augmented).features
+    assert list(info["action"].names) == NAMES and list(info["observation.state"].names) == NAMES
     meta = read_rain_meta(augmented)
     assert meta.action_space.kind == "joint_absolute"
     assert (meta.action_space.gripper_open, meta.action_space.gripper_closed) == (100.0, 0.0)

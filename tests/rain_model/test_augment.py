@@ -7,7 +7,7 @@ import pytest
 torch = pytest.importorskip("torch")
 
 from rain_model.augment import random_shift  # noqa: E402
-from rrs.errors import ConfigError  # noqa: E402
+from rrs.core.errors import ConfigError  # noqa: E402
 
 
 def _dot_views(b: int, v: int, size: int) -> tuple[torch.Tensor, torch.Tensor]:

@@ -11,7 +11,7 @@ from examples.evaluation.switching import SubtaskReadings, first_switch, switch_
 from rain_model.completion_filter import filtered
 from rain_model.configuration_rain import DeployConfig
 from rain_model.runner import SubtaskRunner
-from rrs.errors import ConfigError
+from rrs.core.errors import ConfigError
 
 #: The flicker seen in rollouts: every other reading under 0.7, so never two in a row.
 FLICKER = [0.78, 0.65, 0.95, 0.66, 0.9, 0.62]

@@ -11,7 +11,7 @@ import pytest
 from dataset_tools.rain_meta import ActionSpace
 from rain_model import RainConfig, get_preset
 from rain_model.configuration_rain import EncoderConfig, ModelConfig, TrainConfig
-from rrs.errors import ConfigError
+from rrs.core.errors import ConfigError
 
 
 def test_presets_follow_the_paper_table():

@@ -12,7 +12,7 @@ from dataset_factory import CENTRES, A, H, N
 from dataset_tools.rain_meta import read_rain_meta, write_rain_meta
 from rain_model.data import RainDataset
 from rain_model.sampler import GroupBatchSampler
-from rrs.errors import DatasetError
+from rrs.core.errors import DatasetError
 
 
 @pytest.fixture(scope="module")

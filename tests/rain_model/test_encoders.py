@@ -15,7 +15,7 @@ from rain_model.checkpoint import load_pretrained, save_pretrained
 from rain_model.encoders import clip_word_features, dinov2_config, load_dinov2
 from rain_model.modeling_rain import RainModel
 from rain_model.normalize import NormStats
-from rrs.errors import ConfigError
+from rrs.core.errors import ConfigError
 
 TINY = get_preset("rain-tiny")
 WORDS = ("grasp", "release", "open", "close")

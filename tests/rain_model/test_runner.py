@@ -12,7 +12,7 @@ from rain_model.configuration_rain import DeployConfig
 from rain_model.modeling_rain import RainModel
 from rain_model.policy import PolicyOutput, RainPolicy
 from rain_model.runner import RunStatus, SubtaskRunner, SubtaskSpec, registry_from_meta
-from rrs.errors import ConfigError
+from rrs.core.errors import ConfigError
 
 REGISTRY = [SubtaskSpec("grasp", "cube"), SubtaskSpec("release", "plate")]
 AT_QUERIES = DeployConfig(progress_every=8)  # completion judged at chunk queries only

@@ -12,7 +12,7 @@ from rain_model.data import RainDataset
 from rain_model.loss_log import read_log
 from rain_model.policy import RainPolicy
 from rain_model.train_stage import lr_factor
-from rrs.errors import ConfigError
+from rrs.core.errors import ConfigError
 
 
 def _cfg(**train):

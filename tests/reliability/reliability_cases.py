@@ -16,6 +16,8 @@ import numpy as np
 import pyarrow as pa
 import pyarrow.parquet as pq
 
+from dataset_tools.lerobot_info import read_lerobot_info
+
 DATA = "data/chunk-000/file-000.parquet"
 EPISODES = "meta/episodes/chunk-000/file-000.parquet"
 
@@ -71,7 +73,7 @@ def swapped_timestamps(root: Path) -> str:
 def wrong_fps(root: Path) -> str:
     """``info.json`` says 30 fps; the videos and timestamps run at 20."""
     path = root / "meta/info.json"
-    info = json.loads(path.read_text())
+    info = read_lerobot_info(root).to_dict()
     info["fps"] = 30
     path.write_text(json.dumps(info, indent=4))
     return "1/fps"
@@ -80,7 +82,7 @@ def wrong_fps(root: Path) -> str:
 def video_fps_mismatch(root: Path) -> str:
     """A camera's ``video.fps`` in ``info.json`` disagrees with the dataset fps."""
     path = root / "meta/info.json"
-    info = json.loads(path.read_text())
+    info = read_lerobot_info(root).to_dict()
     key = next(k for k, f in info["features"].items() if f["dtype"] == "video")
     info["features"][key]["info"]["video.fps"] = 25
     path.write_text(json.dumps(info, indent=4))
@@ -133,7 +135,7 @@ def missing_column(root: Path) -> str:
 def state_width(root: Path) -> str:
     """``info.json`` declares one more state component than the parquet holds."""
     path = root / "meta/info.json"
-    info = json.loads(path.read_text())
+    info = read_lerobot_info(root).to_dict()
     ft = info["features"]["observation.state"]
     ft["shape"] = [ft["shape"][0] + 1]
     if isinstance(ft.get("names"), list):

@@ -17,7 +17,7 @@ from dataset_tools.output_paths import (
     remove_stale_siblings,
     temp_sibling,
 )
-from rrs.errors import ConfigError
+from rrs.core.errors import ConfigError
 
 
 def _dead_pid() -> int:

@@ -6,9 +6,9 @@ import numpy as np
 import pytest
 
 from dataset_tools.rain_meta import ActionSpace
-from rrs.actions import ee_delta_actions, joint_absolute_actions
-from rrs.retarget_types import Reference
-from rrs.robot import PANDA_HOME, RobotModel
+from rrs.core.actions import ee_delta_actions, joint_absolute_actions
+from rrs.core.retarget_types import Reference
+from rrs.core.robot import PANDA_HOME, RobotModel
 
 FPS = 20.0
 

@@ -6,7 +6,7 @@ import numpy as np
 from scipy.spatial.transform import Rotation
 
 from dataset_tools.rain_meta import ActionSpace
-from rrs.actions import (
+from rrs.core.actions import (
     ee_delta_actions,
     gripper_command,
     integrate_ee_delta,

@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 
 from dataset_tools.rain_meta import Subtask
-from rrs.candidate_types import CandidateRules, HandState, RejectReason
-from rrs.candidates import evaluate_candidates
+from rrs.core.candidate_types import CandidateRules, HandState, RejectReason
+from rrs.core.candidates import evaluate_candidates
 
 MUG, MICROWAVE, DOOR, BOWL, PLATE_L, PLATE_R = 1, 2, 3, 4, 5, 6
 

@@ -9,10 +9,10 @@ import pytest
 from scipy.spatial.transform import Rotation
 
 from dataset_tools.rain_meta import ActionSpace
-from rrs.gripper_hold import hold_gripper
-from rrs.retarget import retarget_ee
-from rrs.retarget_types import ApproachState, Reference, RetargetConfig
-from rrs.timing import CartesianLimits
+from rrs.core.gripper_hold import hold_gripper
+from rrs.core.retarget import retarget_ee
+from rrs.core.retarget_types import ApproachState, Reference, RetargetConfig
+from rrs.core.timing import CartesianLimits
 from validators.gripper import GripperRange, gripper_failure, held_actions
 
 SPACE = ActionSpace()

@@ -6,7 +6,7 @@ import numpy as np
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from rrs.hermite import hermite_approach, hermite_curve, linear_approach
+from rrs.core.hermite import hermite_approach, hermite_curve, linear_approach
 
 vec = st.lists(st.floats(-1.0, 1.0), min_size=3, max_size=3).map(np.array)
 

@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
-from rrs.ik import IKStatus, solve_ik, solve_ik_path
-from rrs.robot import PANDA_HOME, RobotModel
+from rrs.core.ik import IKStatus, solve_ik, solve_ik_path
+from rrs.core.robot import PANDA_HOME, RobotModel
 
 
 @pytest.fixture(scope="module")

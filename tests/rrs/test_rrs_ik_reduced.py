@@ -6,10 +6,10 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
-from rrs.ik import IKConfig, IKStatus, solve_ik
-from rrs.ik_priority import priority_step
-from rrs.robot import RobotModel
-from rrs.robots import PRESETS
+from rrs.core.ik import IKConfig, IKStatus, solve_ik
+from rrs.core.ik_priority import priority_step
+from rrs.core.robot import RobotModel
+from rrs.core.robots import PRESETS
 
 
 @pytest.fixture(scope="module")

@@ -5,12 +5,12 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from rrs.errors import ConfigError
-from rrs.hermite import hermite_approach
-from rrs.joint_approach import JointApproach, joint_approach
-from rrs.orientation import slerp
-from rrs.retarget_types import RETARGET_PRESETS
-from rrs.robot import RobotModel
+from rrs.core.errors import ConfigError
+from rrs.core.hermite import hermite_approach
+from rrs.core.joint_approach import JointApproach, joint_approach
+from rrs.core.orientation import slerp
+from rrs.core.retarget_types import RETARGET_PRESETS
+from rrs.core.robot import RobotModel
 
 K = 30  # junction frame of the reference
 BLEND = 0.05  # m

@@ -8,11 +8,11 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
-from rrs.ik import solve_ik
-from rrs.retarget_joint import retarget_joint
-from rrs.retarget_types import ApproachState, Reference, RetargetConfig, RetargetStatus
-from rrs.robot import RobotModel
-from rrs.timing import JointLimitsVA
+from rrs.core.ik import solve_ik
+from rrs.core.retarget_joint import retarget_joint
+from rrs.core.retarget_types import ApproachState, Reference, RetargetConfig, RetargetStatus
+from rrs.core.robot import RobotModel
+from rrs.core.timing import JointLimitsVA
 from validators.joint_trajectory import JointLabelSet, JointTolerances, check_joint_label_set
 
 LEAD = 3  # frames a leader arm's command runs ahead of the follower

@@ -7,8 +7,8 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from rrs.errors import ConfigError
-from rrs.junction import JunctionStatus, select_junction
+from rrs.core.errors import ConfigError
+from rrs.core.junction import JunctionStatus, select_junction
 
 
 def _reference(seed: int, m: int) -> np.ndarray:

@@ -5,8 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from rrs.limits import cartesian_limits_from_demos, joint_limits_from_demos
-from rrs.timing import JointLimitsVA
+from rrs.core.limits import cartesian_limits_from_demos, joint_limits_from_demos
+from rrs.core.timing import JointLimitsVA
 
 
 def test_cartesian_percentiles_of_known_motion() -> None:

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-from rrs.orientation import angle_between, slerp
+from rrs.core.orientation import angle_between, slerp
 
 
 def test_slerp_ends_constant_rate_and_shortest_arc() -> None:

@@ -7,20 +7,20 @@ import pytest
 from scipy.spatial.transform import Rotation
 
 from dataset_tools.rain_meta import ActionSpace
-from rrs.actions import integrate_ee_delta
-from rrs.hermite import hermite_curve
-from rrs.ik import solve_ik
-from rrs.retarget import reference_speed, retarget_ee
-from rrs.retarget_joint import retarget_joint
-from rrs.retarget_types import (
+from rrs.core.actions import integrate_ee_delta
+from rrs.core.hermite import hermite_curve
+from rrs.core.ik import solve_ik
+from rrs.core.retarget import reference_speed, retarget_ee
+from rrs.core.retarget_joint import retarget_joint
+from rrs.core.retarget_types import (
     RETARGET_PRESETS,
     ApproachState,
     Reference,
     RetargetConfig,
     RetargetStatus,
 )
-from rrs.robot import RobotModel
-from rrs.timing import CartesianLimits, JointLimitsVA
+from rrs.core.robot import RobotModel
+from rrs.core.timing import CartesianLimits, JointLimitsVA
 
 SPACE = ActionSpace()
 LIMITS = CartesianLimits(speed=0.5, acceleration=2.0)

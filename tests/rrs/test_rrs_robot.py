@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
-from rrs.errors import ConfigError
-from rrs.robot import PANDA_HOME, RobotModel, panda_package_dir, panda_urdf_path
+from rrs.core.errors import ConfigError
+from rrs.core.robot import PANDA_HOME, RobotModel, panda_package_dir, panda_urdf_path
 
 
 @pytest.fixture(scope="module")

@@ -10,11 +10,11 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
-from rrs.errors import ConfigError, DatasetError
-from rrs.joint_names import match_joints
-from rrs.lerobot_calibration import normalized_to_rad, rad_to_normalized
-from rrs.robot import RobotModel
-from rrs.robots import PRESETS, RobotSpec, resolve_robot
+from rrs.core.errors import ConfigError, DatasetError
+from rrs.core.joint_names import match_joints
+from rrs.core.lerobot_calibration import normalized_to_rad, rad_to_normalized
+from rrs.core.robot import RobotModel
+from rrs.core.robots import PRESETS, resolve_robot, spec_from_dict
 
 SO101_NAMES = [f"{j}.pos" for j in PRESETS["so101"].arm_joints] + ["gripper.pos"]
 
@@ -82,7 +82,7 @@ def test_unknown_robot_lists_presets() -> None:
 def test_spec_round_trips_through_meta_rain_entry_and_reads_legacy_entries() -> None:
     spec = resolve_robot("so101", gripper_open=35.0)
     d = json.loads(json.dumps(spec.to_dict()))
-    assert RobotSpec.from_dict(d) == spec
+    assert spec_from_dict(d) == spec
     legacy = {
         "name": "franka_panda",
         "urdf": PRESETS["panda"].urdf,
@@ -90,9 +90,9 @@ def test_spec_round_trips_through_meta_rain_entry_and_reads_legacy_entries() -> 
         "arm_joints": list(PRESETS["panda"].arm_joints),
         "state_gripper": "finger width (m)",
     }
-    assert RobotSpec.from_dict(legacy) == PRESETS["panda"]
+    assert spec_from_dict(legacy) == PRESETS["panda"]
     with pytest.raises(ConfigError, match="unknown keys"):
-        RobotSpec.from_dict({**d, "bogus": 1})
+        spec_from_dict({**d, "bogus": 1})
 
 
 def test_bare_urdf_orders_joints_and_checks_frames(tmp_path: Path) -> None:
@@ -168,7 +168,9 @@ def test_normalized_range_needs_calibration_and_round_trips(tmp_path: Path) -> N
     deg100 = 1024 * 360 / 4095
     np.testing.assert_allclose(np.rad2deg(q), [deg100, 0.0, -deg100, -deg100 / 2, deg100 / 10])
     np.testing.assert_allclose(
-        rad_to_normalized(normalized_to_rad([[1.0] * 5], spec), spec), [[1.0] * 5]
+        rad_to_normalized(normalized_to_rad([[1.0] * 5], path, spec.arm_joints), path,
+                          spec.arm_joints),
+        [[1.0] * 5],
     )
     del cal["wrist_roll"]
     path.write_text(json.dumps(cal))
@@ -181,7 +183,7 @@ def test_entry_with_joints_out_of_order_keeps_per_joint_accelerations() -> None:
     shuffled = [panda.arm_joints[i] for i in (1, 0, 2, 3, 4, 5, 6)]
     entry = {"name": "franka_panda", "urdf": panda.urdf, "ee_frame": panda.ee_frame,
              "arm_joints": shuffled, "gripper_feature": "gripper"}  # fmt: skip
-    spec = RobotSpec.from_dict(entry)
+    spec = spec_from_dict(entry)
     assert spec.arm_joints == panda.arm_joints and spec.acceleration == panda.acceleration
     cols = match_joints(spec, [*shuffled, "gripper"])
     assert cols.arm == (1, 0, 2, 3, 4, 5, 6) and cols.gripper == 7

@@ -5,8 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from rrs.robot import PANDA_HOME, RobotModel
-from rrs.timing import (
+from rrs.core.robot import PANDA_HOME, RobotModel
+from rrs.core.timing import (
     CartesianLimits,
     JointLimitsVA,
     TimingConfig,
@@ -107,8 +107,8 @@ def test_overshoot_between_gridpoints_is_shrunk_and_resolved() -> None:
 
 
 def test_analytic_hermite_curve_is_timed_exactly_on_the_curve() -> None:
-    from rrs.hermite import HermiteCurve, LineCurve, hermite_curve
-    from rrs.timing import time_cartesian_curve
+    from rrs.core.hermite import HermiteCurve, LineCurve, hermite_curve
+    from rrs.core.timing import time_cartesian_curve
 
     x0, r, t = np.array([0.4, 0.1, 0.3]), np.array([0.55, -0.05, 0.12]), np.array([0.0, 0, -1])
     res = time_cartesian_curve(HermiteCurve(x0, r, t), limits=CART, fps=20.0, end_speed=0.15)

@@ -9,8 +9,8 @@ import pytest
 
 from dataset_tools.rain_meta import ActionSpace
 from rrs import ApproachState, Reference, RetargetConfig, retarget_ee
-from rrs.actions import ee_delta_actions
-from rrs.timing import CartesianLimits
+from rrs.core.actions import ee_delta_actions
+from rrs.core.timing import CartesianLimits
 from validators.trajectory import LabelSetTrajectory, TrajectoryTolerances, check_trajectory
 
 SPACE = ActionSpace()

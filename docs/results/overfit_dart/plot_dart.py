@@ -15,7 +15,7 @@ import numpy as np
 import pandas as pd
 import pyarrow.parquet as pq
 
-from rrs.robot import RobotModel
+from rrs.core.robot import RobotModel
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402

@@ -16,8 +16,8 @@ import numpy as np
 from numpy.typing import NDArray
 from scipy.spatial.transform import Rotation
 
-from rrs.errors import ConfigError
-from rrs.orientation import relative_rotvec
+from rrs.core.errors import ConfigError
+from rrs.core.orientation import relative_rotvec
 
 
 class ActionSpaceLike(Protocol):

@@ -21,14 +21,14 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-from rrs.candidate_types import (
+from rrs.core.candidate_types import (
     CandidateDecision,
     CandidateRules,
     HandState,
     RejectReason,
     SubtaskLike,
 )
-from rrs.errors import ConfigError
+from rrs.core.errors import ConfigError
 
 __all__ = ["DEFAULT_RULES", "current_subtask", "evaluate_candidates"]
 

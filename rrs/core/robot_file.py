@@ -1,6 +1,6 @@
 """Robot descriptions from a bare URDF or a small robot file (JSON/YAML).
 
-:func:`spec_from_urdf` builds a :class:`rrs.robots.RobotSpec` from a URDF and the options a
+:func:`spec_from_urdf` builds a :class:`rrs.core.robot_spec.RobotSpec` from a URDF and the options a
 user gives (``--ee-frame``, ``--joints``, gripper options); it reads the URDF's joints and
 links with the standard library, so a mistyped joint or frame is an error listing what the
 URDF has. :func:`load_robot_file` reads a file with the spec's fields, e.g.::
@@ -25,8 +25,11 @@ import xml.etree.ElementTree as ET
 from pathlib import Path
 from typing import Any
 
-from rrs.errors import ConfigError
-from rrs.robots import ERD_PREFIX, RobotSpec, resolve_urdf
+from rrs.core.errors import ConfigError
+from rrs.core.robot_presets import PRESETS, ROBOT_ALIASES, override
+from rrs.core.robot_spec import RobotSpec
+from rrs.core.urdf_paths import ERD_PREFIX, resolve_urdf
+from rrs.core.yaml_file import parse_yaml
 
 _MOVABLE = ("revolute", "continuous", "prismatic")
 
@@ -156,12 +159,7 @@ def load_robot_file(path: Path, **overrides: Any) -> RobotSpec:
         except json.JSONDecodeError as exc:
             raise ConfigError(f"robot file {path} is not valid JSON: {exc}") from exc
     else:
-        import yaml
-
-        try:
-            data = yaml.safe_load(text)
-        except yaml.YAMLError as exc:
-            raise ConfigError(f"robot file {path} is not valid YAML: {exc}") from exc
+        data = parse_yaml(text, source=f"robot file {path}")
     if not isinstance(data, dict):
         raise ConfigError(f"robot file {path}: expected a mapping of robot fields")
     data = {**data, **overrides}
@@ -173,6 +171,41 @@ def load_robot_file(path: Path, **overrides: Any) -> RobotSpec:
         if "urdf" in data and str(data.get("name", "")) not in ("panda", "so101"):
             urdf = str(data.pop("urdf"))
             return spec_from_urdf(urdf, **data)
-        return RobotSpec.from_dict(data)
+        return spec_from_dict(data)
     except TypeError as exc:
         raise ConfigError(f"robot file {path}: {exc}") from exc
+
+
+#: Keys older ``robot`` entries carry that the spec does not model.
+_IGNORED_KEYS = frozenset({"state_gripper", "ee_pose_feature", "ee_pose_frame"})
+
+
+def spec_from_dict(d: dict[str, Any]) -> RobotSpec:
+    """The :class:`RobotSpec` of a ``robot`` entry of ``meta/rain/info.json`` or a robot file.
+
+    An entry naming a preset (``panda``, ``franka_panda``, ``so101``) starts from the
+    preset, so older entries with only ``name``/``urdf``/``ee_frame``/``arm_joints`` read.
+
+    Raises:
+        ConfigError: Unknown keys or missing required fields, named.
+    """
+    fields = {f.name for f in dataclasses.fields(RobotSpec)}
+    unknown = sorted(set(d) - fields - _IGNORED_KEYS)
+    if unknown:
+        raise ConfigError(f"robot entry has unknown keys {unknown}; known: {sorted(fields)}")
+    given = {k: v for k, v in d.items() if k in fields}
+    for key in ("arm_joints", "joint_features", "acceleration"):
+        if key in given:
+            given[key] = tuple(given[key])
+    base = PRESETS.get(ROBOT_ALIASES.get(str(d.get("name", "")), str(d.get("name", ""))))
+    if base is not None:
+        given.pop("name", None)
+        return in_chain_order(override(base, given))
+    missing = [k for k in ("name", "urdf", "ee_frame", "arm_joints") if k not in given]
+    if missing:
+        raise ConfigError(f"robot entry lacks {missing} (has {sorted(d)})")
+    given.setdefault("joint_features", given["arm_joints"])
+    try:
+        return in_chain_order(RobotSpec(**given))
+    except TypeError as exc:
+        raise ConfigError(f"robot entry {d}: {exc}") from exc

@@ -23,7 +23,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-from rrs.errors import ConfigError
+from rrs.core.errors import ConfigError
 
 __all__ = ["GripperHold", "hold_gripper"]
 

@@ -11,7 +11,7 @@ import functools
 import importlib.metadata
 from pathlib import Path
 
-from rrs.errors import ConfigError, DependencyError
+from rrs.core.errors import ConfigError, DependencyError
 
 ERD_PREFIX = "example-robot-data:"
 

@@ -19,7 +19,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-from rrs.errors import ConfigError
+from rrs.core.errors import ConfigError
 
 _EPS = 1e-9
 

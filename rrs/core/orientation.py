@@ -13,7 +13,7 @@ import numpy as np
 from numpy.typing import NDArray
 from scipy.spatial.transform import Rotation, Slerp
 
-from rrs.errors import ConfigError
+from rrs.core.errors import ConfigError
 
 
 def slerp(

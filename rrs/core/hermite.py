@@ -14,7 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-from rrs.errors import ConfigError
+from rrs.core.errors import ConfigError
 
 
 def _check(x0: NDArray[np.float64], point: NDArray[np.float64], n_steps: int) -> None:

@@ -22,17 +22,15 @@ keyed by motor name = URDF joint name for the SO-101. The encoder resolution is 
 from __future__ import annotations
 
 import json
+from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
 
-from rrs.errors import ConfigError
-
-if TYPE_CHECKING:
-    from rrs.robots import RobotSpec
+from rrs.core.errors import ConfigError
 
 STS3215_RESOLUTION = 4096
 _KEYS = ("id", "drive_mode", "homing_offset", "range_min", "range_max")
@@ -75,16 +73,17 @@ def read_calibration(path: str | Path) -> dict[str, MotorCalibration]:
     return out
 
 
-def _deg_per_unit(spec: RobotSpec, resolution: int) -> NDArray[np.float64]:
-    cal = read_calibration(spec.calibration)
-    missing = [j for j in spec.arm_joints if j not in cal]
+def _deg_per_unit(calibration: str | Path, arm_joints: Sequence[str],
+                  resolution: int) -> NDArray[np.float64]:  # fmt: skip
+    cal = read_calibration(calibration)
+    missing = [j for j in arm_joints if j not in cal]
     if missing:
         raise ConfigError(
-            f"calibration file {spec.calibration} has no motor(s) {missing}; it has "
-            f"{sorted(cal)}; the robot's arm joints are {list(spec.arm_joints)}"
+            f"calibration file {calibration} has no motor(s) {missing}; it has "
+            f"{sorted(cal)}; the robot's arm joints are {list(arm_joints)}"
         )
     scale = []
-    for j in spec.arm_joints:
+    for j in arm_joints:
         c = cal[j]
         sign = -1.0 if c.drive_mode else 1.0
         scale.append(sign * (c.range_max - c.range_min) * 360.0 / (200.0 * (resolution - 1)))
@@ -92,14 +91,21 @@ def _deg_per_unit(spec: RobotSpec, resolution: int) -> NDArray[np.float64]:
 
 
 def normalized_to_rad(
-    values: NDArray[Any], spec: RobotSpec, *, resolution: int = STS3215_RESOLUTION
-) -> NDArray[np.float64]:
-    """lerobot -100..100 arm values (..., n_arm) -> URDF radians (..., n_arm)."""
-    return np.deg2rad(np.asarray(values, dtype=np.float64) * _deg_per_unit(spec, resolution))
+    values: NDArray[Any], calibration: str | Path, arm_joints: Sequence[str], *,
+    resolution: int = STS3215_RESOLUTION,
+) -> NDArray[np.float64]:  # fmt: skip
+    """lerobot -100..100 arm values (..., n_arm) -> URDF radians (..., n_arm).
+
+    ``calibration`` is the lerobot calibration JSON, ``arm_joints`` the motors in order.
+    """
+    scale = _deg_per_unit(calibration, arm_joints, resolution)
+    return np.deg2rad(np.asarray(values, dtype=np.float64) * scale)
 
 
 def rad_to_normalized(
-    q: NDArray[Any], spec: RobotSpec, *, resolution: int = STS3215_RESOLUTION
-) -> NDArray[np.float64]:
+    q: NDArray[Any], calibration: str | Path, arm_joints: Sequence[str], *,
+    resolution: int = STS3215_RESOLUTION,
+) -> NDArray[np.float64]:  # fmt: skip
     """URDF radians (..., n_arm) -> lerobot -100..100 arm values (unclipped)."""
-    return np.rad2deg(np.asarray(q, dtype=np.float64)) / _deg_per_unit(spec, resolution)
+    scale = _deg_per_unit(calibration, arm_joints, resolution)
+    return np.rad2deg(np.asarray(q, dtype=np.float64)) / scale

@@ -1,4 +1,4 @@
-"""Robot kinematics from a URDF through pinocchio: any arm a :class:`rrs.robots.RobotSpec`
+"""Robot kinematics from a URDF through pinocchio: any arm a :class:`rrs.core.robots.RobotSpec`
 describes (:meth:`RobotModel.from_spec`), the Franka Panda by default.
 
 The Panda URDF is the one shipped by the ``example-robot-data`` package; it is the
@@ -23,9 +23,9 @@ import numpy as np
 from numpy.typing import NDArray
 from scipy.spatial.transform import Rotation
 
-from rrs._optional import require
-from rrs.errors import ConfigError
-from rrs.robots import PRESETS, RobotSpec, example_robot_data_dir
+from rrs.core._optional import require
+from rrs.core.errors import ConfigError
+from rrs.core.robots import PRESETS, RobotSpec, example_robot_data_dir
 
 PANDA_EE_FRAME = "panda_hand_tcp"
 PANDA_FINGER_JOINTS = ("panda_finger_joint1", "panda_finger_joint2")
@@ -126,7 +126,7 @@ class RobotModel:
 
     @classmethod
     def from_spec(cls, spec: RobotSpec) -> RobotModel:
-        """The arm a :class:`rrs.robots.RobotSpec` describes: its arm joints free, every
+        """The arm a :class:`rrs.core.robots.RobotSpec` describes: its arm joints free, every
         other URDF joint (gripper, fingers) locked at its lower limit.
 
         ``q`` is in URDF radians, ordered as ``spec.arm_joints`` (the URDF's chain order).

@@ -12,8 +12,8 @@ from collections.abc import Sequence
 import numpy as np
 from numpy.typing import NDArray
 
-from rrs.errors import ConfigError
-from rrs.timing import CartesianLimits, JointLimitsVA
+from rrs.core.errors import ConfigError
+from rrs.core.timing import CartesianLimits, JointLimitsVA
 
 
 def _diffs(trajs: Sequence[NDArray[np.float64]], fps: float, order: int) -> NDArray[np.float64]:

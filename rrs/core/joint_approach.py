@@ -23,9 +23,9 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-from rrs.errors import ConfigError
-from rrs.ik import DEFAULT_IK, IKConfig, IKPathResult, solve_ik_path
-from rrs.robot import RobotModel
+from rrs.core.errors import ConfigError
+from rrs.core.ik import DEFAULT_IK, IKConfig, IKPathResult, solve_ik_path
+from rrs.core.robot import RobotModel
 
 
 @dataclass(frozen=True)

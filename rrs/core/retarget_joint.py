@@ -1,8 +1,8 @@
 """Retarget a reference interaction with joint-absolute actions.
 
-The Cartesian approach of :mod:`rrs.retarget` (junction, Hermite or line, slerped
+The Cartesian approach of :mod:`rrs.core.retarget` (junction, Hermite or line, slerped
 orientation at the waypoints, on FK poses) is turned into joint waypoints by IK
-(:func:`rrs.joint_approach.joint_approach`) seeded at the current joints and ending on the
+(:func:`rrs.core.joint_approach.joint_approach`) seeded at the current joints and ending on the
 reference's recorded *command* at the junction, ``a_{k*-1}`` (the joint target that took
 the reference to r_{k*}), so the next action of the chunk, the recorded ``a_{k*}``,
 continues the recorded command stream without a jump even where the commands lead the
@@ -11,7 +11,7 @@ follow the recorded commands' joint tangent there, so it continues without a kin
 Timed by TOPP-RA under joint limits (end speed: the reference's joint speed at k*) and
 sampled at the reference's fps. Actions are ``(q_{k+1}, gripper)`` along the approach, then
 the reference's recorded actions from k* on, unchanged but for the gripper channel while
-holding (:mod:`rrs.gripper_hold`). EE poses are FK of the timed joints. Junction and
+holding (:mod:`rrs.core.gripper_hold`). EE poses are FK of the timed joints. Junction and
 approach are chosen on the poses the recorded commands reach (:func:`command_reference`).
 """
 
@@ -23,20 +23,20 @@ import numpy as np
 from numpy.typing import NDArray
 from scipy.spatial.transform import Rotation
 
-from rrs.actions import joint_absolute_actions
-from rrs.errors import ConfigError
-from rrs.joint_approach import joint_approach
-from rrs.junction import JunctionResult, ranked_junctions
-from rrs.limits import joint_limits_from_demos
-from rrs.orientation import slerp
-from rrs.retarget import (
+from rrs.core.actions import joint_absolute_actions
+from rrs.core.errors import ConfigError
+from rrs.core.joint_approach import joint_approach
+from rrs.core.junction import JunctionResult, ranked_junctions
+from rrs.core.limits import joint_limits_from_demos
+from rrs.core.orientation import slerp
+from rrs.core.retarget import (
     approach_geometry,
     approach_waypoints,
     first_retarget,
     reference_speed,
     reused_actions,
 )
-from rrs.retarget_types import (
+from rrs.core.retarget_types import (
     DEFAULT_RETARGET,
     ApproachState,
     Reference,
@@ -44,8 +44,8 @@ from rrs.retarget_types import (
     RetargetResult,
     RetargetStatus,
 )
-from rrs.robot import RobotModel
-from rrs.timing import JointLimitsVA, time_joint_path
+from rrs.core.robot import RobotModel
+from rrs.core.timing import JointLimitsVA, time_joint_path
 
 
 def _start_speed(qd: NDArray[np.float64] | None, joints: NDArray[np.float64]) -> float:

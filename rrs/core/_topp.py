@@ -19,7 +19,7 @@ from typing import Any, Protocol
 import numpy as np
 from numpy.typing import NDArray
 
-from rrs._optional import require
+from rrs.core._optional import require
 
 
 def chord_parameter(waypoints: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArray[Any]]:

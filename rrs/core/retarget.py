@@ -1,6 +1,6 @@
 """Retarget a reference interaction to a new approach state (Eq. 7-10), EE-delta actions.
 
-1. junction k* on the reference (:func:`rrs.junction.select_junction`);
+1. junction k* on the reference (:func:`rrs.core.junction.select_junction`);
 2. approach geometry x0 -> r_{k*}: Hermite (``rrs``) or straight line (``linear``), N + 1
    waypoints; the geometric path of Eq. 10 is ``[C(u_0..u_N), r_{k*+1}, ..., r_{M-1}]``;
 3. TOPP-RA timing of the exact approach curve at the reference's fps (the N + 1
@@ -12,10 +12,10 @@
    parameter u of each timed sample; gripper held at the current command;
 5. approach actions from the timed samples, then the reference's recorded actions
    ``a_{k*}..a_{M-1}`` unchanged, except the gripper channel while the hand holds an object
-   (:mod:`rrs.gripper_hold`: never a release before the label set's own interaction).
+   (:mod:`rrs.core.gripper_hold`: never a release before the label set's own interaction).
    Positions/orientations follow the same frames.
 
-Joint-absolute retargeting is :func:`rrs.retarget_joint.retarget_joint`.
+Joint-absolute retargeting is :func:`rrs.core.retarget_joint.retarget_joint`.
 """
 
 from __future__ import annotations
@@ -26,14 +26,14 @@ from collections.abc import Callable
 import numpy as np
 from numpy.typing import NDArray
 
-from rrs.actions import ActionSpaceLike, ee_delta_actions
-from rrs.errors import ConfigError
-from rrs.gripper_hold import hold_gripper
-from rrs.hermite import HermiteCurve, LineCurve, hermite_approach, linear_approach
-from rrs.junction import JunctionResult, ranked_junctions, select_junction
-from rrs.limits import cartesian_limits_from_demos
-from rrs.orientation import slerp
-from rrs.retarget_types import (
+from rrs.core.actions import ActionSpaceLike, ee_delta_actions
+from rrs.core.errors import ConfigError
+from rrs.core.gripper_hold import hold_gripper
+from rrs.core.hermite import HermiteCurve, LineCurve, hermite_approach, linear_approach
+from rrs.core.junction import JunctionResult, ranked_junctions, select_junction
+from rrs.core.limits import cartesian_limits_from_demos
+from rrs.core.orientation import slerp
+from rrs.core.retarget_types import (
     DEFAULT_RETARGET,
     ApproachMethod,
     ApproachState,
@@ -42,7 +42,7 @@ from rrs.retarget_types import (
     RetargetResult,
     RetargetStatus,
 )
-from rrs.timing import CartesianLimits, time_cartesian_curve
+from rrs.core.timing import CartesianLimits, time_cartesian_curve
 
 __all__ = [
     "approach_curve",
@@ -90,7 +90,7 @@ def reused_actions(
     """Approach actions (T, A), then the reference's a_{k*}..a_{M-1}, gripper reconciled.
 
     While the hand holds an object, the gripper channel keeps the held command until the
-    reference's interaction (:func:`rrs.gripper_hold.hold_gripper`).
+    reference's interaction (:func:`rrs.core.gripper_hold.hold_gripper`).
     """
     actions = np.vstack([approach, reference.actions[k:]])
     return hold_gripper(

@@ -5,7 +5,7 @@ from __future__ import annotations
 import importlib
 from types import ModuleType
 
-from rrs.errors import DependencyError
+from rrs.core.errors import DependencyError
 
 # import name -> distribution / extra a user installs to get it
 _PACKAGES = {

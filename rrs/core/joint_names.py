@@ -2,7 +2,7 @@
 
 lerobot lists the components of a vector feature under ``names`` in ``meta/info.json``
 (``["shoulder_pan.pos", ..., "gripper.pos"]`` for an SO-101). A robot joint ``j`` with
-dataset feature name ``f`` (:attr:`rrs.robots.RobotSpec.joint_features`) is the component
+dataset feature name ``f`` (:attr:`rrs.core.robots.RobotSpec.joint_features`) is the component
 named ``f``, else ``j``, else ``j.pos``; the gripper likewise, else the component
 ``gripper``. Nothing is matched by position: a joint with no
 component is an error that lists the robot's joints and the feature's names.
@@ -16,8 +16,8 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from rrs.errors import DatasetError
-from rrs.robots import RobotSpec
+from rrs.core.errors import DatasetError
+from rrs.core.robots import RobotSpec
 
 
 @dataclass(frozen=True)

@@ -3,7 +3,7 @@
 A path given as waypoints (Cartesian (N, 3) or joint space (N, n)) is splined, timed
 time-optimally by toppra (seidel solver) under velocity and acceleration limits with
 prescribed start and end speeds, stretched to a whole number of sampling periods
-(start and end speeds kept, see :mod:`rrs._topp`) and sampled at ``fps``. toppra's
+(start and end speeds kept, see :mod:`rrs.core._topp`) and sampled at ``fps``. toppra's
 limits hold at its gridpoints only, so the result is checked densely and, on overshoot,
 the offending limit is shrunk by the overshoot ratio and the path re-solved.
 
@@ -22,8 +22,8 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from rrs._optional import require
-from rrs._topp import (
+from rrs.core._optional import require
+from rrs.core._topp import (
     Curve,
     TimeLaw,
     chord_parameter,
@@ -32,7 +32,7 @@ from rrs._topp import (
     make_speed_norm_constraint,
     seidel_toppra,
 )
-from rrs.errors import ConfigError
+from rrs.core.errors import ConfigError
 
 
 class TimingStatus(enum.Enum):

@@ -8,11 +8,11 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.typing import NDArray
 
-from rrs.actions import Saturation
-from rrs.errors import ConfigError
-from rrs.ik import IKConfig
-from rrs.junction import JunctionResult
-from rrs.timing import CartesianLimits, JointLimitsVA, TimedPath, TimingConfig
+from rrs.core.actions import Saturation
+from rrs.core.errors import ConfigError
+from rrs.core.ik import IKConfig
+from rrs.core.junction import JunctionResult
+from rrs.core.timing import CartesianLimits, JointLimitsVA, TimedPath, TimingConfig
 
 
 class ApproachMethod(enum.Enum):
@@ -43,7 +43,7 @@ class Reference:
         interaction_index: Index of the interaction frame within the reference.
         joints: Recorded joints, shape (M, n), rad (needed for joint-absolute).
         action_type: The subtask's action type (``"release"`` decides how the gripper is
-            reconciled while holding, :mod:`rrs.gripper_hold`); "" when unknown.
+            reconciled while holding, :mod:`rrs.core.gripper_hold`); "" when unknown.
     """
 
     positions: NDArray[np.float64]

@@ -1,7 +1,7 @@
 """Damped least-squares inverse kinematics of the EE pose (position + orientation).
 
 One iteration, with ``e = (p* - p, log(R* R^T))`` the pose error in base-frame axes and
-``J`` the (6, n) EE Jacobian in the same axes (:meth:`rrs.robot.RobotModel.jacobian`)::
+``J`` the (6, n) EE Jacobian in the same axes (:meth:`rrs.core.robot.RobotModel.jacobian`)::
 
     dq = J^T (J J^T + lambda^2 I)^-1 W e  +  (I - J^+ J) k_post (q_post - q)
 
@@ -11,7 +11,7 @@ limits. Joints resting on a limit whose step points outward are frozen (their Ja
 columns zeroed) and the step recomputed, so the other joints take over the motion.
 
 Arms with fewer than 6 joints (e.g. the 5-joint SO-101) take the task-priority step of
-:mod:`rrs.ik_priority` instead: position is held exactly and orientation as far as the arm
+:mod:`rrs.core.ik_priority` instead: position is held exactly and orientation as far as the arm
 allows. Such a solve ends :attr:`IKStatus.ORIENTATION_LIMITED` when the position is met
 and the orientation cannot improve any more; ``rotation_error`` is then the residual.
 """
@@ -25,11 +25,11 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from rrs._optional import require
-from rrs.errors import ConfigError
-from rrs.ik_priority import priority_step
-from rrs.orientation import quat_matrix
-from rrs.robot import RobotModel
+from rrs.core._optional import require
+from rrs.core.errors import ConfigError
+from rrs.core.ik_priority import priority_step
+from rrs.core.orientation import quat_matrix
+from rrs.core.robot import RobotModel
 
 #: Rotation (rad) a nullspace step must still achieve for the orientation to count as
 #: improving (reduced arms).
