@@ -1,10 +1,11 @@
 """Reading a ROS 2 MCAP recording in two passes, with clear errors for broken files.
 
-Pass 1 (:meth:`Bag.read_series`) reads every small message (joint states, poses, markers)
+Pass 1 (:meth:`Bag.read_raw`) reads every small message (joint states, poses, markers)
 and only the header stamp of each image; pass 2 (:meth:`Bag.iter_images`) decodes the
-images an episode uses, seeking to its time window. Messages are read in file order;
-each topic must be sorted in time there (``ros2 bag record`` writes them so), which makes
-a message's index on its topic the same in both passes.
+images an episode uses, seeking to its time window. A recording of several files (a
+rosbag2 folder) reads its files in order through :class:`dataset_tools.rosbag2.Recording`.
+Messages are read in file order; each topic must be sorted in time there (``ros2 bag
+record`` writes them so), which makes a message's index on its topic the same in both passes.
 """
 
 from __future__ import annotations
@@ -98,20 +99,6 @@ class Bag:
         """Close the file."""
         self._f.close()
 
-    def topic_listing(self) -> str:
-        """``topic (type)`` for every topic, for error messages."""
-        return ", ".join(f"{t} ({ty})" for t, ty in sorted(self.types.items()))
-
-    def check_topic(self, topic: str, types: Sequence[str], role: str) -> str:
-        """The short type of ``topic``; raises listing the bag's topics if absent or mistyped."""
-        if topic not in self.types:
-            raise DatasetError(f"{self.path.name}: topic {topic} ({role}) is not in the bag; "
-                               f"it has: {self.topic_listing()}")  # fmt: skip
-        if self.types[topic] not in types:
-            raise DatasetError(f"{self.path.name}: topic {topic} ({role}) is "
-                               f"{self.types[topic]}, expected {' or '.join(types)}")  # fmt: skip
-        return self.types[topic]
-
     def _errors(self, what: str) -> _ReadErrors:
         return _ReadErrors(self.path, what)
 
@@ -124,24 +111,27 @@ class Bag:
             self._decoders[channel.id] = dec
         return dec(message.data)
 
-    def read_series(self, *, header_time: bool, image_topics: Sequence[str],
-                    extractors: dict[str, dict[str, Extractor]]) -> dict[str, Series]:  # fmt: skip
-        """Pass 1: times of every message on the topics, and the extracted values.
+    def read_raw(self, stamps: dict[str, list[int]], logs: dict[str, list[int]],
+                 values: dict[str, dict[str, list[Any]]], *, header_time: bool,
+                 image_topics: Sequence[str],
+                 extractors: dict[str, dict[str, Extractor]]) -> None:  # fmt: skip
+        """Pass 1 over this file: append every message's time and extracted values.
+
+        The lists are the recording's (a message's index on its topic continues from the
+        files before); :func:`check_series` turns them into :class:`Series`.
 
         Args:
+            stamps: Per topic, the times to append to (header stamps or log times, ns).
+            logs: Per topic, the log times to append to (ns).
+            values: Per decoded topic and extractor, the values to append to.
             header_time: Use ``header.stamp`` (else the log time) of messages with a header.
             image_topics: Topics whose header stamp is read without decoding.
             extractors: Per decoded topic, named functions of (message, index).
 
         Raises:
-            DatasetError: a topic is not sorted in time (unsorted file), all its header
-                stamps are zero, or the file is corrupt.
+            DatasetError: The file is corrupt, or an image header cannot be read.
         """
         topics = [*image_topics, *extractors]
-        stamps: dict[str, list[int]] = {t: [] for t in topics}
-        logs: dict[str, list[int]] = {t: [] for t in topics}
-        values: dict[str, dict[str, list[Any]]] = {t: {k: [] for k in extractors.get(t, {})}
-                                                   for t in topics}  # fmt: skip
         with self._errors("messages"):
             for schema, channel, msg in self._reader.iter_messages(topics, log_time_order=False):
                 t, i = channel.topic, len(logs[channel.topic])
@@ -156,22 +146,6 @@ class Bag:
                 else:
                     stamps[t].append(cdr_header_stamp_ns(msg.data, topic=t, index=i)
                                      if header_time else msg.log_time)  # fmt: skip
-        return {t: self._series(t, stamps[t], logs[t], values[t]) for t in topics}
-
-    def _series(self, topic: str, stamps: list[int], logs: list[int],
-                values: dict[str, list[Any]]) -> Series:  # fmt: skip
-        s = Series(np.asarray(stamps, np.int64), np.asarray(logs, np.int64), values)
-        for name, arr in (("log time", s.log_ns), ("header stamp", s.stamps_ns)):
-            bad = np.flatnonzero(np.diff(arr) < 0)
-            if bad.size:
-                i = int(bad[0]) + 1
-                raise DatasetError(
-                    f"{self.path.name}: topic {topic} is unsorted: message {i} has {name} "
-                    f"{arr[i]} ns, before message {i - 1} ({arr[i - 1]} ns)")  # fmt: skip
-        if s.stamps_ns.size and not s.stamps_ns.any():
-            raise DatasetError(f"{self.path.name}: topic {topic} has zero header stamps; "
-                               "set time_source: log in the mapping")  # fmt: skip
-        return s
 
     def iter_images(self, topics: Sequence[str], start_log_ns: int, end_log_ns: int,
                     first_index: dict[str, int]) -> Iterator[tuple[str, int, Any]]:  # fmt: skip
@@ -188,6 +162,28 @@ class Bag:
                 i = count[channel.topic]
                 count[channel.topic] += 1
                 yield channel.topic, i, self._decode(schema, channel, msg)
+
+
+def check_series(name: str, topic: str, stamps: list[int], logs: list[int],
+                 values: dict[str, list[Any]]) -> Series:  # fmt: skip
+    """One topic's pass-1 lists as a :class:`Series`, checked.
+
+    Raises:
+        DatasetError: The topic is not sorted in time (``name`` is the recording's), or all
+            its header stamps are zero.
+    """
+    s = Series(np.asarray(stamps, np.int64), np.asarray(logs, np.int64), values)
+    for what, arr in (("log time", s.log_ns), ("header stamp", s.stamps_ns)):
+        bad = np.flatnonzero(np.diff(arr) < 0)
+        if bad.size:
+            i = int(bad[0]) + 1
+            raise DatasetError(
+                f"{name}: topic {topic} is unsorted: message {i} has {what} "
+                f"{arr[i]} ns, before message {i - 1} ({arr[i - 1]} ns)")  # fmt: skip
+    if s.stamps_ns.size and not s.stamps_ns.any():
+        raise DatasetError(f"{name}: topic {topic} has zero header stamps; "
+                           "set time_source: log in the mapping")  # fmt: skip
+    return s
 
 
 class _ReadErrors:

@@ -17,7 +17,7 @@ from typing import Any
 
 from rrs.core.errors import DatasetError
 
-__all__ = ["Feature", "LeRobotInfo", "info_path", "read_lerobot_info"]
+__all__ = ["Feature", "LeRobotInfo", "codebase_version", "info_path", "read_lerobot_info"]
 
 #: Feature dtypes stored as media files or encoded images, not as numeric columns.
 MEDIA_DTYPES = ("image", "video")
@@ -128,13 +128,7 @@ def _feature(path: Path, key: str, entry: Any) -> Feature:
                    names=_names(entry), info=dict(entry.get("info") or {}))  # fmt: skip
 
 
-def read_lerobot_info(root: str | Path) -> LeRobotInfo:
-    """Read and check ``meta/info.json`` of the dataset at ``root``.
-
-    Raises:
-        DatasetError: Missing or unreadable file, no ``features``/``fps``, a malformed
-            feature, or a LeRobot v2.x dataset (the message says how to convert it).
-    """
+def _read_raw(root: str | Path) -> tuple[Path, dict[str, Any]]:
     path = info_path(root)
     if not path.is_file():
         raise DatasetError(f"{root} is not a LeRobot dataset: {path} is missing")
@@ -144,12 +138,28 @@ def read_lerobot_info(root: str | Path) -> LeRobotInfo:
         raise DatasetError(f"{path} is not valid JSON: {exc}") from exc
     if not isinstance(raw, dict):
         raise DatasetError(f"{path}: expected a JSON object")
+    return path, raw
+
+
+def codebase_version(root: str | Path) -> str:
+    """The ``codebase_version`` a dataset of any LeRobot version records (``""`` if none)."""
+    return str(_read_raw(root)[1].get("codebase_version", ""))
+
+
+def read_lerobot_info(root: str | Path) -> LeRobotInfo:
+    """Read and check ``meta/info.json`` of the dataset at ``root``.
+
+    Raises:
+        DatasetError: Missing or unreadable file, no ``features``/``fps``, a malformed
+            feature, or a LeRobot v2.x dataset (the message says how to convert it).
+    """
+    path, raw = _read_raw(root)
     version = str(raw.get("codebase_version", ""))
     if version.startswith(("v1", "v2")):
         raise DatasetError(
             f"{path}: codebase_version {version} is a LeRobot {version} dataset; this toolkit "
-            "reads v3.0. Convert a copy with lerobot's converter (python -m "
-            "lerobot.datasets.v30.convert_dataset_v21_to_v30) and pass the converted folder"
+            f"reads v3.0. Convert it into a new folder with `rrs convert-v21 {root} --out "
+            "DIR` (lerobot's own converter, offline; the source is not changed) and pass DIR"
         )
     if not isinstance(raw.get("features"), dict) or "fps" not in raw:
         raise DatasetError(f"{path}: no 'features' or 'fps' entry; not a LeRobot v3 dataset")

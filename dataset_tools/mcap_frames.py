@@ -8,15 +8,15 @@ from typing import Any, cast
 import numpy as np
 from numpy.typing import NDArray
 
-from dataset_tools.bag_reader import Bag
 from dataset_tools.mapping import CameraMap, McapMapping
 from dataset_tools.mcap_plan import EpisodePlan
 from dataset_tools.ros_msgs import decode_image
+from dataset_tools.rosbag2 import Recording
 from rrs.core._optional import require
 from rrs.core.errors import DatasetError
 
 
-def image_shape(bag: Bag, plan: EpisodePlan, cam: CameraMap) -> tuple[int, int, int]:
+def image_shape(bag: Recording, plan: EpisodePlan, cam: CameraMap) -> tuple[int, int, int]:
     """(H, W, 3) of ``cam``'s feature: its ``size``, else its first image's (decoded, so an
     unknown encoding fails here, before anything is written)."""
     if cam.size is not None:
@@ -28,7 +28,7 @@ def image_shape(bag: Bag, plan: EpisodePlan, cam: CameraMap) -> tuple[int, int, 
     raise DatasetError(f"{bag.path.name}: {cam.topic} image {plan.images[cam.name][0]} not found")
 
 
-def _first(bag: Bag, plan: EpisodePlan, cam: CameraMap) -> Iterator[tuple[str, int, Any]]:
+def _first(bag: Recording, plan: EpisodePlan, cam: CameraMap) -> Iterator[tuple[str, int, Any]]:
     i = int(plan.images[cam.name][0])
     logs = plan.image_log_ns[cam.name]
     first = int(np.searchsorted(logs, logs[i]))
@@ -45,7 +45,7 @@ class EpisodeFrames:
     with the episode length.
     """
 
-    def __init__(self, bag: Bag, plan: EpisodePlan, m: McapMapping,
+    def __init__(self, bag: Recording, plan: EpisodePlan, m: McapMapping,
                  shapes: dict[str, tuple[int, int, int]]) -> None:  # fmt: skip
         self.bag, self.plan, self.m, self.shapes = bag, plan, m, shapes
 

@@ -29,12 +29,12 @@ from typing import Any
 from tqdm import tqdm
 
 from dataset_tools import schema
-from dataset_tools.bag_reader import Bag
 from dataset_tools.lerobot_io import DatasetWriter, check_output_path
 from dataset_tools.mapping import McapMapping
 from dataset_tools.mcap_frames import EpisodeFrames, image_shape
 from dataset_tools.mcap_plan import EpisodePlan, plan_bag
 from dataset_tools.rain_meta import ActionSpace, RainMeta, write_rain_meta
+from dataset_tools.rosbag2 import open_recording
 from rrs.core.errors import ConfigError, DatasetError
 
 
@@ -143,7 +143,7 @@ def import_mcap(bags: Sequence[str | Path], mapping: McapMapping, *, out: str | 
     shapes: dict[str, tuple[int, int, int]] = {}
     dropped: Counter[str] = Counter()
     for path in tqdm(paths, desc="reading bags", unit="bag", disable=not progress):
-        with Bag(path) as bag:
+        with open_recording(path) as bag:
             plans = plan_bag(bag, mapping)
             for p in plans:
                 dropped.update(p.dropped)
@@ -162,7 +162,7 @@ def import_mcap(bags: Sequence[str | Path], mapping: McapMapping, *, out: str | 
                        robot_type=mapping.robot.name, overwrite=overwrite,
                        inputs=inputs) as writer:  # fmt: skip
         for path, plans in per_bag:
-            with Bag(path) as bag:
+            with open_recording(path) as bag:
                 for p in plans:
                     writer.add_episode(EpisodeFrames(bag, p, mapping, shapes), p.task)
                     bar.update(p.frames)

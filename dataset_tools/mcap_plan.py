@@ -16,10 +16,11 @@ from pathlib import Path
 import numpy as np
 from numpy.typing import NDArray
 
-from dataset_tools.bag_reader import Bag, Extractor, Series
+from dataset_tools.bag_reader import Extractor, Series
 from dataset_tools.mapping import McapMapping
 from dataset_tools.markers import Window, marker_windows
 from dataset_tools.ros_msgs import joint_positions, pose7
+from dataset_tools.rosbag2 import Recording
 from dataset_tools.sync import NS, interpolate, interpolate_pose, nearest_within, reference_frames
 from rrs.core.errors import ConfigError, DatasetError
 
@@ -98,7 +99,7 @@ def _values(series: Series, key: str, names: tuple[str, ...], topic: str, seen: 
     return series.stamps_ns[keep], np.stack([vals[i] for i in keep])
 
 
-def plan_bag(bag: Bag, m: McapMapping) -> list[EpisodePlan]:
+def plan_bag(bag: Recording, m: McapMapping) -> list[EpisodePlan]:
     """Pass 1 over ``bag`` and the synchronised plan of each of its episodes.
 
     Raises:

@@ -74,6 +74,8 @@ COMMANDS: tuple[Command, ...] = (  # fmt: skip
             "pool `rrs ablate` work directories (one per seed): success mean ± standard error"),
     Command("import-mcap", "rrs.cli.datasets:register_import_mcap",
             "import ROS 2 MCAP recordings as a LeRobot dataset"),
+    Command("convert-v21", "rrs.cli.datasets:register_convert_v21",
+            "convert a LeRobot v2.1 dataset into a new v3.0 dataset (lerobot's converter)"),
     Command("info", "rrs.cli.datasets:register_info",
             "summarise a LeRobot / RAIN dataset"),
     Command("merge", "rrs.cli.datasets:register_merge",

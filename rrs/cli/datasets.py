@@ -1,4 +1,5 @@
-"""``rrs import-mcap``, ``info``, ``merge``, ``split``, ``delete-episodes``, ``reattach``.
+"""``rrs import-mcap``, ``convert-v21``, ``info``, ``merge``, ``split``, ``delete-episodes``,
+``reattach``.
 
 Registrars for :data:`rrs.cli.COMMANDS`; the library functions are imported inside each
 command so that building the parser stays light.
@@ -30,7 +31,8 @@ def cmd_import_mcap(args: argparse.Namespace) -> Any:
 
 def register_import_mcap(p: argparse.ArgumentParser) -> None:
     """Add ``rrs import-mcap``."""
-    p.add_argument("bags", nargs="+", help="MCAP files (one episode each unless markers split)")
+    p.add_argument("bags", nargs="+", help="MCAP files or rosbag2 folders (ros2 bag record's, "
+                   "split files read in order); one episode each unless markers split it")
     p.add_argument("--config", required=True, help="mapping file (YAML or TOML)")
     add_out_option(p, help="output dataset directory (must not exist)")
     p.add_argument("--repo-id", default=None, help="dataset id stored in the metadata")
@@ -38,6 +40,24 @@ def register_import_mcap(p: argparse.ArgumentParser) -> None:
     add_quiet_option(p)
     add_json_option(p)
     p.set_defaults(func=cmd_import_mcap)
+
+
+def cmd_convert_v21(args: argparse.Namespace) -> Any:
+    """``rrs convert-v21``: a LeRobot v2.1 dataset as a new v3.0 dataset (SRC unchanged)."""
+    from dataset_tools.v21_convert import convert_v21
+
+    summary = convert_v21(args.src, args.out, overwrite=args.overwrite)
+    print(summary.to_text())
+    return summary
+
+
+def register_convert_v21(p: argparse.ArgumentParser) -> None:
+    """Add ``rrs convert-v21``."""
+    p.add_argument("src", help="a LeRobot v2.1 dataset (meta/info.json codebase_version v2.1)")
+    add_out_option(p, help="the v3.0 dataset to write (a new folder; SRC is not changed)")
+    add_overwrite_option(p)
+    add_json_option(p)
+    p.set_defaults(func=cmd_convert_v21)
 
 
 def cmd_info(args: argparse.Namespace) -> Any:

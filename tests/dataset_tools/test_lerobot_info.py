@@ -76,7 +76,7 @@ def _with_info(tmp_path: Path, text: str) -> Path:
     ('{"fps": 30, "features": {"x": {"dtype": "float32"}}}',
      "feature 'x' needs a 'dtype' and a 'shape'"),
     ('{"codebase_version": "v2.1", "fps": 30, "features": {}}',
-     r"codebase_version v2\.1 is a LeRobot v2\.1 dataset.*reads v3\.0.*convert_dataset_v21_to_v30"),
+     r"codebase_version v2\.1 is a LeRobot v2\.1 dataset.*reads v3\.0.*rrs convert-v21 .*--out"),
 ])  # fmt: skip
 def test_what_is_not_a_v3_info_file_is_named(tmp_path: Path, text: str | None, match: str) -> None:
     root = tmp_path / "ds"

@@ -167,14 +167,14 @@ def test_markers_split_bags_and_tasks_come_from_markers_bags_or_the_mapping(
 
 
 def test_a_marker_window_inside_a_camera_gap_plans_no_frames(tmp_path: Path) -> None:
-    from dataset_tools.bag_reader import Bag
     from dataset_tools.mcap_plan import plan_bag
+    from dataset_tools.rosbag2 import open_recording
 
     spec = SynthBag(cameras=(SynthCamera(FRONT, 30.0, gap_s=(0.3, 0.9)),), duration_s=1.5,
                     markers=((0.4, "start"), (0.8, "stop"), (1.0, "start:second")))  # fmt: skip
     rec = write_bag(tmp_path / "g.mcap", spec)
     m = mapping(cameras={"front": {"topic": FRONT}}, ee_pose=None, markers={"topic": "/episode"})
-    with Bag(tmp_path / "g.mcap") as bag:
+    with open_recording(tmp_path / "g.mcap") as bag:
         plans = plan_bag(bag, m)
     assert [p.frames for p in plans] == [0, int((rec.stamps[FRONT] >= START_NS + NS).sum())]
     assert [p.task for p in plans] == ["put the block on the plate", "second"]

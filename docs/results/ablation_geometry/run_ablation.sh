@@ -1,10 +1,12 @@
 #!/usr/bin/env bash
 # The RRS ablation on rain-tiny's default (mask geometry tokens): no retargeting, linear and
-# RRS label sets on the ladder's 80 DART demonstrations, 2 training seeds, id / object /
-# layout splits of 20 episodes. Two lanes share the 2 cores. Resumable: a step whose output
-# exists is skipped. Usage:
+# RRS label sets on the ladder's 80 DART demonstrations, training seeds 0 and 1, id / object /
+# layout splits of 20 episodes, the checkpoints' own switching rule (0.7 twice, raw readings).
+# Two lanes share the 2 cores. Resumable: a step whose output exists is skipped. Usage:
 #   bash docs/results/ablation_geometry/run_ablation.sh LADDER_WORKDIR WORKDIR
-# LADDER_WORKDIR is run_ladder.sh's (its demo, plain dataset, splits20 and seed-0 plain run).
+# LADDER_WORKDIR is run_ladder.sh's: its demo, plain dataset and splits20, and its rung (b),
+# which is the plain variant's seed 0 (same data, budget and seed), with its id and layout
+# evaluation (eval_b_geometry.json).
 set -euo pipefail
 L=${1:?ladder workdir}; W=${2:-ablation_geometry}
 RRS=${RRS:-.venv/bin/rrs}
@@ -12,30 +14,32 @@ export MUJOCO_GL=${MUJOCO_GL:-egl} OMP_NUM_THREADS=1
 mkdir -p "$W/runs" "$W/logs"
 step() { local out=$1; shift; if [ -e "$out" ]; then echo "skip: $*"; else echo "$ $*"; /usr/bin/time -f "  %e s" "$@"; fi; }
 data() { [ "$1" = plain ] && echo "$L/plain" || echo "$W/$1"; }
+S=$L/splits20
 
 augment() {  # $1 method: retarget label sets on top of the plain annotation
   step "$W/$1" $RRS augment "$L/plain" --out "$W/$1" --method "$1" --seed 0 --quiet \
     --json "$W/augment_$1.json"
 }
-train() {  # $1 variant, $2 seed (seed 0 plain is the ladder's rung b: same data, budget, seed)
-  if [ "$1$2" = plain0 ] && [ -e "$L/runs/b_geometry/config.json" ]; then
+train() {  # $1 variant, $2 seed
+  if [ "$1$2" = plain0 ]; then
     [ -e "$W/runs/plain_s0" ] || ln -s "$(realpath "$L/runs/b_geometry")" "$W/runs/plain_s0"
     return
   fi
+  while pgrep -f "rrs train .* --out $W/runs/$1_s$2 " > /dev/null; do sleep 30; done
   step "$W/runs/$1_s$2/config.json" $RRS train "$(data "$1")" --preset rain-tiny \
     --random-encoder --out "$W/runs/$1_s$2" --overwrite --seed "$2" --stage1-steps 8000 \
     --stage2-steps 1000 --num-workers 0 --device cpu --groups-per-batch 8 --image-shift 2 \
     --cache-frames 24000 --quiet --json "$W/runs/$1_s$2.json"
 }
-evaluate() {  # $1 variant, $2 seed: closed loop on three splits, open-loop plan end, probe
-  step "$W/eval_$1_s$2.json" $RRS eval "$W/runs/$1_s$2" --variants "$1" \
-    --split "$L/splits20/id.json" "$L/splits20/object.json" "$L/splits20/layout.json" \
-    --render-size 64 --completion-filter median3 --open-loop --probe --quiet \
-    --json "$W/eval_$1_s$2.json" --table "$W/eval_$1_s$2.md"
+evaluate() {  # $1 variant, $2 seed, $3 name, then split files: closed loop, open loop, probe
+  step "$W/eval_$1_s$2$3.json" $RRS eval "$W/runs/$1_s$2" --variants "$1" --split "${@:4}" \
+    --render-size 64 --open-loop --probe --quiet --json "$W/eval_$1_s$2$3.json" \
+    --table "$W/eval_$1_s$2$3.md"
 }
-job() { train "$1" "$2" && evaluate "$1" "$2"; }
+all3() { train "$1" "$2" && evaluate "$1" "$2" "" "$S/id.json" "$S/object.json" "$S/layout.json"; }
 
-{ augment linear; job linear 0; job plain 0; job plain 1; job rrs 1; } > "$W/logs/lane1.log" 2>&1 &
-{ augment rrs; job rrs 0; job linear 1; } > "$W/logs/lane2.log" 2>&1 &
+{ augment linear; all3 linear 0; all3 plain 1; all3 rrs 1; } > "$W/logs/lane1.log" 2>&1 &
+{ augment rrs; all3 rrs 0; evaluate plain 0 _object "$S/object.json"; all3 linear 1; } \
+  > "$W/logs/lane2.log" 2>&1 &
 wait
 echo "ablation done: $W/eval_*.md"
