@@ -20,7 +20,7 @@ that learned target-conditioned interaction from retarget labels aims at p_new.
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -56,7 +56,11 @@ class ProbeSample:
 
 @dataclass(frozen=True)
 class ProbeResult:
-    """Means over a split's probe samples (metres; fractions in [0, 1])."""
+    """Means over a split's probe samples (metres; fractions in [0, 1]).
+
+    ``by_action`` holds the same means per action type of the retargeted query (grasp of
+    another object, release onto another plate), with the query count as ``samples``.
+    """
 
     split: str
     samples: int
@@ -64,12 +68,13 @@ class ProbeResult:
     orig_error_m: float
     closer_fraction: float
     completion: float
+    by_action: dict[str, dict[str, float]] = field(default_factory=dict)
 
     def to_dict(self) -> dict[str, Any]:
         """JSON-ready."""
         return {"samples": self.samples, "new_error_m": self.new_error_m,
                 "orig_error_m": self.orig_error_m, "closer_fraction": self.closer_fraction,
-                "completion": self.completion}  # fmt: skip
+                "completion": self.completion, "by_action": self.by_action}  # fmt: skip
 
 
 Alternative = tuple[str, str, NDArray[np.float64]]  # action type, target, interaction point
@@ -131,8 +136,13 @@ def probe(policy: RainPolicy, split: str, samples: Sequence[ProbeSample], *,
         orig.append(float(np.linalg.norm(out.plan[-1] - s.orig_point)))
         comp.append(out.completion)
     n, o = np.array(new), np.array(orig)
+    kinds = np.array([s.action_type for s in samples])
+    by_action = {str(k): {"samples": int((kinds == k).sum()),
+                          "new_error_m": float(n[kinds == k].mean()),
+                          "closer_fraction": float((n < o)[kinds == k].mean())}
+                 for k in sorted(set(kinds.tolist()))}  # fmt: skip
     return ProbeResult(split, len(samples), float(n.mean()), float(o.mean()),
-                       float((n < o).mean()), float(np.mean(comp)))  # fmt: skip
+                       float((n < o).mean()), float(np.mean(comp)), by_action)  # fmt: skip
 
 
 def probe_markdown(results: dict[str, dict[str, dict[str, Any]]]) -> str:

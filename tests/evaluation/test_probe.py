@@ -22,8 +22,8 @@ class FixedEnd:
         return PolicyOutput(np.zeros((16, 7)), plan, 0.25, 0.0, 0.0)
 
 
-def _sample(new, orig) -> ProbeSample:
-    return ProbeSample("e", "grasp", "red_cube", {}, {}, np.array(new, float),
+def _sample(new, orig, action_type: str = "grasp") -> ProbeSample:
+    return ProbeSample("e", action_type, "red_cube", {}, {}, np.array(new, float),
                        np.array(orig, float))  # fmt: skip
 
 
@@ -34,6 +34,16 @@ def test_probe_figures_are_distances_to_the_new_and_the_original_point() -> None
     assert r.new_error_m == pytest.approx((0.1 + 0.3) / 2)
     assert r.orig_error_m == pytest.approx((0.4 + 0.0) / 2)
     assert r.closer_fraction == pytest.approx(0.5) and r.completion == pytest.approx(0.25)
+
+
+def test_probe_figures_per_action_type() -> None:
+    samples = [_sample([0.1, 0, 0], [0.4, 0, 0]), _sample([0.0, 0.3, 0], [0.0, 0.0, 0.0]),
+               _sample([0.0, 0.0, 0.2], [0.0, 0.0, 0.5], "release")]
+    by = probe(FixedEnd([0.0, 0.0, 0.0]), "x", samples).by_action
+    assert by == {"grasp": {"samples": 2, "new_error_m": pytest.approx(0.2),
+                            "closer_fraction": pytest.approx(0.5)},
+                  "release": {"samples": 1, "new_error_m": pytest.approx(0.2),
+                              "closer_fraction": pytest.approx(1.0)}}  # fmt: skip
 
 
 @pytest.mark.slow
