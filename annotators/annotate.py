@@ -28,6 +28,7 @@ from annotators.ee_pose import EEPoser, EESource, dataset_robot
 from annotators.episode_job import AnnotateShared, EpisodeJob, annotate_episode
 from annotators.frames import episode_frames
 from annotators.gripper import GripperConfig
+from annotators.gripper_range import observed_range
 from annotators.labels import LabelParams
 from annotators.mask_stage import MaskMode, build_masks, check_seeds, naming_view
 from annotators.masks import load_tracker
@@ -70,6 +71,8 @@ class AnnotateConfig:
         ee: Where EE poses come from.
         labels: Label sizes, alpha and completion window.
         gripper: Gripper-event thresholds.
+        observe_gripper_range: Read the gripper's open..closed range from the follower's
+            plateaus (:func:`annotators.gripper_range.observed_range`); False: the robot's.
         motion: Arm-hold thresholds.
         subtask_source: ``"events"`` (segment), ``"meta"`` (use SRC's subtask table) or
             ``"auto"``: the table when SRC records one with named targets and no registry
@@ -93,6 +96,7 @@ class AnnotateConfig:
     ee: EESource = field(default_factory=EESource)
     labels: LabelParams = field(default_factory=LabelParams)
     gripper: GripperConfig = field(default_factory=GripperConfig)
+    observe_gripper_range: bool = True
     motion: MotionConfig = field(default_factory=MotionConfig)
     subtask_source: str = "auto"
     mask_mode: MaskMode = MaskMode.AUTO
@@ -186,10 +190,16 @@ def annotate(cfg: AnnotateConfig) -> AnnotateSummary:
     if registry is not None:
         registry.check_names(objects.ids if objects.fixed else (), types)
     grip = gripper_source(src, robot, space)
+    if cfg.observe_gripper_range and robot is not None and grip.state is not None \
+            and grip.state.gripper is not None:  # fmt: skip
+        values = grip.state.gripper_values(src.columns[schema.STATE])
+        grip = dataclasses.replace(grip, range=observed_range(
+            [values[s.start : s.stop] for s in src.episodes], robot))  # fmt: skip
     rows: list[Subtask] = []
     summary = AnnotateSummary(src=str(cfg.src), out=str(Path(cfg.out).absolute()))
     summary.robot = robot.name if robot is not None else ""
     summary.action_space = space.kind
+    summary.gripper = grip.range.describe() if grip.range is not None else ""
     t1 = time.perf_counter()
     objects.add([s.object for s in seeds])
     check_seeds(seeds, src, objects.ids)
@@ -244,7 +254,8 @@ def annotate(cfg: AnnotateConfig) -> AnnotateSummary:
             robot=robot.to_dict() if robot is not None else dict(meta.robot),
             objects={i: n for n, i in objects.ids.items()},
             shapes={**meta.shapes, **schema.logical_shapes(features)},
-            label_params=cfg.labels.to_meta(),
+            label_params={**cfg.labels.to_meta(),
+                          **({"gripper_range": grip.range.to_meta()} if grip.range else {})},
             subtasks=rows,
         )
         write_rain_meta(stream.root, out_meta)

@@ -12,6 +12,10 @@ fraction of that range, so no threshold is in metres:
   the jaws have met the object or each other); it *holds* when the closure there, or
   ``settle_frames`` later if the next event is further away, is at most
   ``1 - held_margin``: the jaws stopped on something;
+- a close in stages (a person closes part way, pauses, then closes on the object) is one
+  close: a further closing run before the next open, with the arm at rest from the end of
+  the one before (the object has not moved with the hand yet), moves the close's frame to
+  where that stage stops: the grasp is the end of the close that ends in the hold;
 - an open's frame is where the follower *starts opening* (the first moving frame).
 
 The leader's command (the last ``action`` component, read with the action space's
@@ -104,33 +108,45 @@ def _runs(c: NDArray[np.float64], config: GripperConfig) -> list[tuple[int, int,
 
 
 def follower_events(
-    closure: NDArray[Any], *, config: GripperConfig = GripperConfig()
-) -> list[GripperEvent]:
+    closure: NDArray[Any], *, config: GripperConfig = GripperConfig(),
+    still: NDArray[np.bool_] | None = None,
+) -> list[GripperEvent]:  # fmt: skip
     """Close and open events of one episode from the follower's closure.
 
     Args:
         closure: (T,) closure per frame, 0 open .. 1 closed (may overshoot slightly).
         config: Thresholds (fractions of the range).
+        still: (T,) arm-at-rest flags; a closing run after a close is a later stage of it
+            when the arm rests from that close's end to the run's start (``None``: never).
 
     Returns:
-        Events in frame order; consecutive events of the same kind are merged away
-        (a second close while closed is the same grasp squeezing).
+        Events in frame order: staged closes are one close, at the end of the last stage;
+        any other close while closed (squeezing) and open while open are merged away.
     """
     c = np.asarray(closure, dtype=np.float64)
     runs = _runs(c, config)
     events: list[GripperEvent] = []
     closed = bool(runs) and runs[0][0] < 0  # an episode whose first move opens began closed
-    for i, (s, a, b) in enumerate(runs):
+    for i, (s, a, _) in enumerate(runs):
         if s > 0 and not closed:
-            nxt = runs[i + 1][1] - 1 if i + 1 < len(runs) else len(c) - 1
-            judge = c[max(b, min(b + config.settle_frames, nxt))]
-            held = bool(judge <= 1.0 - config.held_margin)
-            events.append(GripperEvent(EventKind.CLOSE, b, held))
+            events.append(_close(c, runs, i, config))
             closed = True
+        elif s > 0 and still is not None and events and events[-1].kind is EventKind.CLOSE \
+                and still[events[-1].frame : a].all():  # fmt: skip
+            events[-1] = _close(c, runs, i, config)  # a later stage of the same close
         elif s < 0 and closed:
             events.append(GripperEvent(EventKind.OPEN, a, False))
             closed = False
     return events
+
+
+def _close(c: NDArray[np.float64], runs: list[tuple[int, int, int]], i: int,
+           config: GripperConfig) -> GripperEvent:  # fmt: skip
+    """The close ending at run ``i``: where it stops, and whether the jaws hold there."""
+    b = runs[i][2]
+    nxt = runs[i + 1][1] - 1 if i + 1 < len(runs) else len(c) - 1
+    judge = c[max(b, min(b + config.settle_frames, nxt))]
+    return GripperEvent(EventKind.CLOSE, b, bool(judge <= 1.0 - config.held_margin))
 
 
 def command_events(actions: NDArray[Any], *, open_value: float, closed_value: float

@@ -89,6 +89,7 @@ class AnnotateSummary:
     unnamed_targets: int = 0
     trailing_frames: int = 0
     masks: dict[str, str] = field(default_factory=dict)
+    gripper: str = ""
     boundary: BoundaryReport | None = None
     seconds: dict[str, float] = field(default_factory=dict)
 
@@ -113,6 +114,8 @@ class AnnotateSummary:
             )
         if self.trailing_frames:
             lines.append(f"  trailing frames   : {self.trailing_frames} attached to last subtasks")
+        if self.gripper:
+            lines.append(f"  gripper           : {self.gripper}")
         lines.append(f"  masks             : {self.masks}")
         b = self.boundary
         if b is not None:

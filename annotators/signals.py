@@ -7,6 +7,7 @@ from dataclasses import dataclass
 from typing import Any
 
 from annotators.gripper import GripperConfig, command_events, follower_events
+from annotators.gripper_range import GripperRange
 from annotators.motion import MotionConfig, still_frames
 from annotators.sim_joint import SimJointReader
 from annotators.source import EpisodeColumns, EpisodeSpan, SourceDataset
@@ -45,12 +46,25 @@ class GripperSource:
         state: The robot's components in ``observation.state`` (the follower), or ``None``.
         action: The robot's components in ``action`` (joint-absolute), or ``None``.
         space: The action space.
+        range: The open..closed range the follower's events are read against (``None``:
+            the robot's, :meth:`RobotSpec.gripper_fraction`).
     """
 
     robot: RobotSpec | None
     state: JointColumns | None
     action: JointColumns | None
     space: ActionSpace
+    range: GripperRange | None = None
+
+    def note(self) -> str:
+        """What to change when an expected gripper event is not found."""
+        if self.robot is None or self.state is None or self.state.gripper is None:
+            return ("the events come from the commanded gripper (the state has no gripper "
+                    "component): pass --robot so that the follower's is read")  # fmt: skip
+        r = self.range or GripperRange(self.robot.gripper_open, self.robot.gripper_closed,
+                                       "robot")  # fmt: skip
+        return (f"{r.describe()}; pass --gripper-open/--gripper-closed (the dataset's units) "
+                "to read them against another range")  # fmt: skip
 
 
 def gripper_source(src: SourceDataset, robot: RobotSpec | None, space: ActionSpace
@@ -84,18 +98,20 @@ def episode_signals(src: EpisodeColumns, span: EpisodeSpan, grip: GripperSource,
     """
     state, actions = src.episode(span, schema.STATE), src.episode(span, schema.ACTION)
     space, robot = grip.space, grip.robot
-    follower = grip.state.gripper_values(state) if grip.state is not None else None
-    if follower is not None and robot is not None:
-        events = follower_events(robot.gripper_fraction(follower), config=gripper)
-    else:
-        events = command_events(actions, open_value=space.gripper_open,
-                                closed_value=space.gripper_closed)  # fmt: skip
     if grip.action is not None and robot is not None:
         arm = robot.arm_to_rad(grip.action.arm_values(actions))
         still = still_frames(arm, kind="joint_absolute", arm_dims=robot.n_arm, config=motion)
     else:
         dims = 6 if space.kind == "ee_delta" else src.action_dim - 1
         still = still_frames(actions, kind=space.kind, arm_dims=dims, config=motion)
+    follower = grip.state.gripper_values(state) if grip.state is not None else None
+    if follower is not None and robot is not None:
+        closure = (grip.range.closure(follower) if grip.range is not None
+                   else robot.gripper_fraction(follower))  # fmt: skip
+        events = follower_events(closure, config=gripper, still=still)
+    else:
+        events = command_events(actions, open_value=space.gripper_open,
+                                closed_value=space.gripper_closed)  # fmt: skip
     joint = None
     if joints is not None:
         sim = src.episode(span, schema.SIM_STATE)
@@ -106,4 +122,5 @@ def episode_signals(src: EpisodeColumns, span: EpisodeSpan, grip: GripperSource,
 
     return EpisodeSignals(span.index, span.length, tuple(events), still,
                           hold_search=int(round(motion.hold_search_s * src.fps)),
-                          min_hold=motion.min_hold_frames, joint=joint)  # fmt: skip
+                          min_hold=motion.min_hold_frames, joint=joint,
+                          gripper_note=grip.note())  # fmt: skip

@@ -39,6 +39,8 @@ class EpisodeSignals:
         hold_search: Frames after a gripper event in which its hold may start.
         min_hold: Shortest hold for ``motion_stop``.
         joint: Joint name -> (T,) positions, for ``sim_joint`` rules (``None``: unavailable).
+        gripper_note: What to change when an expected gripper event is missing (the range
+            the events were read against and the options).
     """
 
     episode: int
@@ -48,6 +50,7 @@ class EpisodeSignals:
     hold_search: int
     min_hold: int
     joint: Callable[[str], NDArray[np.float64]] | None = None
+    gripper_note: str = ""
 
 
 @dataclass(frozen=True)
@@ -87,7 +90,7 @@ def _gripper_interaction(sig: EpisodeSignals, rule: SubtaskRule, cursor: int) ->
     raise DatasetError(
         f"episode {sig.episode}: the registry expects a {rule.action_type} of "
         f"{rule.target or 'its target'} but there is no gripper {want} from "
-        f"frame {cursor} on"
+        f"frame {cursor} on" + (f"; {sig.gripper_note}" if sig.gripper_note else "")
     )
 
 

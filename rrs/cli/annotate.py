@@ -25,6 +25,7 @@ def annotate_options() -> tuple[ConfigOptions, ...]:
             "robot": "--robot and its field options", "action_space": "--action-space",
             "ee": "--ee-from-state", "labels": "--chunk, --plan, --alpha, --completion-window",
             "gripper": "the Python API (thresholds relative to the gripper's range)",
+            "observe_gripper_range": "--gripper-open/--gripper-closed (given: the range)",
             "motion": "the Python API (arm-hold thresholds)",
             "mask_mode": "--replace-segmentation", "progress": "--quiet",
             "engine": "--engine, --workers, --ray-address"},
@@ -57,6 +58,7 @@ def cmd_annotate(args: argparse.Namespace) -> Any:
         labels=labels.build(args, progress=progress.build(args)),
         mask_mode=MaskMode.TRACK if args.replace_segmentation else MaskMode.AUTO,
         progress=not args.quiet, engine=engine.build(args),
+        observe_gripper_range=args.gripper_open is None and args.gripper_closed is None,
     )  # fmt: skip
     summary = annotate(cfg)
     print(summary.to_text())

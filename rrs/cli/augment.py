@@ -71,6 +71,7 @@ def cmd_augment(args: argparse.Namespace) -> Any:
         boxes=args.boxes,
         robot=robot_from_args(args),
         action_space=args.action_space,
+        observe_gripper_range=args.gripper_open is None and args.gripper_closed is None,
     )
     print(summary.to_text())
     return summary
@@ -84,6 +85,7 @@ def annotate_then_augment(
     boxes: str | None = None,
     robot: Any = None,
     action_space: str | None = None,
+    observe_gripper_range: bool = True,
 ) -> AugmentSummary:
     """:func:`rrs.augment.augment` on ``cfg.src``, annotated first when it has no labels.
 
@@ -94,6 +96,8 @@ def annotate_then_augment(
         boxes: Mask seed boxes for annotating an unlabelled source (``--boxes``).
         robot: :class:`rrs.core.robots.RobotSpec` for annotating (``None``: the dataset's).
         action_space: ``ee_delta`` / ``joint_absolute`` for annotating (``None``: detected).
+        observe_gripper_range: Read the gripper range from the follower when annotating
+            (False: the robot's, as ``--gripper-open``/``--gripper-closed`` give it).
         merge: Shard directories to join instead of computing (see ``augment``).
 
     Returns:
@@ -126,8 +130,8 @@ def annotate_then_augment(
 
     tmp = temp_sibling(out, "annotate")  # removed by the next run if this one is killed
     acfg = AnnotateConfig(src=src, out=tmp, registry=registry, boxes=boxes, robot=robot,
-                          action_space=action_space, overwrite=True,
-                          progress=cfg.progress)  # fmt: skip
+                          action_space=action_space, overwrite=True, progress=cfg.progress,
+                          observe_gripper_range=observe_gripper_range)  # fmt: skip
     recorded = read_rain_meta(src) if has_rain_meta(src) else RainMeta()
     use_table = subtask_source(acfg, recorded) == "meta"  # what `rrs annotate` decides
     t0 = time.perf_counter()
