@@ -28,7 +28,7 @@ from annotators.ee_pose import EEPoser, EESource, dataset_robot
 from annotators.episode_job import AnnotateShared, EpisodeJob, annotate_episode
 from annotators.frames import episode_frames
 from annotators.gripper import GripperConfig
-from annotators.gripper_range import observed_range
+from annotators.gripper_range import GripperRange, observed_range
 from annotators.labels import LabelParams
 from annotators.mask_stage import MaskMode, build_masks, check_seeds, naming_view
 from annotators.masks import load_tracker
@@ -190,11 +190,11 @@ def annotate(cfg: AnnotateConfig) -> AnnotateSummary:
     if registry is not None:
         registry.check_names(objects.ids if objects.fixed else (), types)
     grip = gripper_source(src, robot, space)
-    if cfg.observe_gripper_range and robot is not None and grip.state is not None \
-            and grip.state.gripper is not None:  # fmt: skip
+    if robot is not None and grip.state is not None and grip.state.gripper is not None:
         values = grip.state.gripper_values(src.columns[schema.STATE])
-        grip = dataclasses.replace(grip, range=observed_range(
-            [values[s.start : s.stop] for s in src.episodes], robot))  # fmt: skip
+        seen = observed_range([values[s.start : s.stop] for s in src.episodes], robot)
+        given = GripperRange(robot.gripper_open, robot.gripper_closed, "given", seen.seen)
+        grip = dataclasses.replace(grip, range=seen if cfg.observe_gripper_range else given)
     rows: list[Subtask] = []
     summary = AnnotateSummary(src=str(cfg.src), out=str(Path(cfg.out).absolute()))
     summary.robot = robot.name if robot is not None else ""

@@ -8,6 +8,8 @@ fraction of that range, so no threshold is in metres:
 - a frame *moves* when ``|c[t] - c[t-1]| > move_fraction``; runs of moving frames in one
   direction, joined across pauses of at most ``gap_frames``, whose net change reaches
   ``event_fraction`` are a close or an open (one jitter step, or a slow drift, is not);
+- a closing run that stops within ``event_fraction`` of open is the gripper settling onto
+  its open rest (a person's part-way opening read from a fully open start), not a close;
 - a close's frame is where the follower *stops closing* (the last moving frame of the run:
   the jaws have met the object or each other); it *holds* when the closure there, or
   ``settle_frames`` later if the next event is further away, is at most
@@ -128,6 +130,8 @@ def follower_events(
     events: list[GripperEvent] = []
     closed = bool(runs) and runs[0][0] < 0  # an episode whose first move opens began closed
     for i, (s, a, _) in enumerate(runs):
+        if s > 0 and c[runs[i][2]] < config.event_fraction:
+            continue  # settling onto the open rest from beyond it: no close
         if s > 0 and not closed:
             events.append(_close(c, runs, i, config))
             closed = True

@@ -163,8 +163,7 @@ class DatasetWriter:
             raise
         finally:
             shutil.rmtree(self._spill, ignore_errors=True)
-        shutil.rmtree(self.root)
-        os.replace(final, self.root)
+        replace_dir(final, self.root)
 
 
 def open_dataset(root: str | Path, *, episodes: list[int] | None = None) -> Any:

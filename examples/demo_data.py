@@ -34,6 +34,7 @@ from examples import scene
 from examples.demo_jobs import DemoJobs, demo_episode, lend
 from examples.demo_rig import ACTION_SPACES, RIGS, Rig, get_rig
 from examples.demonstrator import Episode
+from examples.operator import operator_style
 from examples.perturbation import JointNoise
 from examples.sim import STATE_SPEC
 from rrs.core.errors import ConfigError, choice_error
@@ -67,6 +68,9 @@ class DemoDataConfig:
         noisy_copies: Perturbed copies after each clean layout; 0 with ``joint_noise``
             perturbs every episode.
         engine: Where the episode jobs run.
+        operator: How the leader's gripper is worked: ``"script"`` (open fully, one close)
+            or ``"person"`` (part-way opening, a staged close with a pause, a small release
+            opening, the empty gripper closed afterwards; :mod:`examples.operator`).
     """
 
     out: Path
@@ -84,10 +88,12 @@ class DemoDataConfig:
     noise_tau: float = 0.3
     noisy_copies: int = 0
     engine: Engine = field(default_factory=Engine)
+    operator: str = "script"
 
     def __post_init__(self) -> None:
         if self.robot not in ROBOTS:
             raise choice_error("robot", self.robot, ROBOTS)
+        operator_style(self.robot, self.operator)  # refuses an unknown operator
         if self.action_space is not None and self.action_space not in ACTION_SPACES:
             raise choice_error("action_space", self.action_space, ACTION_SPACES)
         if self.episodes < 1:
@@ -242,13 +248,14 @@ def generate(cfg: DemoDataConfig) -> DemoDataSummary:
     jobs = DemoJobs(robot=cfg.robot, resolution=cfg.resolution, kind=cfg.kind, seed=cfg.seed,
                     families=tuple(cfg.families or rig.families),
                     max_attempts=cfg.max_attempts, noise=cfg.noise,
-                    noisy_copies=cfg.noisy_copies)  # fmt: skip
+                    noisy_copies=cfg.noisy_copies, operator=cfg.operator)  # fmt: skip
     discarded: Counter[str] = Counter()
     busy = render = 0.0
     with rig.new_sim() as sim:
         summary = DemoDataSummary(out=str(out), fps=sim.fps)
         in_process = cfg.engine.kind == "local" and cfg.engine.workers == 1
-        demo = rig.new_demonstrator(sim, cfg.resolution, rig.action_space(cfg.kind)) if (
+        demo = rig.new_demonstrator(sim, cfg.resolution, rig.action_space(cfg.kind),
+                                    operator_style(cfg.robot, cfg.operator)) if (
             in_process) else None  # fmt: skip
         state_size, seg = len(sim.get_state()), not cfg.like_recording
         feats = features(rig, cfg.resolution, state_size, joint=cfg.kind == "joint")

@@ -30,6 +30,7 @@ import numpy as np
 from examples.cameras import camera_calibration
 from examples.demo_rig import get_rig
 from examples.demonstrator import DemoStatus, Episode
+from examples.operator import operator_style
 from examples.perturbation import JointNoise, OrnsteinUhlenbeck
 from examples.tasks import make_task
 from rrs.core.errors import RainError
@@ -49,6 +50,7 @@ class DemoJobs:
         noise: The perturbation of the executed joint targets.
         noisy_copies: Perturbed copies recorded after each clean layout (0: every episode
             is perturbed when ``noise`` is enabled).
+        operator: How the leader's gripper is worked (:data:`examples.operator.OPERATORS`).
     """
 
     robot: str
@@ -59,6 +61,7 @@ class DemoJobs:
     max_attempts: int
     noise: JointNoise = JointNoise()
     noisy_copies: int = 0
+    operator: str = "script"
 
     def placement(self, i: int) -> tuple[int, int, bool]:
         """Episode ``i`` as (layout group, copy, perturbed)."""
@@ -66,9 +69,9 @@ class DemoJobs:
         return group, copy, self.noise.enabled and (copy > 0 or self.noisy_copies == 0)
 
     @property
-    def key(self) -> tuple[str, int, str]:
+    def key(self) -> tuple[str, int, str, str]:
         """What a simulator and demonstrator are built from."""
-        return self.robot, self.resolution, self.kind
+        return self.robot, self.resolution, self.kind, self.operator
 
 
 @dataclass
@@ -97,7 +100,7 @@ class DemoOutcome:
     perturbed: bool = False
 
 
-_SIMS: dict[tuple[str, int, str], tuple[Any, Any]] = {}
+_SIMS: dict[tuple[str, int, str, str], tuple[Any, Any]] = {}
 
 
 @contextmanager
@@ -117,8 +120,9 @@ def _simulator(jobs: DemoJobs) -> tuple[Any, Any]:
     if jobs.key not in _SIMS:  # a worker process: build once, keep for its later jobs
         rig = get_rig(jobs.robot)
         sim = rig.new_sim().__enter__()  # lives as long as the worker process
-        _SIMS[jobs.key] = (sim, rig.new_demonstrator(sim, jobs.resolution,
-                                                     rig.action_space(jobs.kind)))  # fmt: skip
+        style = operator_style(jobs.robot, jobs.operator)
+        demo = rig.new_demonstrator(sim, jobs.resolution, rig.action_space(jobs.kind), style)
+        _SIMS[jobs.key] = (sim, demo)
     return _SIMS[jobs.key]
 
 

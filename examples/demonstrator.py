@@ -32,6 +32,7 @@ from scipy.spatial.transform import Rotation
 from dataset_tools.rain_meta import ActionSpace
 from examples import scene
 from examples.motions import JointMotion, MotionError, MotionPlanner, top_down
+from examples.operator import SCRIPT, OperatorStyle
 from examples.perturbation import OrnsteinUhlenbeck
 from examples.sim import CAMERAS, CameraFrame, TabletopSim
 from examples.tasks import Layout, SubtaskSpec, Task
@@ -125,8 +126,12 @@ class Demonstrator:
     """
 
     def __init__(self, sim: TabletopSim, *, render_size: int | None,
-                 action_space: ActionSpace | None = None) -> None:  # fmt: skip
+                 action_space: ActionSpace | None = None,
+                 style: OperatorStyle = SCRIPT) -> None:  # fmt: skip
         self.sim = sim
+        self.style = style
+        self._open = style.command(style.open_fraction, OPEN, CLOSED)
+        self._release_open = style.command(style.release_fraction, OPEN, CLOSED)
         self.robot = RobotModel.panda()
         self.render_size = render_size
         self.space = action_space or ActionSpace()
@@ -135,7 +140,7 @@ class Demonstrator:
         self._frames: list[Frame] = []
         self._step = 0
         self._q = scene.HOME_Q.copy()
-        self._grip = OPEN
+        self._grip = self._open
         self._recording = True
         self._noise: OrnsteinUhlenbeck | None = None
         self.render_seconds = 0.0  # time spent rendering, for benchmarks
@@ -189,9 +194,13 @@ class Demonstrator:
         yaw = (yaw + np.pi / 4) % (np.pi / 2) - np.pi / 4
         quat = top_down(yaw)
         z = min(spec.half_height, GRASP_Z_MAX)
-        self._lift(OPEN, only_up=True)  # retreat straight up before moving across
-        self._line(np.array([p[0], p[1], LIFT_HEIGHT]), quat, OPEN)
-        self._line(np.array([p[0], p[1], z]), quat, OPEN, slow=0.4)
+        self._lift(self._open, only_up=True)  # retreat straight up before moving across
+        self._line(np.array([p[0], p[1], LIFT_HEIGHT]), quat, self._open)
+        self._line(np.array([p[0], p[1], z]), quat, self._open, slow=0.4)
+        st = self.style
+        if st.stage_fraction is not None:  # close part way, pause with the arm still
+            part = st.command(st.open_fraction - st.stage_fraction, OPEN, CLOSED)
+            self._dwell(0.3 + st.stage_pause_s, part)
         interaction = self.frame
         self._dwell(0.6, CLOSED)
         return interaction
@@ -225,11 +234,14 @@ class Demonstrator:
         self._line(np.array([x, y, LIFT_HEIGHT]), quat, CLOSED)
         self._line(np.array([x, y, floor + below + drop]), quat, CLOSED, slow=0.4)
         interaction = self.frame
-        self._dwell(0.5, OPEN)
+        self._dwell(0.5, self._release_open)
+        if self.style.close_after_release:  # up and away, then the empty gripper closes
+            self._lift(self._release_open)
+            self._dwell(0.4, CLOSED)
         return interaction
 
     def _close_drawer(self) -> int:
-        self._lift(OPEN)
+        self._lift(self._grip)
         front = scene.drawer_front_x(0.0)
         y, z, quat = scene.CABINET_POS[1], PUSH_Z, top_down(0.0)  # hand clears the top
         start = scene.drawer_front_x(self.sim.drawer_opening) - 0.05
@@ -257,7 +269,7 @@ class Demonstrator:
         self.sim.set_state(state)
         self._noise, self._recording = None, True
         self._frames, self._step, self._q = [], 0, self.sim.arm_q.copy()
-        self._grip = CLOSED if spec.action_type == "release" else OPEN
+        self._grip = CLOSED if spec.action_type == "release" else self._open
         try:
             if spec.action_type == "grasp":
                 inter = self._grasp(spec.target)
@@ -286,10 +298,10 @@ class Demonstrator:
         self.sim.reset(layout)
         self._noise = noise
         self._frames, self._step, self._q = [], 0, scene.HOME_Q.copy()
-        self._grip, self._recording = OPEN, True
+        self._grip, self._recording = self._open, True
         episode = Episode(task=task, layout=layout, status=DemoStatus.SUCCESS)
         try:
-            self._dwell(0.3, OPEN)
+            self._dwell(0.3, self._open)
             for st in task.subtasks:
                 start = episode.subtasks[-1].end + 1 if episode.subtasks else 0
                 if st.action_type == "grasp":
@@ -335,11 +347,12 @@ class _TaskFailure(Exception):
 def joint_actions(frames: list[Frame], final_q: NDArray[np.float64],
                   space: ActionSpace) -> NDArray[np.float32]:  # fmt: skip
     """Joint-absolute actions (T, 8): the commanded joints of frame k + 1 (rad) and the
-    commanded finger width (m) of frame k (``space.gripper_open`` open, ``gripper_closed``
-    closed); the last frame's joints are the final commanded joints."""
+    commanded finger width (m) of frame k (the command -1 open .. 1 closed as
+    ``space.gripper_open`` .. ``gripper_closed``); the last frame's joints are the final
+    commanded joints."""
     q = np.array([f.cmd_q for f in frames[1:]] + [final_q])
-    closed = np.array([f.gripper for f in frames]) > 0
-    grip = np.where(closed, space.gripper_closed, space.gripper_open)
+    cmd = (np.array([f.gripper for f in frames]) - OPEN) / (CLOSED - OPEN)
+    grip = space.gripper_open + cmd * (space.gripper_closed - space.gripper_open)
     return np.column_stack([q, grip]).astype(np.float32)
 
 

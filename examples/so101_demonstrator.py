@@ -22,6 +22,7 @@ from scipy.spatial.transform import Rotation
 from examples import so101_scene as so
 from examples.demonstrator import DemoStatus, Episode, Frame, SubtaskRecord
 from examples.motions import JointMotion, MotionError, MotionPlanner, top_down
+from examples.operator import SCRIPT, OperatorStyle
 from examples.so101_sim import CAMERAS, So101Sim
 from examples.tasks import Layout, Task
 from rrs.core.robot import RobotModel
@@ -55,8 +56,13 @@ class So101Demonstrator:
         render_size: Image size in pixels, or ``None`` to skip rendering.
     """
 
-    def __init__(self, sim: So101Sim, *, render_size: int | None) -> None:
+    def __init__(self, sim: So101Sim, *, render_size: int | None,
+                 style: OperatorStyle = SCRIPT) -> None:  # fmt: skip
         self.sim = sim
+        self.style = style
+        self._open = style.command(style.open_fraction, so.GRIPPER_OPEN_POS, so.GRIPPER_CLOSED_POS)
+        self._release_open = style.command(style.release_fraction, so.GRIPPER_OPEN_POS,
+                                           so.GRIPPER_CLOSED_POS)  # fmt: skip
         self.robot = RobotModel.from_spec(so.SPEC)
         self.render_size = render_size
         self.planner = MotionPlanner(self.robot, rate=1.0 / sim.model.opt.timestep,
@@ -70,7 +76,7 @@ class So101Demonstrator:
         self._actions: list[NDArray[np.float32]] = []
         self._step = 0
         self._q = so.HOME_Q.copy()
-        self._grip = so.GRIPPER_OPEN_POS
+        self._grip = self._open
 
     @property
     def frame(self) -> int:
@@ -132,11 +138,23 @@ class So101Demonstrator:
         tcp = p + Rotation.from_quat(quat).apply([half_width + MARGIN, 0.0, 0.0])
         z = max(0.008, 0.6 * spec.half_height)
         self._retreat()
+        if self._grip != self._open:  # a person closed the empty gripper after a release
+            self._gripper(self._open)
         self._line(np.array([tcp[0], tcp[1], LIFT_HEIGHT]), quat)
         self._line(np.array([tcp[0], tcp[1], z]), quat, slow=0.4)
+        st = self.style
+        if st.stage_fraction is not None:  # close part way, pause with the arm still
+            self._gripper(st.command(st.open_fraction - st.stage_fraction,
+                                     so.GRIPPER_OPEN_POS, so.GRIPPER_CLOSED_POS))  # fmt: skip
+            self._pause(st.stage_pause_s)
         start = self.frame
         self._gripper(so.GRIPPER_CLOSED_POS)
         return self._follower_stop(start)
+
+    def _pause(self, seconds: float) -> None:
+        """Hold the arm and the gripper for ``seconds``."""
+        n = round(seconds / self.sim.model.opt.timestep)
+        self._execute(JointMotion.hold(self._q, n).q, np.full(n, self._grip))
 
     def _release(self, obj: str, plate: str) -> int:
         pos, quat = self._ee()
@@ -151,8 +169,12 @@ class So101Demonstrator:
         self._line(np.array([c[0], c[1], 2 * so.PLATE_HALF_HEIGHT + below + 0.004]), quat,
                    slow=0.4)  # fmt: skip
         start = self.frame
-        self._gripper(so.GRIPPER_OPEN_POS)
-        return self._follower_opens(start)
+        self._gripper(self._release_open)
+        opens = self._follower_opens(start)
+        if self.style.close_after_release:  # up and away, then the empty gripper closes
+            self._retreat()
+            self._gripper(so.GRIPPER_CLOSED_POS)
+        return opens
 
     def _follower_stop(self, start: int) -> int:
         """First frame after ``start`` where the follower's gripper has stopped closing."""

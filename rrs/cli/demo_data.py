@@ -13,6 +13,7 @@ def demo_data_options() -> tuple[ConfigOptions, ...]:
     """The config fields ``rrs demo-data`` exposes: its own and the engine's."""
     from examples.demo_data import DemoDataConfig
     from examples.demo_rig import ACTION_SPACES
+    from examples.operator import OPERATORS
 
     return (
         ConfigOptions(DemoDataConfig, exclude={
@@ -21,7 +22,8 @@ def demo_data_options() -> tuple[ConfigOptions, ...]:
             flags={"out": Flag(metavar="DIR"),
                    "action_space": Flag(choices=ACTION_SPACES),
                    "families": Flag(metavar="FAMILY"), "joint_noise": Flag(metavar="RAD"),
-                   "noise_tau": Flag(metavar="S"), "noisy_copies": Flag(metavar="K")}),
+                   "noise_tau": Flag(metavar="S"), "noisy_copies": Flag(metavar="K"),
+                   "operator": Flag(choices=OPERATORS)}),
         engine_options(),
     )  # fmt: skip
 
