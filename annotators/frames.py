@@ -16,13 +16,15 @@ from rrs.core._optional import require
 from rrs.core.errors import DatasetError
 
 
-def episode_frames(dataset: Any, episode: int, view: str) -> NDArray[np.uint8]:
+def episode_frames(dataset: Any, episode: int, view: str, *,
+                   stop: int | None = None) -> NDArray[np.uint8]:  # fmt: skip
     """RGB frames (T, H, W, 3) uint8 of camera ``view`` in ``episode``.
 
     Args:
         dataset: An opened ``LeRobotDataset`` (all episodes loaded).
         episode: Episode index.
         view: Camera name (``observation.images.<view>``).
+        stop: Only the frames before this one (``None``: every frame).
     """
     av = require("av")
     key = f"observation.images.{view}"
@@ -30,6 +32,7 @@ def episode_frames(dataset: Any, episode: int, view: str) -> NDArray[np.uint8]:
     row = meta.episodes[episode]
     t0 = float(row[f"videos/{key}/from_timestamp"])
     length, fps = int(row["length"]), float(meta.fps)
+    length = length if stop is None else min(length, stop)
     path = dataset.root / meta.get_video_file_path(episode, key)
     wanted = t0 + np.arange(length) / fps
     out: NDArray[np.uint8] | None = None

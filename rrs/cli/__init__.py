@@ -55,6 +55,8 @@ COMMANDS: tuple[Command, ...] = (  # fmt: skip
             "train a RAIN policy on a labelled dataset"),
     Command("annotate", "rrs.cli.annotate:register_annotate",
             "add RAIN labels (subtasks, masks, progress, plans, chunks) to a LeRobot dataset"),
+    Command("propose-boxes", "rrs.cli.annotate:register_propose_boxes",
+            "propose the seed boxes of the registry's objects with a detector (OWLv2)"),
     Command("inspect", "rrs.cli.annotate:register_inspect",
             "draw an annotated episode: masks, plans, timeline"),
     Command("view", "rrs.cli.view:register_view",

@@ -112,3 +112,32 @@ def register_inspect(p: argparse.ArgumentParser) -> None:
     p.add_argument("--no-video", action="store_true", help="skip the episode MP4")
     add_json_option(p)
     p.set_defaults(func=cmd_inspect)
+
+
+def propose_options() -> ConfigOptions:
+    """The config fields ``rrs propose-boxes`` exposes."""
+    from annotators.box_proposals import DETECTORS
+    from annotators.propose import ProposeConfig
+
+    return ConfigOptions(ProposeConfig, flags={
+        "dataset": Flag("dataset", help="LeRobot dataset whose frames are read"),
+        "registry": Flag(metavar="FILE|PRESET"), "out": Flag(metavar="FILE"),
+        "detector": Flag(metavar="|".join(DETECTORS) + "|MODULE:ATTR"),
+        "detector_path": Flag(metavar="DIR"), "views": Flag(metavar="VIEW"),
+        "episodes": Flag(metavar="E")})  # fmt: skip
+
+
+def cmd_propose_boxes(args: argparse.Namespace) -> Any:
+    """``rrs propose-boxes``: seed boxes proposed by a detector, for the user to check."""
+    from annotators.propose import propose_boxes
+
+    summary = propose_boxes(propose_options().build(args))
+    print(summary.to_text())
+    return summary
+
+
+def register_propose_boxes(p: argparse.ArgumentParser) -> None:
+    """Add the options of ``rrs propose-boxes`` to its parser ``p``."""
+    propose_options().add(p)
+    add_json_option(p)
+    p.set_defaults(func=cmd_propose_boxes)

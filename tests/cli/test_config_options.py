@@ -14,7 +14,7 @@ from typing import Any
 import pytest
 
 from rrs.cli import build_parser
-from rrs.cli.annotate import annotate_options, inspect_options
+from rrs.cli.annotate import annotate_options, inspect_options, propose_options
 from rrs.cli.augment import augment_options
 from rrs.cli.config_options import ConfigOptions, attribute_docs, plain
 from rrs.cli.demo_data import demo_data_options
@@ -26,7 +26,7 @@ from rrs.cli.validate import validate_options
 COMMAND_CONFIGS: dict[str, Callable[[], Any]] = {
     "augment": augment_options, "annotate": annotate_options, "inspect": inspect_options,
     "demo-data": demo_data_options, "validate": validate_options, "train": train_options,
-    "eval": eval_options, "ablate": ablate_options,
+    "eval": eval_options, "ablate": ablate_options, "propose-boxes": propose_options,
 }  # fmt: skip
 
 

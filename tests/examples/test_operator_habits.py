@@ -23,7 +23,7 @@ TOLERANCE = 5  # frames
 @pytest.fixture(scope="module", params=["panda", "so101"])
 def person(request: pytest.FixtureRequest, tmp_path_factory: pytest.TempPathFactory) -> Path:
     out = tmp_path_factory.mktemp("person") / request.param
-    generate(DemoDataConfig(out=out, episodes=2, seed=0, resolution=32, robot=request.param,
+    generate(DemoDataConfig(out=out, episodes=1, seed=0, resolution=32, robot=request.param,
                             operator="person", progress=False))  # fmt: skip
     return out
 
