@@ -20,11 +20,9 @@ augment() {  # $1 method: retarget label sets on top of the plain annotation
   step "$W/$1" $RRS augment "$L/plain" --out "$W/$1" --method "$1" --seed 0 --quiet \
     --json "$W/augment_$1.json"
 }
+ln -sfn "$(realpath "$L/runs/b_geometry")" "$W/runs/plain_s0"  # rung (b) is plain, seed 0
 train() {  # $1 variant, $2 seed
-  if [ "$1$2" = plain0 ]; then
-    [ -e "$W/runs/plain_s0" ] || ln -s "$(realpath "$L/runs/b_geometry")" "$W/runs/plain_s0"
-    return
-  fi
+  [ "$1$2" = plain0 ] && return
   while pgrep -f "rrs train .* --out $W/runs/$1_s$2 " > /dev/null; do sleep 30; done
   step "$W/runs/$1_s$2/config.json" $RRS train "$(data "$1")" --preset rain-tiny \
     --random-encoder --out "$W/runs/$1_s$2" --overwrite --seed "$2" --stage1-steps 8000 \
@@ -38,8 +36,15 @@ evaluate() {  # $1 variant, $2 seed, $3 name, then split files: closed loop, ope
 }
 all3() { train "$1" "$2" && evaluate "$1" "$2" "" "$S/id.json" "$S/object.json" "$S/layout.json"; }
 
-{ augment linear; all3 linear 0; all3 plain 1; all3 rrs 1; } > "$W/logs/lane1.log" 2>&1 &
-{ augment rrs; all3 rrs 0; evaluate plain 0 _object "$S/object.json"; all3 linear 1; } \
-  > "$W/logs/lane2.log" 2>&1 &
+lane1() { augment linear; all3 linear 0; all3 plain 1; all3 rrs 1; }
+lane2() { augment rrs; all3 rrs 0; evaluate plain 0 _object "$S/object.json"; all3 linear 1; }
+case ${LANE:-both} in  # LANE=1, LANE=2 or LANE="VARIANT SEED" runs that in the foreground
+  1) lane1; exit ;;
+  2) lane2; exit ;;
+  both) ;;
+  *) all3 $LANE; exit ;;
+esac
+lane1 > "$W/logs/lane1.log" 2>&1 &
+lane2 > "$W/logs/lane2.log" 2>&1 &
 wait
 echo "ablation done: $W/eval_*.md"
