@@ -1,7 +1,9 @@
-"""The recordings and mapping the dataset-tool tests share (see conftest.py for fixtures)."""
+"""The recordings, mapping and helpers the dataset-tool tests share (fixtures: conftest.py)."""
 
 from __future__ import annotations
 
+import hashlib
+from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
@@ -49,3 +51,30 @@ def mapping(**overrides: Any) -> McapMapping:
 def leftovers(parent: Path) -> list[str]:
     """Temporary siblings an interrupted write would leave in ``parent``."""
     return sorted(p.name for p in parent.iterdir() if ".tmp-" in p.name or ".old-" in p.name)
+
+
+def tree_digest(root: Path) -> str:
+    """One hash of every file's relative path and bytes below ``root``."""
+    h = hashlib.sha256()
+    for p in sorted(root.rglob("*")):
+        if p.is_file():
+            h.update(str(p.relative_to(root)).encode() + p.read_bytes())
+    return h.hexdigest()
+
+
+def write_mcap(path: Path, summary: Any, records: Sequence[Any]) -> None:
+    """Write ``records`` ((schema, channel, message) as mcap's reader yields them) into a
+    new ROS 2 MCAP file at ``path``, with the schemas and channels of ``summary``."""
+    from mcap.writer import Writer
+
+    with path.open("wb") as f:
+        w = Writer(f)
+        w.start(profile="ros2")
+        sids = {sid: w.register_schema(s.name, s.encoding, s.data)
+                for sid, s in summary.schemas.items()}  # fmt: skip
+        cids = {cid: w.register_channel(c.topic, c.message_encoding, sids[c.schema_id])
+                for cid, c in summary.channels.items()}  # fmt: skip
+        for _, ch, msg in records:
+            w.add_message(cids[ch.id], msg.log_time, msg.data, msg.publish_time)
+        w.finish()
+

@@ -2,27 +2,18 @@
 
 from __future__ import annotations
 
-import hashlib
 import json
 import shutil
 from pathlib import Path
 
 import pandas as pd
 import pytest
-from mcap_cases import leftovers
+from mcap_cases import leftovers, tree_digest
 
 from dataset_tools.edit import delete_episodes, merge_datasets, split_dataset, split_indices
 from dataset_tools.lerobot_io import open_dataset
 from dataset_tools.rain_meta import RAIN_DIR, read_rain_meta
 from rrs.core.errors import ConfigError, DatasetError
-
-
-def _digest(root: Path) -> str:
-    h = hashlib.sha256()
-    for p in sorted(root.rglob("*")):
-        if p.is_file():
-            h.update(str(p.relative_to(root)).encode() + p.read_bytes())
-    return h.hexdigest()
 
 
 @pytest.fixture(scope="module")
@@ -61,7 +52,7 @@ def _same_static_files(a: Path, b: Path) -> None:
 
 
 def test_split_then_merge_gives_back_the_rain_tables(rich: Path, tmp_path: Path) -> None:
-    before = _digest(rich)
+    before = tree_digest(rich)
     orig = _tables(rich)
     split_dataset(rich, {"a": [0, 2], "b": [1]}, out=tmp_path / "sp")
     assert _tables(tmp_path / "sp/a") == _renumber(orig, {0: 0, 2: 1})
@@ -78,7 +69,7 @@ def test_split_then_merge_gives_back_the_rain_tables(rich: Path, tmp_path: Path)
     lengths = [src.meta.episodes[e]["length"] for e in (0, 2, 1)]
     assert [ds.meta.episodes[e]["length"] for e in range(3)] == lengths
     assert all(st.end < lengths[st.episode] for st in merged.subtasks)
-    assert _digest(rich) == before
+    assert tree_digest(rich) == before
     assert leftovers(tmp_path) == []
 
 

@@ -5,7 +5,7 @@ from __future__ import annotations
 from pathlib import Path
 
 import pytest
-from mcap_cases import FRONT, leftovers, mapping
+from mcap_cases import FRONT, leftovers, mapping, write_mcap
 
 from dataset_tools.bag_synth import SynthBag, SynthCamera, write_bag
 from dataset_tools.mcap_import import import_mcap
@@ -72,7 +72,6 @@ def test_truncated_and_non_mcap_files(tmp_path: Path, small_bag: Path) -> None:
 
 def test_unsorted_file(tmp_path: Path, small_bag: Path) -> None:
     from mcap.reader import make_reader
-    from mcap.writer import Writer
 
     with small_bag.open("rb") as f:
         reader = make_reader(f)
@@ -82,16 +81,7 @@ def test_unsorted_file(tmp_path: Path, small_bag: Path) -> None:
     records[js[10]], records[js[11]] = records[js[11]], records[js[10]]
     out = tmp_path / "bags" / "unsorted.mcap"
     out.parent.mkdir()
-    with out.open("wb") as f:
-        w = Writer(f)
-        w.start(profile="ros2")
-        sids = {sid: w.register_schema(s.name, s.encoding, s.data)
-                for sid, s in summary.schemas.items()}  # fmt: skip
-        cids = {cid: w.register_channel(c.topic, c.message_encoding, sids[c.schema_id])
-                for cid, c in summary.channels.items()}  # fmt: skip
-        for _, ch, msg in records:
-            w.add_message(cids[ch.id], msg.log_time, msg.data, msg.publish_time)
-        w.finish()
+    write_mcap(out, summary, records)
     _fails(tmp_path, [out], "topic /joint_states is unsorted: message 11 has log time")
 
 

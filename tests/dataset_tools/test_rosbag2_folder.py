@@ -8,7 +8,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 import yaml
-from mcap_cases import mapping
+from mcap_cases import mapping, write_mcap
 
 from dataset_tools.bag_synth import SynthRecord
 from dataset_tools.columns import read_columns
@@ -21,7 +21,6 @@ def split_bag(bag: Path, folder: Path, parts: int) -> list[int]:
     """Write ``bag``'s messages into ``parts`` MCAP files split by log time, and the
     ``metadata.yaml`` ``ros2 bag record`` writes beside them; returns the message counts."""
     from mcap.reader import make_reader
-    from mcap.writer import Writer
 
     with bag.open("rb") as f:
         reader = make_reader(f)
@@ -33,17 +32,8 @@ def split_bag(bag: Path, folder: Path, parts: int) -> list[int]:
     folder.mkdir(parents=True)
     names, counts = [f"{folder.name}_{i}.mcap" for i in range(parts)], []
     for i, name in enumerate(names):
-        with (folder / name).open("wb") as f:
-            w = Writer(f)
-            w.start(profile="ros2")
-            sids = {sid: w.register_schema(s.name, s.encoding, s.data)
-                    for sid, s in summary.schemas.items()}  # fmt: skip
-            cids = {cid: w.register_channel(c.topic, c.message_encoding, sids[c.schema_id])
-                    for cid, c in summary.channels.items()}  # fmt: skip
-            mine = [r for r, p in zip(records, part, strict=True) if p == i]
-            for _, ch, msg in mine:
-                w.add_message(cids[ch.id], msg.log_time, msg.data, msg.publish_time)
-            w.finish()
+        mine = [r for r, p in zip(records, part, strict=True) if p == i]
+        write_mcap(folder / name, summary, mine)
         counts.append(len(mine))
     info = {"rosbag2_bagfile_information": {
         "version": 9, "storage_identifier": "mcap", "relative_file_paths": names,

@@ -3,7 +3,6 @@ loads with the same frames; the source is not changed, and v2.1 is named where i
 
 from __future__ import annotations
 
-import hashlib
 import json
 from pathlib import Path
 
@@ -11,6 +10,7 @@ import numpy as np
 import pyarrow as pa
 import pyarrow.parquet as pq
 import pytest
+from mcap_cases import tree_digest
 from PIL import Image
 
 from dataset_tools.lerobot_info import read_lerobot_info
@@ -95,14 +95,6 @@ def write_v21(root: Path) -> dict[int, np.ndarray]:
     return states
 
 
-def _digest(root: Path) -> str:
-    h = hashlib.sha256()
-    for p in sorted(root.rglob("*")):
-        if p.is_file():
-            h.update(str(p.relative_to(root)).encode() + p.read_bytes())
-    return h.hexdigest()
-
-
 @pytest.fixture(scope="module")
 def v21(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, dict[int, np.ndarray]]:
     root = tmp_path_factory.mktemp("v21") / "so101_pick"
@@ -123,10 +115,10 @@ def test_conversion_writes_a_v30_copy_with_the_same_frames(
     v21: tuple[Path, dict[int, np.ndarray]], tmp_path: Path
 ) -> None:
     root, states = v21
-    before = _digest(root)
+    before = tree_digest(root)
     out = tmp_path / "so101_pick_v30"
     summary = convert_v21(root, out)
-    assert _digest(root) == before  # the source is not changed
+    assert tree_digest(root) == before  # the source is not changed
     assert (summary.episodes, summary.frames, summary.videos) == (2, sum(LENGTHS), [CAM])
     info = read_lerobot_info(out)
     assert info.codebase_version == "v3.0" and info.fps == FPS
