@@ -30,7 +30,7 @@ from annotators.frames import episode_frames
 from annotators.gripper import GripperConfig
 from annotators.gripper_range import GripperRange, observed_range
 from annotators.labels import LabelParams
-from annotators.mask_stage import MaskMode, build_masks, check_seeds, naming_view
+from annotators.mask_stage import MaskMode, build_masks, check_seeds, moving_views, naming_view
 from annotators.masks import load_tracker
 from annotators.motion import MotionConfig
 from annotators.registry import TaskRegistry, load_registry
@@ -211,6 +211,7 @@ def annotate(cfg: AnnotateConfig) -> AnnotateSummary:
         mode=cfg.mask_mode,
         tracker_name=cfg.mask_tracker,
         progress=cfg.progress,
+        moving=moving_views(src.views, meta.cameras),
     )
     summary.seconds["masks"] = time.perf_counter() - t1
     naming = naming_view(masks, seeds, cfg.naming_view)

@@ -133,10 +133,33 @@ def track_view(
     return ViewMasks(view, ids, bits)
 
 
+#: Words in a camera's name that say it rides on the hand (when ``meta/rain`` has no mount).
+MOVING_WORDS = ("wrist", "hand", "gripper", "eye_in_hand")
+#: Trackers that follow an object's appearance in a camera that moves with the hand.
+FOLLOWS_MOVING = ("sam2",)
+
+
+def moving_views(views: Iterable[str], cameras: dict[str, Any]) -> set[str]:
+    """The cameras that move with the hand: mounted on the robot in ``meta/rain`` cameras,
+    or, unrecorded, named like a wrist camera (:data:`MOVING_WORDS`)."""
+    out = set()
+    for v in views:
+        mount = (cameras.get(v) or {}).get("mount")
+        if (mount is not None and mount != "base") or (
+                mount is None and any(w in v.lower() for w in MOVING_WORDS)):  # fmt: skip
+            out.add(v)
+    return out
+
+
 def build_masks(source: SourceDataset, seeds: Iterable[BoxSeed], objects: dict[str, int],
                 tracker: MaskTracker | None, *, mode: MaskMode, tracker_name: str,
-                progress: bool = False) -> MaskResult:  # fmt: skip
-    """Id maps for every camera that has seeds (see :class:`MaskMode`); status for all."""
+                progress: bool = False, moving: Iterable[str] = ()) -> MaskResult:  # fmt: skip
+    """Id maps for every camera that has seeds (see :class:`MaskMode`); status for all.
+
+    A camera in ``moving`` is not tracked by a tracker that cannot follow it (the OpenCV
+    template: a moving camera sees the object change): it stays RGB only, and says so.
+    """
+    moving = set(moving)
     from tqdm import tqdm
 
     seeds = list(seeds)
@@ -148,7 +171,12 @@ def build_masks(source: SourceDataset, seeds: Iterable[BoxSeed], objects: dict[s
             out.status[view] = "simulator segmentation passed through" + ignored
             continue
         if not mine or tracker is None:
-            out.status[view] = "none (no segmentation, no seed boxes)"
+            out.status[view] = "no mask: RGB only (no segmentation, no seed boxes)"
+            continue
+        if view in moving and tracker_name not in FOLLOWS_MOVING:
+            out.status[view] = (f"no mask: RGB only ({len(mine)} seed boxes not tracked: the "
+                                f"camera moves with the hand and {tracker_name} cannot follow "
+                                "it; --mask-tracker sam2 --sam2-path DIR tracks it)")  # fmt: skip
             continue
         episodes = len({s.episode for s in mine})
         with tqdm(total=episodes, desc=f"masks {view}", unit="ep", disable=not progress) as bar:

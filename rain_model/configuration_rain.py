@@ -102,6 +102,9 @@ class ModelConfig:
         chunk_size: Actions per chunk H.
         plan_size: Plan waypoints N.
         views: Camera names, in order (``observation.images.<view>``).
+        mask_views: The views whose target masks the model reads; the others are RGB only:
+            their masks are empty in training and at deployment, whatever the caller
+            passes (a wrist camera nothing could mask). ``None``: every view.
         action_types: The action-type vocabulary (``label.action_type`` indexes into it).
         state_dim: Size of ``observation.state``.
         action_dim: Size of one action A.
@@ -126,6 +129,7 @@ class ModelConfig:
     chunk_size: int = 16
     plan_size: int = 8
     views: tuple[str, ...] = ()
+    mask_views: tuple[str, ...] | None = None
     action_types: tuple[str, ...] = ()
     state_dim: int = 0
     action_dim: int = 0
@@ -147,6 +151,9 @@ class ModelConfig:
         check_range("model.action_dim", self.action_dim, 0, None)
         if len(set(self.views)) != len(self.views):
             raise ConfigError(f"model.views={self.views!r} repeats a view")
+        if self.mask_views is not None and self.views and set(self.mask_views) - set(self.views):
+            raise ConfigError(f"model.mask_views={self.mask_views!r} names views that are not "
+                              f"in model.views={self.views!r}")  # fmt: skip
 
     @property
     def is_resolved(self) -> bool:

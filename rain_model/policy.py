@@ -105,12 +105,14 @@ class RainPolicy:
         if unknown:
             raise ConfigError(f"masks for unknown view(s) {unknown}; views: {list(mc.views)}")
         images, grids = [], []
+        masked = mc.views if mc.mask_views is None else mc.mask_views
         for v in mc.views:
             img = observation.get(IMAGE_PREFIX + v, observation.get(v))
             if img is None:
                 raise ConfigError(f"observation has no image for view {v!r}")
             images.append(_image_tensor(v, img, size))
-            grids.append(_mask_tensor(masks[v], size) if v in masks else torch.zeros(size, size))
+            given = v in masks and v in masked  # an RGB-only view's mask is always empty
+            grids.append(_mask_tensor(masks[v], size) if given else torch.zeros(size, size))
         state = torch.as_tensor(np.asarray(observation["observation.state"], np.float32))
         if state.shape != (mc.state_dim,):
             raise ConfigError(
@@ -166,7 +168,8 @@ class RainPolicy:
             observation: ``observation.state`` (S,) and, per view, an image under
                 ``observation.images.<view>`` (or the bare view name).
             action_type: Name or index in the model's action-type vocabulary.
-            masks: Target mask (H, W) per view name; a view without one gets an empty mask.
+            masks: Target mask (H, W) per view name; a view without one, or one the model
+                reads as RGB only (``model.mask_views``), gets an empty mask.
             flow_steps: Euler steps (default ``deploy.flow_steps``, 4).
             seed: Seed of this call's initial noise (default: the policy's generator).
         """

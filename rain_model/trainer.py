@@ -71,6 +71,7 @@ def resolve_config(config: RainConfig | str | None, ds: RainDataset) -> RainConf
     model = replace(
         m,
         views=ds.views,
+        mask_views=tuple(v for v in ds.views if v in ds.seg_shapes),
         action_types=tuple(ds.meta.action_types),
         state_dim=ds.state_dim,
         action_dim=ds.action_dim,

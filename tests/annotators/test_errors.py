@@ -52,7 +52,7 @@ def test_tiny_dataset_without_meta_rain_annotates_from_events(tmp_path: Path) ->
     )  # type: ignore[arg-type]
     assert summary.action_types == {"grasp": 1} and summary.unnamed_targets == 1
     assert summary.boundary is None and summary.masks == {
-        "front": "none (no segmentation, no seed boxes)"
+        "front": "no mask: RGB only (no segmentation, no seed boxes)"
     }
 
 

@@ -97,3 +97,38 @@ def test_augment_from_tracked_masks_keeps_the_label_sets(recording: Path, augmen
     augment(AugmentConfig(src=tmp_path / "lab", out=tmp_path / "rrs", progress=False))
     sim, tracked = _valid_per_frame(augmented), _valid_per_frame(tmp_path / "rrs")
     assert sim > 0 and tracked >= 0.8 * sim, (tracked, sim)
+
+
+@pytest.mark.slow
+def test_a_wrist_camera_nothing_can_track_is_rgb_only_and_trains_and_evaluates(
+    demo_dataset: Path, recording: Path, tmp_path: Path
+) -> None:
+    """Seeds in both views, no camera poses, the OpenCV tracker: the wrist (a moving camera)
+    is annotated without a mask and says so; the trained policy reads no wrist mask, and
+    ``rrs eval`` runs on it."""
+    from rain_model import get_preset
+    from rain_model.policy import RainPolicy
+    from rain_model.trainer import fit
+    from rrs.cli import main
+
+    rows = yaml.safe_load((recording.parent / "boxes.yaml").read_text())["boxes"]
+    for span in SourceDataset(demo_dataset).episodes:
+        truth = read_segmentation(demo_dataset, "wrist", start=span.start, stop=span.stop)
+        rows += seed_boxes(truth, OBJECTS, episode=span.index, view="wrist")
+    boxes = tmp_path / "boxes.yaml"
+    boxes.write_text(yaml.safe_dump({"boxes": rows}))
+    lab = tmp_path / "lab"
+    summary = annotate(AnnotateConfig(src=recording, out=lab, registry="tabletop",
+                                      boxes=str(boxes), progress=False))  # fmt: skip
+    assert summary.masks["wrist"].startswith("no mask: RGB only")
+    assert "moves with the hand" in summary.masks["wrist"] and "sam2" in summary.masks["wrist"]
+    assert summary.masks["agentview"].startswith("tracked from")
+    assert "label.segmentation.wrist" not in open_dataset(lab).meta.features
+    cfg = get_preset("rain-tiny").replace(train={"stage1_steps": 3, "stage2_steps": 2,
+                                                 "warmup_steps": 1})  # fmt: skip
+    fit(lab, cfg, output_dir=tmp_path / "run", progress=False)
+    policy = RainPolicy.from_pretrained(tmp_path / "run")
+    assert policy.config.model.views == ("agentview", "wrist")
+    assert policy.config.model.mask_views == ("agentview",)
+    assert main(["eval", str(tmp_path / "run"), "--split", str(lab), "--max-episodes", "1",
+                 "--no-closed-loop", "--open-loop", "--quiet"]) == 0  # fmt: skip
