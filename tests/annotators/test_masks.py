@@ -119,7 +119,7 @@ def test_annotate_tracks_seeded_targets_when_segmentation_is_withheld(
         )
     )
     assert summary.masks["agentview"].startswith("tracked from 2 seed boxes")
-    assert summary.masks["wrist"].startswith("none")
+    assert summary.masks["wrist"].startswith("no mask: RGB only (no segmentation, no seed")
     ds = open_dataset(out)
     assert (
         "label.segmentation.agentview" in ds.meta.features
