@@ -135,10 +135,6 @@ def track_view(
 
 #: Words in a camera's name that say it rides on the hand (when ``meta/rain`` has no mount).
 MOVING_WORDS = ("wrist", "hand", "gripper", "eye_in_hand")
-#: Trackers that follow an object's appearance in a camera that moves with the hand.
-FOLLOWS_MOVING = ("sam2",)
-
-
 def moving_views(views: Iterable[str], cameras: dict[str, Any]) -> set[str]:
     """The cameras that move with the hand: mounted on the robot in ``meta/rain`` cameras,
     or, unrecorded, named like a wrist camera (:data:`MOVING_WORDS`)."""
@@ -156,8 +152,10 @@ def build_masks(source: SourceDataset, seeds: Iterable[BoxSeed], objects: dict[s
                 progress: bool = False, moving: Iterable[str] = ()) -> MaskResult:  # fmt: skip
     """Id maps for every camera that has seeds (see :class:`MaskMode`); status for all.
 
-    A camera in ``moving`` is not tracked by a tracker that cannot follow it (the OpenCV
-    template: a moving camera sees the object change): it stays RGB only, and says so.
+    A camera in ``moving`` is tracked only by a tracker that says it follows a moving camera
+    (``follows_moving_camera``, :class:`annotators.mask_tracker.MaskTracker`); otherwise
+    (the OpenCV template: a moving camera sees the object change) it stays RGB only, and
+    says so.
     """
     moving = set(moving)
     from tqdm import tqdm
@@ -173,7 +171,7 @@ def build_masks(source: SourceDataset, seeds: Iterable[BoxSeed], objects: dict[s
         if not mine or tracker is None:
             out.status[view] = "no mask: RGB only (no segmentation, no seed boxes)"
             continue
-        if view in moving and tracker_name not in FOLLOWS_MOVING:
+        if view in moving and not getattr(tracker, "follows_moving_camera", False):
             out.status[view] = (f"no mask: RGB only ({len(mine)} seed boxes not tracked: the "
                                 f"camera moves with the hand and {tracker_name} cannot follow "
                                 "it; --mask-tracker sam2 --sam2-path DIR tracks it)")  # fmt: skip

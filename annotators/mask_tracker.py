@@ -34,7 +34,12 @@ class ObjectPrompt:
 
 
 class MaskTracker(Protocol):
-    """Turns a seed box into a mask for every frame of a clip."""
+    """Turns a seed box into a mask for every frame of a clip.
+
+    A tracker that follows an object in a camera moving with the hand sets the class
+    attribute ``follows_moving_camera = True`` (SAM 2 does); annotate leaves such cameras
+    RGB only for any other tracker.
+    """
 
     def track(
         self, frames: NDArray[np.uint8], *, seed_frame: int, box: tuple[int, int, int, int]

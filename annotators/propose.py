@@ -121,13 +121,12 @@ def propose_boxes(cfg: ProposeConfig) -> ProposeSummary:
                     summary.missing.append(f"episode {e} {view} {name} ({det.score:.2f})")
                     continue
                 rows.append({"episode": e, "view": view, "frame": cfg.frame, "object": name,
-                             "box": list(det.box), "score": round(det.score, 3)})  # fmt: skip
+                             "box": list(det.box)})  # fmt: skip
     yaml = require("yaml")
     header = (f"# seed boxes proposed by {cfg.detector} ({cfg.detector_path or 'plug-in'}), "
               f"score >= {cfg.threshold}, from {cfg.dataset}\n# check them, then: rrs annotate "
               f"{cfg.dataset} --boxes {out.name} ...\n")  # fmt: skip
-    body = yaml.safe_dump({"boxes": [{k: v for k, v in r.items() if k != "score"} for r in rows]},
-                          sort_keys=False, default_flow_style=None)  # fmt: skip
+    body = yaml.safe_dump({"boxes": rows}, sort_keys=False, default_flow_style=None)
     atomic_write_text(out, header + body)
     seeds: tuple[BoxSeed, ...] = load_seeds(out)  # what rrs annotate will read
     summary.boxes = len(seeds)

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import copy
 import json
+import math
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -49,10 +50,7 @@ class Feature:
     @property
     def size(self) -> int:
         """Values per frame (the product of ``shape``)."""
-        n = 1
-        for d in self.shape:
-            n *= int(d)
-        return n
+        return math.prod(self.shape)
 
 
 @dataclass(frozen=True)

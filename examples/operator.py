@@ -1,7 +1,7 @@
 """How the gripper is worked at the leader: by a script, or as a person does it.
 
 The scripted demonstrators open fully, close in one go and open fully again. A person at an
-SO-101 leader (``docs`` facts, from a public ``lerobot-record`` session) opens only part way,
+SO-101 leader (as a public ``lerobot-record`` session shows) opens only part way,
 closes in stages (part way, a pause of about a second with the arm still, then onto the
 object), holds short of closed, opens only a little to release, and afterwards closes the
 empty gripper. :data:`STYLES` holds both, per arm: the fractions are of the demonstrator's

@@ -8,16 +8,23 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from annotators.annotate import AnnotateConfig, annotate
+from dataset_tools.columns import read_columns
+from dataset_tools.lerobot_info import read_lerobot_info
 from dataset_tools.rain_meta import read_rain_meta
 from examples.demo_data import DemoDataConfig, generate
-from examples.operator import STYLES
+from examples.scene import FINGER_OPEN
+from examples.so101_scene import GRIPPER_OPEN_POS
 from rrs.core.errors import DatasetError
+from rrs.core.robots import PRESETS
 
 pytestmark = [pytest.mark.slow, pytest.mark.timeout(1800)]  # fixtures render demos
 TOLERANCE = 5  # frames
+#: How far the scripted demonstrators open the follower (Panda: full width; SO-101: 60).
+SCRIPTED_OPEN = {"panda": 2 * FINGER_OPEN, "so101": GRIPPER_OPEN_POS}
 
 
 @pytest.fixture(scope="module", params=["panda", "so101"])
@@ -28,10 +35,30 @@ def person(request: pytest.FixtureRequest, tmp_path_factory: pytest.TempPathFact
     return out
 
 
-def test_the_stand_in_has_the_habits(person: Path) -> None:
-    style = STYLES[person.name]["person"]
-    assert style.stage_fraction and style.stage_pause_s >= 1.0 and style.close_after_release
-    assert style.open_fraction < 1.0
+def _longest_rest(g: np.ndarray, tol: float) -> tuple[int, float]:
+    """(length, mean value) of the longest run of frames changing by at most ``tol``."""
+    best, run = (0, 0.0), 0
+    for t in range(1, len(g)):
+        run = run + 1 if abs(g[t] - g[t - 1]) <= tol else 0
+        if run > best[0]:
+            best = (run, float(g[t - run : t + 1].mean()))
+    return best
+
+
+def test_the_recorded_follower_shows_the_habits(person: Path) -> None:
+    """Read from the dataset: a part-way opening, a rest between the stages of the close,
+    the empty gripper closed after the release."""
+    spec, info = PRESETS[person.name], read_lerobot_info(person)
+    g = read_columns(person, ["observation.state"], [])["observation.state"][:, -1]
+    span, fps = spec.gripper_open - spec.gripper_closed, info.fps
+    truth = read_rain_meta(person).subtasks
+    grasp = next(s.interaction_frame for s in truth if s.action_type == "grasp")
+    release = next(s.interaction_frame for s in truth if s.action_type == "release")
+    open_rest = g[int(fps) : grasp].max()  # after the first second (the start state)
+    assert open_rest < SCRIPTED_OPEN[person.name] - 0.15 * span  # less than the script opens
+    length, level = _longest_rest(g[grasp - int(2 * fps) : grasp], tol=0.002 * span)
+    assert length >= 0.8 * fps and open_rest - level >= 0.05 * span  # paused mid-close
+    assert g[release:].min() <= spec.gripper_closed + 0.05 * span  # closed, nothing held
 
 
 def test_events_are_found_within_five_frames_without_gripper_flags(
