@@ -170,3 +170,16 @@ def read_lerobot_info(root: str | Path) -> LeRobotInfo:
         data_path=str(raw.get("data_path", "")), video_path=raw.get("video_path"),
         features=features, raw=copy.deepcopy(raw),
     )  # fmt: skip
+
+
+def write_lerobot_info(root: str | Path, info: Mapping[str, Any]) -> Path:
+    """Write ``meta/info.json`` as lerobot does (``write_info``: 4-space indent, UTF-8 kept).
+
+    Args:
+        root: A dataset root this command is creating (never a user's input).
+        info: The whole file's contents (e.g. :meth:`LeRobotInfo.to_dict`, edited).
+    """
+    path = info_path(root)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(json.dumps(dict(info), indent=4, ensure_ascii=False), encoding="utf-8")
+    return path

@@ -10,7 +10,7 @@ for augment's label sets). This writer keeps the data as Arrow arrays instead:
    one episode at a time); as soon as the rows of a *group* are in, the group's source
    rows are read, the replaced columns dropped, the new ones built from the NumPy label
    arrays without Python objects, the table cast to the Arrow schema lerobot derives from
-   ``info.json`` (``get_hf_features_from_features``), and written with lerobot's own
+   ``info.json`` (:mod:`dataset_tools.arrow_schema`), and written with lerobot's own
    parquet settings (snappy, dictionary encoding) to the same chunk/file path. A group is
    a whole data file (one ``write_table``, one row group per file as before) unless the
    file's rows exceed ``group_bytes`` (decoded source + label bytes, 32 MiB); then the file
@@ -32,14 +32,10 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from dataset_tools.lerobot_info import read_lerobot_info
+from dataset_tools.arrow_schema import arrow_schema
+from dataset_tools.lerobot_info import read_lerobot_info, write_lerobot_info
 from rrs.core._optional import require
 from rrs.core.errors import DatasetError
-
-
-def _lerobot_features(info: dict[str, Any]) -> dict[str, Any]:
-    """info.json's features with shapes as tuples (what lerobot's converters expect)."""
-    return {k: {**ft, "shape": tuple(ft["shape"])} for k, ft in info["features"].items()}
 
 
 def _arrow_column(values: NDArray[Any], arrow_type: Any, name: str) -> Any:
@@ -120,7 +116,6 @@ class LabelColumnWriter:
     def __init__(self, src: Path, dst: Path, *, infos: dict[str, dict[str, Any]],
                  group_bytes: int = GROUP_BYTES) -> None:  # fmt: skip
         pq = require("pyarrow.parquet")
-        utils = require("lerobot.datasets.utils")
         self.src, self.dst = Path(src), Path(dst)
         info = read_lerobot_info(self.src).to_dict()
         top = self.src
@@ -130,7 +125,7 @@ class LabelColumnWriter:
             entry["shape"] = list(entry["shape"])
         info["features"] = features
         self._info = info
-        self._schema = utils.get_hf_features_from_features(_lerobot_features(info)).arrow_schema
+        self._schema = arrow_schema(info["features"])
         self._names = list(infos)
         label_bytes = sum(
             int(np.prod(infos[k]["shape"])) * np.dtype(infos[k]["dtype"]).itemsize for k in infos
@@ -238,7 +233,7 @@ class LabelColumnWriter:
         if rows != self.total:
             raise DatasetError(f"{self.src}: data/ holds {rows} rows, meta/info.json says "
                                f"{self.total}")  # fmt: skip
-        require("lerobot.datasets.utils").write_info(self._info, self.dst)
+        write_lerobot_info(self.dst, self._info)
 
 
 def write_label_columns(

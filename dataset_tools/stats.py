@@ -1,9 +1,10 @@
 """Statistics of features added to a LeRobot v3 dataset, in lerobot's own format.
 
 lerobot's ``add_features`` copies the per-episode statistics of the source and writes no
-statistics for what it adds. This module computes them with lerobot's functions
-(``get_feature_stats``, ``aggregate_stats``: min, max, mean, std, count, q01..q99) and
-writes them to both places lerobot keeps them:
+statistics for what it adds. This module computes them in lerobot's layout and by its
+rules (``get_feature_stats``, ``aggregate_stats``: min, max, mean, std, count, q01..q99;
+NumPy only, since lerobot's module imports torch) and writes them to both places lerobot
+keeps them:
 
 - the ``stats/<feature>/<stat>`` columns of ``meta/episodes/*.parquet`` (what
   ``delete_episodes``, ``split_dataset`` and ``merge_datasets`` aggregate), and
@@ -23,6 +24,7 @@ coverage is exact under lerobot's count-weighted aggregation.
 
 from __future__ import annotations
 
+import json
 from pathlib import Path
 from typing import Any
 
@@ -36,13 +38,32 @@ from rrs.core.errors import DatasetError
 Stats = dict[str, NDArray[Any]]
 
 
+#: The quantiles lerobot keeps (``DEFAULT_QUANTILES``), as keys ``q01`` .. ``q99``.
+QUANTILES = (0.01, 0.10, 0.50, 0.90, 0.99)
+
+
+def _quantile_key(q: float) -> str:
+    return f"q{int(q * 100):02d}"
+
+
 def numeric_stats(values: NDArray[Any]) -> Stats:
-    """Statistics of one episode's numeric feature, values (T,) or (T, D)."""
-    cs = require("lerobot.datasets.compute_stats")
+    """Statistics of one episode's numeric feature, values (T,) or (T, D).
+
+    lerobot's keys and shapes (``get_feature_stats(values, axis=0, keepdims=values.ndim ==
+    1)``): ``min``, ``max``, ``mean``, ``std`` (population) and ``q01`` .. ``q99``, each (D,)
+    (or (1,) for (T,) values), and ``count`` (1,) = T. The quantiles are exact (linear
+    interpolation) where lerobot's recorder estimates them from a 5,000-bin histogram; a
+    single frame gets its mean as every quantile, as lerobot does. Computed with NumPy
+    only: lerobot's module imports torch (about 4 s a command).
+    """
     arr = np.asarray(values)
     if arr.ndim not in (1, 2) or len(arr) == 0:
         raise DatasetError(f"numeric stats need (T,) or (T, D) values with T > 0, got {arr.shape}")
-    out: Stats = cs.get_feature_stats(arr, axis=0, keepdims=arr.ndim == 1)
+    x = arr.reshape(len(arr), -1).astype(np.float64)
+    out: Stats = {"min": x.min(axis=0), "max": x.max(axis=0), "mean": x.mean(axis=0),
+                  "std": x.std(axis=0), "count": np.array([len(x)])}  # fmt: skip
+    for q in QUANTILES:
+        out[_quantile_key(q)] = np.quantile(x, q, axis=0) if len(x) > 1 else out["mean"].copy()
     return out
 
 
@@ -99,7 +120,6 @@ def id_map_stats(maps: NDArray[Any], *, bitmask: bool = False) -> Stats:
         ``min``, ``max``, ``mean``, ``std`` and lerobot's quantile keys (``q01`` ..), each
         (I,) float64 coverage fractions in [0, 1]; ``count`` (1,) frames.
     """
-    cs = require("lerobot.datasets.compute_stats")
     cov = coverage(maps, bitmask=bitmask)
     out: Stats = {
         "min": cov.min(axis=0),
@@ -108,16 +128,38 @@ def id_map_stats(maps: NDArray[Any], *, bitmask: bool = False) -> Stats:
         "std": cov.std(axis=0),
         "count": np.array([len(cov)]),
     }
-    for q in cs.DEFAULT_QUANTILES:
-        out[f"q{int(q * 100):02d}"] = np.quantile(cov, q, axis=0)
+    for q in QUANTILES:
+        out[_quantile_key(q)] = np.quantile(cov, q, axis=0)
+    return out
+
+
+def _aggregate_feature(parts: list[Stats]) -> Stats:
+    count = np.stack([np.asarray(p["count"]) for p in parts])  # (E, 1)
+    counts = count.astype(np.float64)
+    total = counts.sum(axis=0)
+    means = np.stack([p["mean"] for p in parts])
+    w = counts.reshape(counts.shape + (1,) * (means.ndim - counts.ndim))
+    mean = (means * w).sum(axis=0) / total
+    var = ((np.stack([p["std"] for p in parts]) ** 2 + (means - mean) ** 2) * w).sum(axis=0)
+    out: Stats = {"min": np.min(np.stack([p["min"] for p in parts]), axis=0),
+                  "max": np.max(np.stack([p["max"] for p in parts]), axis=0),
+                  "mean": mean, "std": np.sqrt(var / total),
+                  "count": count.sum(axis=0)}  # fmt: skip
+    for key in (k for k in parts[0] if k[:1] == "q" and k[1:].isdigit()):
+        if all(key in p for p in parts):
+            out[key] = (np.stack([p[key] for p in parts]) * w).sum(axis=0) / total
     return out
 
 
 def aggregate(per_episode: list[dict[str, Stats]]) -> dict[str, Stats]:
-    """Dataset statistics from per-episode statistics (lerobot's ``aggregate_stats``)."""
-    cs = require("lerobot.datasets.compute_stats")
-    out: dict[str, Stats] = cs.aggregate_stats(per_episode)
-    return out
+    """Dataset statistics from per-episode statistics, by lerobot's ``aggregate_stats`` rule.
+
+    Per feature: min of the minima, max of the maxima, the count-weighted mean, the pooled
+    (parallel-algorithm) standard deviation, count-weighted quantiles and the summed count;
+    a feature missing from some episodes is aggregated over those that have it.
+    """
+    keys = sorted({k for stats in per_episode for k in stats})
+    return {k: _aggregate_feature([s[k] for s in per_episode if k in s]) for k in keys}
 
 
 def _column(values: list[NDArray[Any]]) -> Any:
@@ -167,8 +209,10 @@ def update_stats_json(
         stats: Feature -> aggregated statistics to add or replace.
         keep: Feature names whose existing entries survive (default: all).
     """
-    utils = require("lerobot.datasets.utils")
-    old = utils.load_stats(Path(root)) or {}
-    merged = {k: v for k, v in old.items() if keep is None or k in keep}
-    merged.update(stats)
-    utils.write_stats(dict(sorted(merged.items())), Path(root))
+    path = Path(root) / "meta" / "stats.json"
+    old = json.loads(path.read_text()) if path.is_file() else {}
+    merged: dict[str, Any] = {k: v for k, v in old.items() if keep is None or k in keep}
+    merged.update({k: {n: np.asarray(v).tolist() for n, v in st.items()}
+                   for k, st in stats.items()})  # fmt: skip
+    path.parent.mkdir(parents=True, exist_ok=True)  # lerobot's write_stats layout: 4-space JSON
+    path.write_text(json.dumps(dict(sorted(merged.items())), indent=4, ensure_ascii=False))

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import importlib
+import sys
 from types import ModuleType
 
 from rrs.core.errors import DependencyError
@@ -31,6 +32,9 @@ def require(module: str) -> ModuleType:
     Returns:
         The imported module.
     """
+    loaded = sys.modules.get(module)  # the hot paths (IK, timing) ask thousands of times
+    if loaded is not None:
+        return loaded
     try:
         return importlib.import_module(module)
     except ModuleNotFoundError as exc:

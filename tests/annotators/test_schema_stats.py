@@ -68,3 +68,52 @@ def test_image_stats_are_per_channel_in_unit_range() -> None:
     assert s["mean"].shape == (3, 1, 1)
     np.testing.assert_allclose(s["mean"].ravel(), [1.0, 0.0, 0.1])
     np.testing.assert_allclose(s["max"].ravel(), [1.0, 0.0, 0.2])
+
+
+def test_numeric_stats_and_aggregate_follow_lerobots_rules() -> None:
+    """Same keys, shapes, moments and aggregation as lerobot's; quantiles exact, not binned."""
+    from lerobot.datasets.compute_stats import aggregate_stats, get_feature_stats
+
+    rng = np.random.default_rng(2)
+    episodes = [rng.normal(size=(n, 4)).astype(np.float32) for n in (40, 1, 9)]
+    ours = [numeric_stats(a) for a in episodes]
+    for a, s in zip(episodes, ours, strict=True):
+        ref = get_feature_stats(a, axis=0, keepdims=False)
+        assert set(s) == set(ref)
+        for key in ("min", "max", "mean", "std", "count"):
+            np.testing.assert_allclose(s[key], ref[key], rtol=1e-5, atol=1e-6, err_msg=key)
+        assert s["q10"].shape == np.shape(ref["q10"])
+        expect = np.quantile(a.astype(np.float64), 0.1, axis=0) if len(a) > 1 else a[0]
+        np.testing.assert_allclose(s["q10"], expect, rtol=1e-12)
+    scalar, ref1 = numeric_stats(np.arange(5.0)), get_feature_stats(np.arange(5.0), axis=0,
+                                                                   keepdims=True)  # fmt: skip
+    assert {k: v.shape for k, v in scalar.items()} == {k: np.shape(v) for k, v in ref1.items()}
+    mine = aggregate([{"x": s} for s in ours])["x"]
+    theirs = aggregate_stats([{"x": s} for s in ours])["x"]
+    assert set(mine) == set(theirs)
+    for key, value in theirs.items():
+        np.testing.assert_allclose(mine[key], value, rtol=1e-12, err_msg=key)
+
+
+def test_data_file_schema_is_lerobots() -> None:
+    """The Arrow schema (HF metadata included) of every dtype and rank the writers use."""
+    from lerobot.datasets.utils import get_hf_features_from_features
+
+    from dataset_tools.arrow_schema import arrow_schema
+
+    features = {
+        "observation.state": {"dtype": "float32", "shape": [7], "names": None},
+        "index": {"dtype": "int64", "shape": [1], "names": None},
+        "label.valid": {"dtype": "bool", "shape": [1], "names": None},
+        "label.plan": {"dtype": "float32", "shape": [8, 3], "names": None},
+        "label.cube": {"dtype": "uint8", "shape": [2, 4, 4], "names": None},
+        "observation.images.front": {"dtype": "video", "shape": [64, 64, 3], "names": None},
+        "observation.images.still": {"dtype": "image", "shape": [64, 64, 3], "names": None},
+    }
+    ref = get_hf_features_from_features(
+        {k: {**v, "shape": tuple(v["shape"])} for k, v in features.items()}
+    ).arrow_schema
+    ours = arrow_schema(features)
+    assert ours.equals(ref, check_metadata=True)
+    with pytest.raises(DatasetError, match="label.big"):
+        arrow_schema({"label.big": {"dtype": "float32", "shape": [1] * 6}})
