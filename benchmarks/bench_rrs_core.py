@@ -47,6 +47,7 @@ from rrs.core.retarget_joint import retarget_joint  # noqa: E402
 from rrs.core.retarget_types import ApproachState, Reference, RetargetConfig  # noqa: E402
 from rrs.core.robot import PANDA_HOME, RobotModel  # noqa: E402
 from rrs.core.timing import (  # noqa: E402
+    SOLVERS,
     CartesianLimits,
     JointLimitsVA,
     TimingConfig,
@@ -200,12 +201,16 @@ def report(title: str, t: dict[str, float], n: int) -> None:
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--trials", type=int, default=400)
+    ap.add_argument("--solver", default="toppra", choices=SOLVERS,
+                    help="TOPP-RA implementation (TimingConfig.solver)")
     args = ap.parse_args()
+    print(f"TOPP-RA solver: {args.solver}")
     robot = RobotModel.panda()
     ref, _ = make_reference(robot)
     x0s = starts(ref, args.trials)
     for grid in (40, 20):
-        cfg = RetargetConfig(limits=LIMITS, timing=TimingConfig(grid_points=grid))
+        cfg = RetargetConfig(limits=LIMITS,
+                             timing=TimingConfig(grid_points=grid, solver=args.solver))
         bench_ee(ref, x0s[:20], cfg)  # warm-up (imports, caches)
         report(f"EE paths, {grid} toppra gridpoints", bench_ee(ref, x0s, cfg), len(x0s))
         split = toppra_split(ref, x0s, cfg)
@@ -224,7 +229,7 @@ def main() -> None:
         f"\n  of toppra's setup, {1e6 * probe:.0f} us per TOPPRA() is its solver probe "
         "(importlib find_spec of qpoases and cvxpy on every construction)"
     )
-    cfg = RetargetConfig(limits=LIMITS)
+    cfg = RetargetConfig(limits=LIMITS, timing=TimingConfig(solver=args.solver))
     nj = max(20, args.trials // 4)
     bench_joint(robot, ref, x0s[:5], cfg)
     report("joint paths (IK + joint-space TOPP-RA)", bench_joint(robot, ref, x0s[:nj], cfg), nj)
@@ -247,7 +252,7 @@ def main() -> None:
     # joint-absolute end to end: what rrs augment runs per candidate (command poses, IK seeded
     # at the current joints ending on a_{k*-1}, clamped joint TOPP-RA, runners-up junctions)
     lim = JointLimitsVA(robot.limits.velocity, robot.limits.acceleration)
-    jcfg = RetargetConfig(joint_limits=lim)
+    jcfg = RetargetConfig(joint_limits=lim, timing=TimingConfig(solver=args.solver))
     states = []
     for x in x0s[:nj]:
         ik = solve_ik(robot, x, ref.quats[0], ref.joints[0])  # type: ignore[index]

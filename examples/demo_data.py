@@ -248,14 +248,16 @@ def generate(cfg: DemoDataConfig) -> DemoDataSummary:
     jobs = DemoJobs(robot=cfg.robot, resolution=cfg.resolution, kind=cfg.kind, seed=cfg.seed,
                     families=tuple(cfg.families or rig.families),
                     max_attempts=cfg.max_attempts, noise=cfg.noise,
-                    noisy_copies=cfg.noisy_copies, operator=cfg.operator)  # fmt: skip
+                    noisy_copies=cfg.noisy_copies, operator=cfg.operator,
+                    segmentation=not cfg.like_recording)  # fmt: skip
     discarded: Counter[str] = Counter()
     busy = render = 0.0
     with rig.new_sim() as sim:
         summary = DemoDataSummary(out=str(out), fps=sim.fps)
         in_process = cfg.engine.kind == "local" and cfg.engine.workers == 1
         demo = rig.new_demonstrator(sim, cfg.resolution, rig.action_space(cfg.kind),
-                                    operator_style(cfg.robot, cfg.operator)) if (
+                                    operator_style(cfg.robot, cfg.operator),
+                                    jobs.segmentation) if (
             in_process) else None  # fmt: skip
         state_size, seg = len(sim.get_state()), not cfg.like_recording
         feats = features(rig, cfg.resolution, state_size, joint=cfg.kind == "joint")

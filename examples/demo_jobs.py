@@ -51,6 +51,8 @@ class DemoJobs:
         noisy_copies: Perturbed copies recorded after each clean layout (0: every episode
             is perturbed when ``noise`` is enabled).
         operator: How the leader's gripper is worked (:data:`examples.operator.OPERATORS`).
+        segmentation: Whether the simulator's instance ids are rendered (they are stored
+            unless the dataset is written like a recording).
     """
 
     robot: str
@@ -62,6 +64,7 @@ class DemoJobs:
     noise: JointNoise = JointNoise()
     noisy_copies: int = 0
     operator: str = "script"
+    segmentation: bool = True
 
     def placement(self, i: int) -> tuple[int, int, bool]:
         """Episode ``i`` as (layout group, copy, perturbed)."""
@@ -69,9 +72,9 @@ class DemoJobs:
         return group, copy, self.noise.enabled and (copy > 0 or self.noisy_copies == 0)
 
     @property
-    def key(self) -> tuple[str, int, str, str]:
+    def key(self) -> tuple[str, int, str, str, bool]:
         """What a simulator and demonstrator are built from."""
-        return self.robot, self.resolution, self.kind, self.operator
+        return self.robot, self.resolution, self.kind, self.operator, self.segmentation
 
 
 @dataclass
@@ -100,7 +103,7 @@ class DemoOutcome:
     perturbed: bool = False
 
 
-_SIMS: dict[tuple[str, int, str, str], tuple[Any, Any]] = {}
+_SIMS: dict[tuple[str, int, str, str, bool], tuple[Any, Any]] = {}
 
 
 @contextmanager
@@ -121,7 +124,8 @@ def _simulator(jobs: DemoJobs) -> tuple[Any, Any]:
         rig = get_rig(jobs.robot)
         sim = rig.new_sim().__enter__()  # lives as long as the worker process
         style = operator_style(jobs.robot, jobs.operator)
-        demo = rig.new_demonstrator(sim, jobs.resolution, rig.action_space(jobs.kind), style)
+        demo = rig.new_demonstrator(sim, jobs.resolution, rig.action_space(jobs.kind), style,
+                                    jobs.segmentation)
         _SIMS[jobs.key] = (sim, demo)
     return _SIMS[jobs.key]
 

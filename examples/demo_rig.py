@@ -35,8 +35,8 @@ class Rig:
         families: Task families the scene supports (the first ones are the default).
         joint_space: The joint-absolute action convention.
         new_sim: Builds the simulator.
-        new_demonstrator: ``(sim, render_size, action_space, operator style) ->
-            demonstrator``.
+        new_demonstrator: ``(sim, render_size, action_space, operator style,
+            segmentation) -> demonstrator``.
         sample_layout: ``rng -> Layout``.
         scene_spec: Builds the scene's ``MjSpec`` (exported with the dataset).
         ee_body: The body of the EE frame (mount of wrist cameras).
@@ -48,7 +48,7 @@ class Rig:
     families: tuple[str, ...]
     joint_space: ActionSpace
     new_sim: Callable[[], Any]
-    new_demonstrator: Callable[[Any, int, ActionSpace, Any], Any]
+    new_demonstrator: Callable[[Any, int, ActionSpace, Any, bool], Any]
     sample_layout: Callable[[np.random.Generator], Any]
     scene_spec: Callable[[], Any]
     ee_body: str
@@ -87,8 +87,8 @@ def _panda() -> Rig:
         robot=spec, robot_type="franka_panda", cameras=CAMERAS, families=FAMILIES,
         joint_space=_joint_space(spec),
         new_sim=TabletopSim,
-        new_demonstrator=lambda sim, size, space, style: Demonstrator(
-            sim, render_size=size, action_space=space, style=style),
+        new_demonstrator=lambda sim, size, space, style, seg: Demonstrator(
+            sim, render_size=size, action_space=space, style=style, segmentation=seg),
         sample_layout=sample_layout, scene_spec=scene.build_spec, ee_body=scene.EE_BODY,
     )  # fmt: skip
 
@@ -104,8 +104,8 @@ def _so101() -> Rig:
         robot=spec, robot_type="so101_follower", cameras=CAMERAS, families=FAMILIES,
         joint_space=_joint_space(spec),
         new_sim=So101Sim,
-        new_demonstrator=lambda sim, size, space, style: So101Demonstrator(
-            sim, render_size=size, style=style),
+        new_demonstrator=lambda sim, size, space, style, seg: So101Demonstrator(
+            sim, render_size=size, style=style, segmentation=seg),
         sample_layout=sample_layout, scene_spec=so101_scene.build_spec,
         ee_body=so101_scene.EE_BODY, ee_delta=False,
     )  # fmt: skip

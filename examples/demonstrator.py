@@ -52,6 +52,8 @@ class _RendersViews(Protocol):
 
     def render(self, camera: str, size: int) -> CameraFrame: ...
 
+    def render_rgb(self, camera: str, size: int) -> NDArray[np.uint8]: ...
+
 
 class DemoStatus(enum.Enum):
     """Outcome of one scripted attempt."""
@@ -74,8 +76,9 @@ class Frame:
     rgb: dict[str, NDArray[np.uint8]] = field(default_factory=dict)
     instances: dict[str, NDArray[np.uint8]] = field(default_factory=dict)
 
-    def render_views(self, sim: _RendersViews, cameras: tuple[str, ...], size: int) -> float:
-        """Render every camera of ``sim`` into ``rgb`` / ``instances``.
+    def render_views(self, sim: _RendersViews, cameras: tuple[str, ...], size: int, *,
+                     segmentation: bool = True) -> float:  # fmt: skip
+        """Render every camera of ``sim`` into ``rgb`` (and ``instances``: ``segmentation``).
 
         Args:
             sim: A scene at the state this frame stores (``forward`` already called).
@@ -87,8 +90,11 @@ class Frame:
         """
         t0 = time.perf_counter()
         for cam in cameras:
-            view = sim.render(cam, size)
-            self.rgb[cam], self.instances[cam] = view.rgb, view.instances
+            if segmentation:
+                view = sim.render(cam, size)
+                self.rgb[cam], self.instances[cam] = view.rgb, view.instances
+            else:
+                self.rgb[cam] = sim.render_rgb(cam, size)
         return time.perf_counter() - t0
 
 
@@ -123,17 +129,20 @@ class Demonstrator:
         sim: The simulator (owned by the caller).
         render_size: Image size in pixels, or ``None`` to skip rendering (physics only).
         action_space: The EE-delta convention of the recorded actions.
+        style: How the operator works the gripper.
+        segmentation: Whether frames get instance-id maps too (a second render pass).
     """
 
     def __init__(self, sim: TabletopSim, *, render_size: int | None,
                  action_space: ActionSpace | None = None,
-                 style: OperatorStyle = SCRIPT) -> None:  # fmt: skip
+                 style: OperatorStyle = SCRIPT, segmentation: bool = True) -> None:  # fmt: skip
         self.sim = sim
         self.style = style
         self._open = style.command(style.open_fraction, OPEN, CLOSED)
         self._release_open = style.command(style.release_fraction, OPEN, CLOSED)
         self.robot = RobotModel.panda()
         self.render_size = render_size
+        self.segmentation = segmentation
         self.space = action_space or ActionSpace()
         rate = 1.0 / sim.model.opt.timestep
         self.planner = MotionPlanner(self.robot, rate=rate, posture=scene.HOME_Q)
@@ -158,7 +167,8 @@ class Demonstrator:
                       cmd_pose=self.robot.fk(self._q), cmd_q=self._q.copy(), gripper=self._grip,
                       drawer_opening=sim.drawer_opening)  # fmt: skip
         if self.render_size is not None:
-            self.render_seconds += frame.render_views(sim, CAMERAS, self.render_size)
+            self.render_seconds += frame.render_views(sim, CAMERAS, self.render_size,
+                                                      segmentation=self.segmentation)
         self._frames.append(frame)
 
     def _execute(self, motion: JointMotion, gripper: float, *, drive: float = 0.0) -> None:

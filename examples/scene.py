@@ -160,14 +160,29 @@ def _configure_robot(spec: mujoco.MjSpec) -> None:
     )
 
 
+#: Offscreen render quality of both scenes: a 256 px shadow map and no multisampling.
+#: MuJoCo's renderer runs on the CPU here (EGL, Mesa), where the default-quality 1024 px
+#: shadow map and 4x multisampling cost 36 ms a Panda frame (both cameras, 128 px); these
+#: cost 16 ms, with shadows that look the same at 64-128 px
+#: (``benchmarks/bench_render_options.py`` prints each option's cost).
+SHADOW_MAP_SIZE = 256
+MULTISAMPLES = 0
+
+
+def set_render_quality(spec: mujoco.MjSpec) -> None:
+    """The scenes' shadow map, multisampling and offscreen buffer (640 x 640 at most)."""
+    spec.visual.quality.shadowsize = SHADOW_MAP_SIZE
+    spec.visual.quality.offsamples = MULTISAMPLES
+    spec.visual.global_.offwidth, spec.visual.global_.offheight = 640, 640
+
+
 def _add_world(spec: mujoco.MjSpec) -> None:
     world = spec.worldbody
     spec.option.timestep = 0.002
     spec.option.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
     spec.option.cone = mujoco.mjtCone.mjCONE_ELLIPTIC
     spec.option.noslip_iterations = 3
-    spec.visual.quality.shadowsize = 1024
-    spec.visual.global_.offwidth, spec.visual.global_.offheight = 640, 640
+    set_render_quality(spec)
     world.add_light(pos=[0.6, 0.0, 1.6], dir=[0.0, 0.0, -1.0], castshadow=True)
     world.add_light(pos=[1.2, 0.8, 1.2], dir=[-0.6, -0.5, -0.6], castshadow=False,
                     diffuse=[0.4, 0.4, 0.4])

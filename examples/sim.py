@@ -131,8 +131,7 @@ class TabletopSim:
         """World position (3,) of a body, m."""
         return self.data.body(name).xpos.copy()
 
-    def render(self, camera: str, size: int) -> CameraFrame:
-        """RGB and instance-id map of ``camera`` at ``size`` x ``size`` pixels."""
+    def _renderer(self, size: int) -> mujoco.Renderer:
         r = self._renderers.get(size)
         if r is None:
             try:
@@ -142,8 +141,18 @@ class TabletopSim:
                     "offscreen rendering failed; on a machine without a display set "
                     "MUJOCO_GL=egl before mujoco is imported (the rrs command does this)"
                 ) from exc
+        return r
+
+    def render_rgb(self, camera: str, size: int) -> NDArray[np.uint8]:
+        """RGB image (size, size, 3) of ``camera``: one render pass."""
+        r = self._renderer(size)
         r.update_scene(self.data, camera)
-        rgb = r.render().copy()
+        return np.asarray(r.render().copy())
+
+    def render(self, camera: str, size: int) -> CameraFrame:
+        """RGB and instance-id map of ``camera`` at ``size`` x ``size`` pixels (two passes)."""
+        rgb = self.render_rgb(camera, size)
+        r = self._renderer(size)
         r.enable_segmentation_rendering()
         r.update_scene(self.data, camera)
         seg = r.render()

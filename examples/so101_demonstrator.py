@@ -54,10 +54,12 @@ class So101Demonstrator:
     Args:
         sim: The simulator (owned by the caller).
         render_size: Image size in pixels, or ``None`` to skip rendering.
+        style: How the operator works the gripper.
+        segmentation: Whether frames get instance-id maps too (a second render pass).
     """
 
     def __init__(self, sim: So101Sim, *, render_size: int | None,
-                 style: OperatorStyle = SCRIPT) -> None:  # fmt: skip
+                 style: OperatorStyle = SCRIPT, segmentation: bool = True) -> None:  # fmt: skip
         self.sim = sim
         self.style = style
         self._open = style.command(style.open_fraction, so.GRIPPER_OPEN_POS, so.GRIPPER_CLOSED_POS)
@@ -65,6 +67,7 @@ class So101Demonstrator:
                                            so.GRIPPER_CLOSED_POS)  # fmt: skip
         self.robot = RobotModel.from_spec(so.SPEC)
         self.render_size = render_size
+        self.segmentation = segmentation
         self.planner = MotionPlanner(self.robot, rate=1.0 / sim.model.opt.timestep,
                                      posture=so.HOME_Q, speed_scale=0.08, accel_scale=0.3,
                                      step=0.01)  # fmt: skip
@@ -90,7 +93,8 @@ class So101Demonstrator:
                       cmd_pose=self.robot.fk(self._q), cmd_q=self._q.copy(),
                       gripper=self._grip, drawer_opening=0.0)  # fmt: skip
         if self.render_size is not None:
-            self.render_seconds += frame.render_views(sim, CAMERAS, self.render_size)
+            self.render_seconds += frame.render_views(sim, CAMERAS, self.render_size,
+                                                      segmentation=self.segmentation)
         self._frames.append(frame)
         self._actions.append(np.append(np.rad2deg(self._q), self._grip).astype(np.float32))
 

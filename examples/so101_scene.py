@@ -25,7 +25,7 @@ import mujoco
 import numpy as np
 
 from examples.lowpoly import cluster, read_stl
-from examples.scene import INSTANCE_IDS, ObjectSpec, _look_at
+from examples.scene import INSTANCE_IDS, ObjectSpec, _look_at, set_render_quality
 from rrs.core.robots import PRESETS
 
 SPEC = PRESETS["so101"]
@@ -129,8 +129,7 @@ def _add_world(spec: mujoco.MjSpec) -> None:
     spec.option.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
     spec.option.cone = mujoco.mjtCone.mjCONE_ELLIPTIC
     spec.option.noslip_iterations = 3
-    spec.visual.quality.shadowsize = 1024
-    spec.visual.global_.offwidth, spec.visual.global_.offheight = 640, 640
+    set_render_quality(spec)
     world.add_light(pos=[0.2, 0.0, 1.0], dir=[0.0, 0.0, -1.0], castshadow=True)
     world.add_light(pos=[0.6, 0.5, 0.8], dir=[-0.6, -0.5, -0.6], castshadow=False,
                     diffuse=[0.4, 0.4, 0.4])  # fmt: skip

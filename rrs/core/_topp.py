@@ -84,8 +84,8 @@ def _classes() -> dict[str, Any]:
 
         def compute_constraint_params(self, path: Any, gridpoints: Any, *a: Any, **k: Any) -> Any:
             ps, pss = path(gridpoints, 1), path(gridpoints, 2)
-            g = np.full(len(_NORMALS), self.amax * _INSCRIBE)
-            return ps, pss, np.zeros_like(ps), _NORMALS, g, None, None
+            g = np.full(len(ACCEL_NORMALS), self.amax * INSCRIBE)
+            return ps, pss, np.zeros_like(ps), ACCEL_NORMALS, g, None, None
 
     class CurvePath(interp.AbstractGeometricPath):  # type: ignore[name-defined]
         def __init__(self, curve: Curve) -> None:
@@ -132,10 +132,10 @@ def _ball_normals() -> NDArray[np.float64]:
 
 #: The polytope {x : n_k . x <= 1} over the 26 normals reaches |x| = 1.128 at its
 #: vertices; scaling g by 1/1.13 inscribes it in the unit ball.
-_INSCRIBE = 1.0 / 1.13
+INSCRIBE = 1.0 / 1.13
 
-
-_NORMALS = _ball_normals()
+#: The 26 unit normals (26, 3) of the acceleration polytope.
+ACCEL_NORMALS = _ball_normals()
 
 
 def make_accel_norm_constraint(amax: float) -> Any:

@@ -19,6 +19,7 @@ and the orientation cannot improve any more; ``rotation_error`` is then the resi
 from __future__ import annotations
 
 import enum
+import math
 from dataclasses import dataclass
 from typing import Any
 
@@ -27,7 +28,7 @@ from numpy.typing import NDArray
 
 from rrs.core._optional import require
 from rrs.core.errors import ConfigError
-from rrs.core.ik_priority import priority_step
+from rrs.core.ik_priority import nullspace_projector, priority_step
 from rrs.core.orientation import quat_matrix
 from rrs.core.robot import RobotModel
 
@@ -118,19 +119,13 @@ def _dls_step(
     jac: NDArray[np.float64], err: NDArray[np.float64], damping: float
 ) -> NDArray[np.float64]:
     """Damped least-squares step ``J^T (J J^T + lambda^2 I)^-1 e``, shape (n,)."""
-    jjt = jac @ jac.T + (damping**2) * np.eye(jac.shape[0])
+    jjt = jac @ jac.T
+    jjt.flat[:: len(jjt) + 1] += damping**2  # + lambda^2 I
     return np.asarray(jac.T @ np.linalg.solve(jjt, err))
 
 
-def _pinv(jac: NDArray[np.float64]) -> NDArray[np.float64]:
-    """Undamped pseudo-inverse (n, 6): ``J^T (J J^T)^-1``; SVD when J J^T is near-singular."""
-    try:
-        pinv = jac.T @ np.linalg.inv(jac @ jac.T)
-    except np.linalg.LinAlgError:
-        pinv = None
-    if pinv is None or not np.all(np.abs(pinv) < 1e4):
-        pinv = np.linalg.pinv(jac, rcond=1e-6)
-    return np.asarray(pinv)
+def _norm(v: NDArray[np.float64]) -> float:
+    return math.sqrt(float(v @ v))
 
 
 def solve_ik(
@@ -161,7 +156,6 @@ def solve_ik(
     p_target = np.asarray(position, dtype=float).reshape(3)
     r_target = quat_matrix(quat)
     weights = np.array([1.0, 1.0, 1.0] + [config.rotation_weight] * 3)
-    eye = np.eye(robot.nq)
     reduced = robot.nq < 6
     stalled = False
     dp: NDArray[np.float64] = np.zeros(3)
@@ -171,25 +165,23 @@ def solve_ik(
         jac = robot.jacobian(q)
         p, r = robot.ee_placement()
         dp, dr = p_target - p, _rot_error(r_target, r)
-        pos_ok = np.linalg.norm(dp) <= config.position_tolerance
-        if pos_ok and np.linalg.norm(dr) <= config.rotation_tolerance:
-            return IKResult(IKStatus.CONVERGED, q, float(np.linalg.norm(dp)),
-                            float(np.linalg.norm(dr)), it)  # fmt: skip
+        e_p, e_r = _norm(dp), _norm(dr)
+        pos_ok = e_p <= config.position_tolerance
+        if pos_ok and e_r <= config.rotation_tolerance:
+            return IKResult(IKStatus.CONVERGED, q, e_p, e_r, it)
         if pos_ok and stalled:
-            return IKResult(IKStatus.ORIENTATION_LIMITED, q, float(np.linalg.norm(dp)),
-                            float(np.linalg.norm(dr)), it)  # fmt: skip
+            return IKResult(IKStatus.ORIENTATION_LIMITED, q, e_p, e_r, it)
         if it == config.max_iterations:
             break
         if reduced:
             dq, stalled = _reduced_step(jac, dp, dr, q, lim, config)
         else:
-            dq = _full_step(jac, weights * np.concatenate([dp, dr]), q, posture, lim, config, eye)
+            dq = _full_step(jac, weights * np.concatenate([dp, dr]), q, posture, lim, config)
         peak = np.max(np.abs(dq))
         if peak > config.max_step:
             dq *= config.max_step / peak
         q = np.clip(q + dq, lim.lower, lim.upper)
-    return IKResult(IKStatus.MAX_ITERATIONS, q, float(np.linalg.norm(dp)),
-                    float(np.linalg.norm(dr)), it)  # fmt: skip
+    return IKResult(IKStatus.MAX_ITERATIONS, q, _norm(dp), _norm(dr), it)
 
 
 def _blocked(q: NDArray[np.float64], dq: NDArray[np.float64], lim: Any) -> NDArray[np.bool_]:
@@ -197,15 +189,14 @@ def _blocked(q: NDArray[np.float64], dq: NDArray[np.float64], lim: Any) -> NDArr
 
 
 def _full_step(jac: NDArray[np.float64], err: NDArray[np.float64], q: NDArray[np.float64],
-               posture: NDArray[np.float64], lim: Any, config: IKConfig,
-               eye: NDArray[np.float64]) -> NDArray[np.float64]:  # fmt: skip
+               posture: NDArray[np.float64], lim: Any,
+               config: IKConfig) -> NDArray[np.float64]:  # fmt: skip
     """Weighted DLS step plus the nullspace posture pull (6+ joints)."""
     weights = np.array([1.0, 1.0, 1.0] + [config.rotation_weight] * 3)
     jw = weights[:, None] * jac
     for _ in range(2):
         dq = _dls_step(jw, err, config.damping)
-        null = eye - _pinv(jw) @ jw
-        dq += null @ (config.posture_gain * (posture - q))
+        dq += nullspace_projector(jw) @ (config.posture_gain * (posture - q))
         blocked = _blocked(q, dq, lim)
         if not blocked.any():
             break

@@ -38,8 +38,22 @@ class PriorityStep:
 
 
 def _dls(jac: NDArray[np.float64], err: NDArray[np.float64], damping: float) -> NDArray[np.float64]:
-    jjt = jac @ jac.T + (damping**2) * np.eye(jac.shape[0])
+    jjt = jac @ jac.T
+    jjt.flat[:: len(jjt) + 1] += damping**2  # + lambda^2 I
     return np.asarray(jac.T @ np.linalg.solve(jjt, err))
+
+
+def nullspace_projector(jac: NDArray[np.float64]) -> NDArray[np.float64]:
+    """``I - J^+ J`` (n, n) with ``J^+ = J^T (J J^T)^-1``; SVD when J J^T is near-singular."""
+    try:
+        pinv = jac.T @ np.linalg.inv(jac @ jac.T)
+    except np.linalg.LinAlgError:
+        pinv = None
+    if pinv is None or not np.all(np.abs(pinv) < 1e4):
+        pinv = np.linalg.pinv(jac, rcond=1e-6)
+    null = -(pinv @ jac)
+    null.flat[:: len(null) + 1] += 1.0
+    return np.asarray(null)
 
 
 def priority_step(
@@ -62,9 +76,9 @@ def priority_step(
     """
     jp, jr = jac[:3], jac[3:] * rotation_weight
     dq_p = _dls(jp, dp, damping)
-    null = np.eye(jac.shape[1]) - np.linalg.pinv(jp, rcond=1e-6) @ jp
+    null = nullspace_projector(jp)
     jrn = jr @ null
     z = _dls(jrn, rotation_weight * dr - jr @ dq_p, damping)
     dq_r = null @ z
-    gain = float(np.linalg.norm(jac[3:] @ dq_r))
-    return PriorityStep(dq=dq_p + dq_r, rotation_gain=gain)
+    rot = jac[3:] @ dq_r
+    return PriorityStep(dq=dq_p + dq_r, rotation_gain=float(np.sqrt(rot @ rot)))

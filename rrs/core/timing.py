@@ -22,8 +22,11 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from rrs.core import topp_ra
 from rrs.core._optional import require
 from rrs.core._topp import (
+    ACCEL_NORMALS,
+    INSCRIBE,
     Curve,
     TimeLaw,
     chord_parameter,
@@ -32,7 +35,10 @@ from rrs.core._topp import (
     make_speed_norm_constraint,
     seidel_toppra,
 )
-from rrs.core.errors import ConfigError
+from rrs.core.errors import ConfigError, choice_error
+
+#: TOPP-RA implementations (:attr:`TimingConfig.solver`).
+SOLVERS: tuple[str, ...] = ("toppra", "numpy")
 
 
 class TimingStatus(enum.Enum):
@@ -78,16 +84,23 @@ class TimingConfig:
         tolerance: Relative overshoot the dense check accepts.
         check_factor: Dense-check samples per output sample (at least 64 samples).
         max_resolves: Shrink-and-resolve budget.
+        solver: ``"toppra"`` (toppra's seidel solver, the reference) or ``"numpy"``
+            (:mod:`rrs.core.topp_ra`, the same algorithm on the same grid and constraints:
+            equal path velocities up to rounding, checked against toppra in the tests; it
+            asks toppra only to explain an infeasible path).
     """
 
     grid_points: int = 20
     tolerance: float = 1e-3
     check_factor: int = 8
     max_resolves: int = 6
+    solver: str = "toppra"
 
     def __post_init__(self) -> None:
         if self.grid_points < 2 or self.tolerance < 0 or self.check_factor < 1:
             raise ConfigError(f"invalid TimingConfig: {self}")
+        if self.solver not in SOLVERS:
+            raise choice_error("TimingConfig.solver", self.solver, SOLVERS)
 
 
 @dataclass(frozen=True)
@@ -184,12 +197,23 @@ def _time_spline(w: NDArray[np.float64], vlim: NDArray[np.float64], alim: NDArra
                            v0, v1, config)  # fmt: skip
 
 
+def _toppra(path: Any, grid: NDArray[np.float64], v: NDArray[np.float64],
+            a: NDArray[np.float64], cartesian: bool) -> Any:  # fmt: skip
+    """toppra's instance for these limits (speed/acceleration norms, or per joint)."""
+    if cartesian:
+        constraints = [make_speed_norm_constraint(float(v[0])),
+                       make_accel_norm_constraint(float(a[0]))]  # fmt: skip
+    else:
+        cons = require("toppra.constraint")
+        constraints = [cons.JointVelocityConstraint(v), cons.JointAccelerationConstraint(a)]
+    return seidel_toppra(constraints, path, grid)
+
+
 def _time_geometric(path: Any, s_end: float, ws: NDArray[np.float64], first: NDArray[np.float64],
                     last: NDArray[np.float64], vlim: NDArray[np.float64],
                     alim: NDArray[np.float64], cartesian: bool, fps: float, v0: float, v1: float,
                     config: TimingConfig) -> TimedPath:  # fmt: skip
     """TOPP-RA on a toppra geometric path over [0, s_end], then check and sample."""
-    cons = require("toppra.constraint")
     dof = len(first)
     grid = np.arange(config.grid_points, dtype=float) * (s_end / (config.grid_points - 1))
     grid[-1] = s_end
@@ -197,17 +221,20 @@ def _time_geometric(path: Any, s_end: float, ws: NDArray[np.float64], first: NDA
     if not np.all(d_ends > 1e-12):
         return _fail(TimingStatus.DEGENERATE_PATH, "the path has zero tangent at an end", dof, ws)
     scale_v, scale_a, ratios = 1.0, 1.0, (0.0, 0.0)
+    derivs = (path(grid, 1), path(grid, 2)) if config.solver == "numpy" else None
     for rounds in range(config.max_resolves + 1):
         v, a = vlim * scale_v, alim * scale_a
-        if cartesian:
-            constraints = [make_speed_norm_constraint(float(v[0])),
-                           make_accel_norm_constraint(float(a[0]))]  # fmt: skip
+        if derivs is None:
+            inst = _toppra(path, grid, v, a, cartesian)
+            sd = inst.compute_parameterization(v0 / d_ends[0], v1 / d_ends[1])[1]
         else:
-            constraints = [cons.JointVelocityConstraint(v), cons.JointAccelerationConstraint(a)]
-        inst = seidel_toppra(constraints, path, grid)
-        _, sd, _ = inst.compute_parameterization(v0 / d_ends[0], v1 / d_ends[1])
+            rows = (topp_ra.speed_accel_norm_rows(*derivs, float(v[0]), float(a[0]) * INSCRIBE,
+                                                  ACCEL_NORMALS) if cartesian
+                    else topp_ra.joint_box_rows(*derivs, v, a, grid))  # fmt: skip
+            sd = topp_ra.solve(rows, grid, v0 / d_ends[0], v1 / d_ends[1])
         if sd is None or not np.all(np.isfinite(sd)):
-            why = _diagnose(inst, v0, v1, d_ends) + f" (limit scale {scale_v:.3g}, {scale_a:.3g})"
+            why = _diagnose(_toppra(path, grid, v, a, cartesian), v0, v1, d_ends)
+            why += f" (limit scale {scale_v:.3g}, {scale_a:.3g})"
             return _fail(TimingStatus.INFEASIBLE, why, dof, ws, rounds, ratios)
         law = TimeLaw.build(grid, np.asarray(sd, dtype=float), fps)
         n = int(round(law.duration * fps))
