@@ -12,7 +12,7 @@ from rrs.augment.workspace import Workspace
 from rrs.core.candidate_types import CandidateRules
 from rrs.core.errors import ConfigError, choice_error
 from rrs.core.retarget_types import RETARGET_PRESETS
-from rrs.core.timing import CartesianLimits
+from rrs.core.timing import SOLVERS, CartesianLimits
 
 T = TypeVar("T")
 
@@ -73,6 +73,9 @@ class AugmentConfig:
         tangent_deg: Largest angle between the last approach step and the reference
             tangent at the junction for an RRS approach, degrees (acceptance gate).
         rules: Candidate rules (hand-state table, thresholds).
+        timing_solver: TOPP-RA implementation (:data:`rrs.core.timing.SOLVERS`):
+            ``"toppra"`` (the reference) or ``"numpy"`` (the same algorithm, faster on
+            joint paths; path velocities equal to toppra's up to rounding).
         overwrite: Replace an existing destination.
         progress: Show a progress bar.
     """
@@ -93,6 +96,7 @@ class AugmentConfig:
     d_max: float | None = None
     tangent_deg: float = 15.0
     rules: CandidateRules = field(default_factory=CandidateRules)
+    timing_solver: str = "toppra"
     overwrite: bool = False
     progress: bool = True
 
@@ -101,6 +105,8 @@ class AugmentConfig:
             raise choice_error("method", self.method, sorted(RETARGET_PRESETS))
         if not 1 <= self.max_candidates <= 64:
             raise ConfigError(f"max_candidates={self.max_candidates}: must be in 1..64")
+        if self.timing_solver not in SOLVERS:
+            raise choice_error("timing_solver", self.timing_solver, SOLVERS)
         self.engine_spec()  # validates engine, workers and ray_address
         if not 0 < self.percentile <= 100:
             raise ConfigError(f"percentile={self.percentile}: must be in (0, 100]")

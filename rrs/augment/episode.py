@@ -24,7 +24,7 @@ from dataset_tools.mask_stats import object_overlaps, pixel_counts
 from rrs.augment import features as F
 from rrs.augment.frame_candidates import frame_decisions, interaction_points
 from rrs.augment.inputs import EpisodeData
-from rrs.augment.joint_label_set import joint_reference, try_joint
+from rrs.augment.joint_label_set import joint_references, try_joint
 from rrs.augment.label_set import LabelSet, approach_state, build_label_set, reference_of
 from rrs.augment.run_settings import AugmentSettings
 from rrs.core.candidate_types import CandidateDecision
@@ -115,7 +115,7 @@ def augment_episode(ep: EpisodeData, settings: AugmentSettings) -> EpisodeResult
         overlaps = object_overlaps(ep.object_masks, ids, where=where)
     points = interaction_points(ep)
     if settings.joint is not None:
-        refs = {s.index: joint_reference(ep, s, settings.joint, settings.fps) for s in ep.subtasks}
+        refs: dict[int, Any] = joint_references(ep, settings.joint, settings.fps)
     else:
         refs = {s.index: reference_of(ep, s, settings.fps) for s in ep.subtasks}
     feats = F.augment_features(

@@ -24,7 +24,7 @@ from rrs.augment.run_settings import AugmentSettings
 from rrs.core.actions import gripper_command
 from rrs.core.candidate_types import HandState
 from rrs.core.errors import ConfigError
-from rrs.core.retarget_joint import retarget_joint
+from rrs.core.retarget_joint import command_reference, retarget_joint
 from rrs.core.retarget_types import ApproachState, Reference
 from validators.joint_trajectory import JointLabelSet, check_joint_label_set
 
@@ -43,6 +43,14 @@ def joint_reference(ep: EpisodeData, s: Subtask, js: JointSpace, fps: float) -> 
         joints=ep.joints[span],
         action_type=s.action_type,
     )
+
+
+def joint_references(ep: EpisodeData, js: JointSpace,
+                     fps: float) -> dict[int, tuple[Reference, Reference]]:  # fmt: skip
+    """Per subtask: its :func:`joint_reference` and that reference's command poses."""
+    refs = {s.index: joint_reference(ep, s, js, fps) for s in ep.subtasks}
+    robot = js.model()
+    return {i: (ref, command_reference(robot, ref)) for i, ref in refs.items()}
 
 
 def joint_state(ep: EpisodeData, t: int, settings: AugmentSettings) -> ApproachState:
@@ -69,15 +77,20 @@ def try_joint(
     t: int,
     s: Subtask,
     settings: AugmentSettings,
-    refs: dict[int, Reference],
+    refs: dict[int, tuple[Reference, Reference]],
 ) -> tuple[LabelSet | None, str, str]:
-    """Synthesise one joint-absolute candidate: (label set, "", "") or (None, reason, msg)."""
+    """Synthesise one joint-absolute candidate: (label set, "", "") or (None, reason, msg).
+
+    ``refs``: per subtask, its reference and the reference's command poses
+    (:func:`joint_references`).
+    """
     js = settings.joint
     if js is None or settings.joint_checks is None or ep.joints is None:
         raise ConfigError(f"episode {ep.episode}: joint-absolute augment needs joint settings")
     robot = js.model()
-    res = retarget_joint(refs[s.index], joint_state(ep, t, settings), robot,
-                         config=settings.retarget)  # fmt: skip
+    ref, commands = refs[s.index]
+    res = retarget_joint(ref, joint_state(ep, t, settings), robot, config=settings.retarget,
+                         commands=commands)  # fmt: skip
     if not res.ok:
         return None, res.status.value, res.reason
     k, steps = res.junction.index, res.approach_steps
@@ -86,7 +99,6 @@ def try_joint(
     actions = np.vstack([js.actions_from_rad(res.actions[:steps]), recorded])
     ls = build_label_set(ep, t, s, dataclasses.replace(res, actions=actions), settings)
     stored = js.actions_to_rad(ls.approach_actions.astype(np.float64))[:, :-1]
-    ref = refs[s.index]
     cmd = js.actions_to_rad(ep.actions[s.start + max(k - 2, 0) : s.end + 1])[:, :-1]
     if k < 2 and ref.joints is not None:  # the pose before the junction: the measured start
         cmd = np.vstack([ref.joints[:1], cmd])
@@ -98,7 +110,7 @@ def try_joint(
         start_position=ep.ee[t, :3],
         method=res.method.value,
     )
-    fk = lambda q: robot.fk(q)[0]  # noqa: E731
+    fk = lambda q: robot.fk_se3(q)[0]  # noqa: E731  (positions only: no quaternion)
     for name, (_, msg) in check_joint_label_set(check, settings.joint_checks, fk).items():
         if msg:
             return None, CHECK_REASONS[name], msg

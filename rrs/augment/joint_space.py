@@ -47,14 +47,15 @@ class JointSpace:
 
     @property
     def robot(self) -> Any:
-        """The :class:`rrs.core.robots.RobotSpec`."""
-        from rrs.core.robots import spec_from_dict
-
-        return spec_from_dict(self.spec)
+        """The :class:`rrs.core.robots.RobotSpec` (read once: it parses the URDF)."""
+        return _spec(self._key())
 
     def model(self) -> RobotModel:
         """The arm's kinematics (arm joints free, every other joint locked), cached."""
-        return _model(tuple(sorted((k, _hashable(v)) for k, v in self.spec.items())))
+        return _model(self._key())
+
+    def _key(self) -> tuple[tuple[str, Any], ...]:
+        return tuple(sorted((k, _hashable(v)) for k, v in self.spec.items()))
 
     def state_joints(self, state: NDArray[Any]) -> NDArray[np.float64]:
         """Arm joints of ``observation.state`` rows (T, S) in URDF radians (T, n)."""
@@ -80,11 +81,15 @@ def _hashable(v: Any) -> Any:
 
 
 @functools.lru_cache(maxsize=4)
-def _model(items: tuple[tuple[str, Any], ...]) -> RobotModel:
+def _spec(items: tuple[tuple[str, Any], ...]) -> Any:
     from rrs.core.robots import spec_from_dict
 
-    spec = spec_from_dict({k: list(v) if isinstance(v, tuple) else v for k, v in items})
-    return RobotModel.from_spec(spec)
+    return spec_from_dict({k: list(v) if isinstance(v, tuple) else v for k, v in items})
+
+
+@functools.lru_cache(maxsize=4)
+def _model(items: tuple[tuple[str, Any], ...]) -> RobotModel:
+    return RobotModel.from_spec(_spec(items))
 
 
 def joint_space_of(info: LeRobotInfo, robot: dict[str, Any]) -> JointSpace:

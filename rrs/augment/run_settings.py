@@ -93,6 +93,8 @@ def build_settings(
     params = meta.label_params
     d_max = cfg.d_max or workspace_d_max(ee)
     retarget = dataclasses.replace(RETARGET_PRESETS[cfg.method], limits=limits, d_max=d_max)
+    retarget = dataclasses.replace(
+        retarget, timing=dataclasses.replace(retarget.timing, solver=cfg.timing_solver))
     joint_checks = None
     if joint is not None:
         qs = [joint.actions_to_rad(e.actions)[:, :-1] for e in episodes]  # the commands

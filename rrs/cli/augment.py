@@ -31,6 +31,7 @@ def augment_options() -> ConfigOptions:
     from dataset_tools.engine import ENGINES
     from rrs.augment import AugmentConfig
     from rrs.core.retarget_types import RETARGET_PRESETS
+    from rrs.core.timing import SOLVERS
 
     return ConfigOptions(
         AugmentConfig,
@@ -44,7 +45,7 @@ def augment_options() -> ConfigOptions:
                "max_candidates": Flag(metavar="K"), "engine": Flag(choices=ENGINES),
                "ray_address": Flag(metavar="ADDR"), "d_max": Flag(metavar="M"),
                "percentile": Flag(metavar="P"), "workspace_margin": Flag(metavar="M"),
-               "tangent_deg": Flag(metavar="DEG")},
+               "tangent_deg": Flag(metavar="DEG"), "timing_solver": Flag(choices=SOLVERS)},
     )  # fmt: skip
 
 

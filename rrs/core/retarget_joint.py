@@ -93,6 +93,7 @@ def retarget_joint(
     robot: RobotModel,
     *,
     config: RetargetConfig = DEFAULT_RETARGET,
+    commands: Reference | None = None,
 ) -> RetargetResult:
     """Retarget ``reference`` to start at ``state`` with joint-absolute actions.
 
@@ -102,6 +103,8 @@ def retarget_joint(
         robot: The arm whose joints the actions command.
         config: Options; joint limits default to the 99th percentile of the reference's
             joint speeds (floored at 10 % and capped at the robot's limits).
+        commands: ``command_reference(robot, reference)``, for a caller that retargets many
+            states onto one reference (the FK of every command); computed here if None.
 
     Returns:
         The result; ``joints`` holds the approach's joint samples then the reference's
@@ -114,7 +117,7 @@ def retarget_joint(
     if reference.joints.shape[1] != n or reference.actions.shape[1] != n + 1:
         raise ConfigError(f"reference joints (M, {n}) and actions (M, {n + 1}) expected")
     measured = reference
-    reference = command_reference(robot, measured)
+    reference = commands if commands is not None else command_reference(robot, measured)
     q_cmd = np.asarray(reference.joints, dtype=np.float64)
     junction, pts = approach_geometry(reference, state, config)
     if pts is None:

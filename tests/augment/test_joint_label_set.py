@@ -11,7 +11,7 @@ import pytest
 from dataset_tools.rain_meta import ActionSpace, RainMeta, Subtask
 from rrs.augment.config import AugmentConfig
 from rrs.augment.inputs import EpisodeData
-from rrs.augment.joint_label_set import joint_reference, try_joint
+from rrs.augment.joint_label_set import joint_references, try_joint
 from rrs.augment.joint_space import JointSpace
 from rrs.augment.run_settings import build_settings
 from rrs.core.robot import PANDA_HOME
@@ -61,7 +61,7 @@ def test_chunk_in_degrees_continues_the_recorded_commands(
     assert st.joint_checks is not None
     np.testing.assert_allclose(st.joint_checks.velocity, js.model().limits.velocity)  # URDF
     s = ep.subtasks[1]
-    refs = {r.index: joint_reference(ep, r, js, FPS) for r in ep.subtasks}
+    refs = joint_references(ep, js, FPS)
     ls, reason, msg = try_joint(ep, 10, s, st, refs)
     assert ls is not None, (reason, msg)
     k = ls.junction_frame - s.start
