@@ -253,7 +253,7 @@ def solve_ik_path(
     config: IKConfig = IKConfig(),
     postures: NDArray[np.float64] | None = None,
 ) -> IKPathResult:
-    """Solve IK along poses, warm-starting each from the previous solution.
+    """Solve IK along poses, warm-starting each from the previous solutions.
 
     Args:
         robot: The arm.
@@ -277,7 +277,13 @@ def solve_ik_path(
     q, total = np.asarray(q_init, dtype=float), 0
     for i in range(n):
         post = None if postures is None else postures[i]
-        res = solve_ik(robot, positions[i], quats[i], q, config=config, q_posture=post)
+        # An arm without redundancy (n <= 6) starts from the previous solution moved on by
+        # the last step (the path is smooth: fewer iterations, the same solution within the
+        # tolerances); a redundant one from the previous solution, since where it starts
+        # picks the nullspace configuration.
+        moved = robot.nq <= 6 and i >= 2 and ok[i - 1] and ok[i - 2]
+        start = 2.0 * qs[i - 1] - qs[i - 2] if moved else q
+        res = solve_ik(robot, positions[i], quats[i], start, config=config, q_posture=post)
         qs[i], ok[i], ep[i], er[i] = res.q, res.converged, res.position_error, res.rotation_error
         q, total = res.q, total + res.iterations
     return IKPathResult(qs, ok, ep, er, total)
