@@ -66,6 +66,33 @@ def _crop(mask: NDArray[np.bool_]) -> tuple[NDArray[np.float32], NDArray[np.floa
     )
 
 
+def _window(values: NDArray[np.float32], y0: int, x0: int, h: int, w: int,
+            fill: float) -> NDArray[np.float32]:  # fmt: skip
+    """``values[y0:y0 + h, x0:x0 + w]`` with ``fill`` where it leaves the image."""
+    out = np.full((h, w), fill, values.dtype)
+    ys = slice(max(y0, 0), min(y0 + h, values.shape[0]))
+    xs = slice(max(x0, 0), min(x0 + w, values.shape[1]))
+    if ys.start < ys.stop and xs.start < xs.stop:
+        out[ys.start - y0 : ys.stop - y0, xs.start - x0 : xs.stop - x0] = values[ys, xs]
+    return out
+
+
+class _Posteriors:
+    """The colour model's posterior of frame t (H, W), computed a block of frames at a time
+    (one NumPy pass per block instead of one per frame)."""
+
+    def __init__(self, model: ColourModel, frames: NDArray[np.uint8], block: int = 64) -> None:
+        self.model, self.frames, self.block = model, frames, block
+        self._start, self._probs = -1, np.zeros((0,) + frames.shape[1:3], np.float32)
+
+    def __getitem__(self, t: int) -> NDArray[np.float32]:
+        start = t - t % self.block
+        if start != self._start:
+            self._start = start
+            self._probs = self.model.probability(self.frames[start : start + self.block])
+        return self._probs[t - start]
+
+
 def _paste(shape: tuple[int, int], tmpl: NDArray[np.bool_], y: int, x: int) -> NDArray[np.bool_]:
     """``tmpl`` placed with its top-left at (y, x) in an empty (H, W) mask (clipped)."""
     out = np.zeros(shape, bool)
@@ -157,11 +184,12 @@ class OpenCVTracker:
         out = np.zeros(frames.shape[:3], dtype=bool)
         out[seed_frame] = seed
         thr = self.weak_threshold if weak else self.threshold
+        probs = _Posteriors(model, frames)
         for order in (range(seed_frame + 1, len(frames)), range(seed_frame - 1, -1, -1)):
             tmpl, pos = _crop(seed)
             state = _State(tmpl, pos, np.zeros(2), thr, weak)
             for t in order:
-                out[t] = self._step(cv2, frames[t], model.probability(frames[t]), state)
+                out[t] = self._step(cv2, frames[t], probs[t], state)
         return out
 
     def _locate(self, cv2: Any, prob: NDArray[np.float32], st: _State) -> tuple[int, int]:
@@ -173,10 +201,10 @@ class OpenCVTracker:
         radius = min(base * 2**st.lost, max(h, w))
         pred = np.clip(st.pos + st.vel, [1 - th, 1 - tw], [h - 1, w - 1])
         py, px = int(round(pred[0])), int(round(pred[1]))
-        score = np.pad(2.0 * prob - 1.0, ((th + radius,) * 2, (tw + radius,) * 2),
-                       constant_values=-1.0)  # fmt: skip
-        win = score[py + th : py + 2 * th + 2 * radius, px + tw : px + 2 * tw + 2 * radius]
-        res = cv2.matchTemplate(np.ascontiguousarray(win), tmpl.astype(np.float32), cv2.TM_CCORR)
+        # the posterior as a score in [-1, 1], -1 off the image, around the prediction
+        win = 2.0 * _window(prob, py - radius, px - radius, th + 2 * radius, tw + 2 * radius,
+                            0.0) - 1.0  # fmt: skip
+        res = cv2.matchTemplate(win, tmpl.astype(np.float32), cv2.TM_CCORR)
         if self.stay > 0:  # prefer small displacements from the prediction
             d = np.arange(-radius, radius + 1, dtype=np.float32) / radius
             res = res - self.stay * float(tmpl.sum()) * (d[:, None] ** 2 + d[None, :] ** 2)

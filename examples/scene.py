@@ -160,12 +160,13 @@ def _configure_robot(spec: mujoco.MjSpec) -> None:
     )
 
 
-#: Offscreen render quality of both scenes: a 256 px shadow map and no multisampling.
-#: MuJoCo's renderer runs on the CPU here (EGL, Mesa), where the default-quality 1024 px
-#: shadow map and 4x multisampling cost 36 ms a Panda frame (both cameras, 128 px); these
-#: cost 16 ms, with shadows that look the same at 64-128 px
-#: (``benchmarks/bench_render_options.py`` prints each option's cost).
-SHADOW_MAP_SIZE = 256
+#: Offscreen render quality of both scenes: a 512 px shadow map and no multisampling.
+#: MuJoCo's renderer runs on the CPU here (EGL, Mesa), where the former 1024 px shadow map
+#: with MuJoCo's default 4x multisampling cost 46 ms a Panda frame (both cameras, 128 px)
+#: and this 18 ms (``benchmarks/bench_render_options.py`` prints each option's cost). A
+#: 256 px map is cheaper still but moves the shadow edges enough that a box-tracked plate
+#: was named as the cube beside it (``tests/annotators/test_masks_from_boxes.py``).
+SHADOW_MAP_SIZE = 512
 MULTISAMPLES = 0
 
 
