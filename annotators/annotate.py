@@ -190,8 +190,8 @@ def annotate(cfg: AnnotateConfig) -> AnnotateSummary:
     if registry is not None:
         registry.check_names(objects.ids if objects.fixed else (), types)
     grip = gripper_source(src, robot, space)
-    if robot is not None and grip.state is not None and grip.state.gripper is not None:
-        values = grip.state.gripper_values(src.columns[schema.STATE])
+    values = None if grip.state is None else grip.state.gripper_values(src.columns[schema.STATE])
+    if robot is not None and values is not None:
         seen = observed_range([values[s.start : s.stop] for s in src.episodes], robot)
         given = GripperRange(robot.gripper_open, robot.gripper_closed, "given", seen.seen)
         grip = dataclasses.replace(grip, range=seen if cfg.observe_gripper_range else given)

@@ -77,7 +77,7 @@ def _plateaus(c: NDArray[np.float64]) -> NDArray[np.bool_]:
     out = np.zeros(n, bool)
     if n < PLATEAU_FRAMES:
         return out
-    win = np.lib.stride_tricks.sliding_window_view(step, PLATEAU_FRAMES).all(axis=1)
+    win = np.asarray(np.lib.stride_tricks.sliding_window_view(step, PLATEAU_FRAMES).all(axis=1))
     for k in range(PLATEAU_FRAMES):
         out[k : k + len(win)] |= win
     return out

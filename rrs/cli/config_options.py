@@ -49,7 +49,7 @@ class Flag:
 
 def attribute_docs(cls: type) -> dict[str, str]:
     """The ``Attributes:`` entries of ``cls``'s docstring, one line of text per field."""
-    doc, out = (cls.__doc__ or "").expandtabs(), {}
+    doc, out = (cls.__doc__ or "").expandtabs(), dict[str, str]()
     lines = doc.split("\n")
     start = next((i for i, ln in enumerate(lines) if ln.strip() == "Attributes:"), None)
     if start is None:
