@@ -30,7 +30,14 @@ from annotators.frames import episode_frames
 from annotators.gripper import GripperConfig
 from annotators.gripper_range import GripperRange, observed_range
 from annotators.labels import LabelParams
-from annotators.mask_stage import MaskMode, build_masks, check_seeds, moving_views, naming_view
+from annotators.mask_stage import (
+    MaskMode,
+    build_masks,
+    check_seeds,
+    mask_confidence_meta,
+    moving_views,
+    naming_view,
+)
 from annotators.masks import load_tracker
 from annotators.motion import MotionConfig
 from annotators.registry import TaskRegistry, load_registry
@@ -256,7 +263,8 @@ def annotate(cfg: AnnotateConfig) -> AnnotateSummary:
             objects={i: n for n, i in objects.ids.items()},
             shapes={**meta.shapes, **schema.logical_shapes(features)},
             label_params={**cfg.labels.to_meta(),
-                          **({"gripper_range": grip.range.to_meta()} if grip.range else {})},
+                          **({"gripper_range": grip.range.to_meta()} if grip.range else {}),
+                          **mask_confidence_meta(masks)},
             subtasks=rows,
         )
         write_rain_meta(stream.root, out_meta)

@@ -20,6 +20,12 @@ import numpy as np
 from numpy.typing import NDArray
 
 from annotators.frames import episode_frames
+from annotators.mask_confidence import (
+    DEFAULT_RULE,
+    ConfidenceRule,
+    MaskConfidence,
+    mask_confidence,
+)
 from annotators.masks import MaskTracker, ObjectPrompt, compose_ids, object_bits, track_all
 from annotators.seeds import BoxSeed
 from annotators.source import SourceDataset
@@ -74,11 +80,17 @@ class ViewMasks:
         ids: Instance-id maps (N, H, W) uint8 (overlaps resolved by :func:`compose_ids`).
         bits: Per-object masks (N, H, W) uint16, bit id-1 per object (they may overlap), or
             ``None`` when an id is above 16.
+        confidence: Object name -> its masks' confidence over every tracked episode
+            (:mod:`annotators.mask_confidence`).
+        untrusted: (episode, object, confidence) of every episode's object whose masks are
+            below the rule's ``trusted`` fraction of plausible frames.
     """
 
     view: str
     ids: NDArray[np.uint8]
     bits: NDArray[np.uint16] | None
+    confidence: dict[str, MaskConfidence] = field(default_factory=dict)
+    untrusted: list[tuple[int, str, float]] = field(default_factory=list)
 
     def episode_masks(self, start: int, stop: int, objects: dict[str, int]
                       ) -> dict[str, NDArray[np.bool_]]:  # fmt: skip
@@ -102,6 +114,7 @@ def track_view(
     tracker: MaskTracker,
     *,
     progress: Any = None,
+    rule: ConfidenceRule = DEFAULT_RULE,
 ) -> ViewMasks:
     """Tracked masks of ``view`` for every row of the dataset (background where unseeded).
 
@@ -112,12 +125,15 @@ def track_view(
         objects: Object name -> instance id.
         tracker: The mask tracker.
         progress: Optional callable advanced by one per tracked episode.
+        rule: What counts as a plausible mask (the confidence figures).
     """
     h, w = source.image_size(view)
     n = sum(s.length for s in source.episodes)
     ids = np.zeros((n, h, w), dtype=np.uint8)
     with_bits = all(objects[s.object] <= 16 for s in seeds)
     bits = np.zeros((n, h, w), dtype=np.uint16) if with_bits else None
+    confidence: dict[str, MaskConfidence] = {}
+    untrusted: list[tuple[int, str, float]] = []
     for span in source.episodes:
         mine = [s for s in seeds if s.episode == span.index]
         if not mine:
@@ -125,12 +141,17 @@ def track_view(
         frames = episode_frames(source.lerobot, span.index, view)
         prompts = [ObjectPrompt(objects[s.object], s.frame, s.box) for s in mine]
         masks = track_all(tracker, frames, prompts)
+        for s in {s.object: s for s in reversed(mine)}.values():  # an object's first seed
+            got = mask_confidence(masks[objects[s.object]], s.frame, rule=rule)
+            confidence[s.object] = confidence[s.object] + got if s.object in confidence else got
+            if got.confidence < rule.trusted:
+                untrusted.append((span.index, s.object, round(got.confidence, 3)))
         ids[span.start : span.stop] = compose_ids(masks)
         if bits is not None:
             bits[span.start : span.stop] = object_bits(masks)
         if progress is not None:
             progress()
-    return ViewMasks(view, ids, bits)
+    return ViewMasks(view, ids, bits, dict(sorted(confidence.items())), untrusted)
 
 
 #: Words in a camera's name that say it rides on the hand (when ``meta/rain`` has no mount).
@@ -187,8 +208,37 @@ def build_masks(source: SourceDataset, seeds: Iterable[BoxSeed], objects: dict[s
             bits = schema.object_masks_feature(view, *source.image_size(view))
             out.labels[bits.name] = got.bits
             out.features += (bits,)
-        out.status[view] = f"tracked from {len(mine)} seed boxes ({tracker_name})"
+        out.status[view] = f"tracked from {len(mine)} seed boxes ({tracker_name})" + _trust(got)
     return out
+
+
+def _trust(masks: ViewMasks) -> str:
+    """``; confidence ...`` of a view's status: the least trusted object, and the untrusted."""
+    if not masks.confidence:
+        return ""
+    name, low = min(masks.confidence.items(), key=lambda kv: kv[1].confidence)
+    text = f"; mask confidence {low.confidence:.2f} at worst ({name})"
+    if masks.untrusted:
+        worst = ", ".join(f"{o} in episode {e} ({c:.2f})" for e, o, c in masks.untrusted[:3])
+        more = f" and {len(masks.untrusted) - 3} more" if len(masks.untrusted) > 3 else ""
+        text += f"; NOT TRUSTED: {worst}{more} (see meta/rain label_params.mask_confidence)"
+    return text
+
+
+def mask_confidence_meta(result: MaskResult) -> dict[str, Any]:
+    """``label_params`` entry ``mask_confidence``: per view its status and, tracked, per
+    object the confidence figures and the untrusted (episode, object)."""
+    if not result.tracked:
+        return {}
+    out: dict[str, Any] = {}
+    for view, status in sorted(result.status.items()):
+        out[view] = {"status": status}
+        if view in result.tracked:
+            m = result.tracked[view]
+            out[view]["objects"] = {o: c.to_dict() for o, c in m.confidence.items()}
+            out[view]["untrusted"] = [{"episode": e, "object": o, "confidence": c}
+                                      for e, o, c in m.untrusted]  # fmt: skip
+    return {"mask_confidence": out}
 
 
 def naming_view(result: MaskResult, seeds: Iterable[BoxSeed], view: str | None) -> ViewMasks | None:

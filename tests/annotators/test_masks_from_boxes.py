@@ -132,3 +132,27 @@ def test_a_wrist_camera_nothing_can_track_is_rgb_only_and_trains_and_evaluates(
     assert policy.config.model.mask_views == ("agentview",)
     assert main(["eval", str(tmp_path / "run"), "--split", str(lab), "--max-episodes", "1",
                  "--no-closed-loop", "--open-loop", "--quiet"]) == 0  # fmt: skip
+
+
+@pytest.mark.slow
+def test_every_view_records_its_mask_status_and_confidence(demo_dataset: Path,
+                                                           from_boxes: Path) -> None:  # fmt: skip
+    """meta/rain says what each view got; what it distrusts and its least confident object
+    are poorly tracked ones (IoU against the simulator's segmentation)."""
+    record = read_rain_meta(from_boxes).label_params["mask_confidence"]
+    assert set(record) == {"agentview", "wrist"}
+    assert record["wrist"]["status"].startswith("no mask") and "objects" not in record["wrist"]
+    objects = record["agentview"]["objects"]
+    assert set(objects) == set(ITEMS)  # every seeded object, over every episode
+    spans = [(s.start, s.stop) for s in SourceDataset(demo_dataset).episodes]
+    assert all(o["frames"] == spans[-1][1] for o in objects.values())
+    # what it distrusts is bad against the simulator's truth (here: the blue block of
+    # episode 2, at IoU 0.33; renderers of other machines may track it better)
+    for u in record["agentview"]["untrusted"]:
+        got = mask_scores(demo_dataset, from_boxes, "agentview", [u["object"]],
+                          spans=[spans[u["episode"]]]).pooled  # fmt: skip
+        assert got < 0.5, (u, got)
+    iou = {n: mask_scores(demo_dataset, from_boxes, "agentview", [n], spans=spans).pooled
+           for n in ITEMS}  # fmt: skip
+    least = min(objects, key=lambda n: objects[n]["confidence"])
+    assert iou[least] <= float(np.median(list(iou.values()))), (least, iou, objects)
