@@ -218,6 +218,7 @@ def annotate(cfg: AnnotateConfig) -> AnnotateSummary:
         mode=cfg.mask_mode,
         tracker_name=cfg.mask_tracker,
         progress=cfg.progress,
+        engine=cfg.engine,
         moving=moving_views(src.views, meta.cameras),
     )
     summary.seconds["masks"] = time.perf_counter() - t1

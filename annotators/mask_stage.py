@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import enum
 from collections import Counter
-from collections.abc import Iterable
+from collections.abc import Iterable, Iterator
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -20,16 +20,13 @@ import numpy as np
 from numpy.typing import NDArray
 
 from annotators.frames import episode_frames
-from annotators.mask_confidence import (
-    DEFAULT_RULE,
-    ConfidenceRule,
-    MaskConfidence,
-    mask_confidence,
-)
-from annotators.masks import MaskTracker, ObjectPrompt, compose_ids, object_bits, track_all
+from annotators.mask_confidence import DEFAULT_RULE, ConfidenceRule, MaskConfidence
+from annotators.masks import MaskTracker
 from annotators.seeds import BoxSeed
 from annotators.source import SourceDataset
+from annotators.track_job import TrackJob, TrackShared, runs_in_workers, track_episode
 from dataset_tools import schema
+from dataset_tools.engine import Engine, run_ordered
 from rrs.core.errors import ConfigError
 
 
@@ -115,6 +112,7 @@ def track_view(
     *,
     progress: Any = None,
     rule: ConfidenceRule = DEFAULT_RULE,
+    engine: Engine | None = None,
 ) -> ViewMasks:
     """Tracked masks of ``view`` for every row of the dataset (background where unseeded).
 
@@ -126,29 +124,36 @@ def track_view(
         tracker: The mask tracker.
         progress: Optional callable advanced by one per tracked episode.
         rule: What counts as a plausible mask (the confidence figures).
+        engine: Where the episodes are tracked, when the tracker can run on workers
+            (:func:`annotators.track_job.runs_in_workers`); the same masks either way.
+            None: in this process.
     """
     h, w = source.image_size(view)
     n = sum(s.length for s in source.episodes)
     ids = np.zeros((n, h, w), dtype=np.uint8)
     with_bits = all(objects[s.object] <= 16 for s in seeds)
     bits = np.zeros((n, h, w), dtype=np.uint16) if with_bits else None
+    spans = {s.index: s for s in source.episodes}
+
+    def jobs() -> Iterator[TrackJob]:  # frames decoded as the engine asks for them
+        for span in source.episodes:
+            mine = tuple((s.object, s.frame, s.box) for s in seeds if s.episode == span.index)
+            if mine:
+                yield TrackJob(span.index, episode_frames(source.lerobot, span.index, view), mine)
+
+    shared = TrackShared(tracker, objects, rule, with_bits)
     confidence: dict[str, MaskConfidence] = {}
     untrusted: list[tuple[int, str, float]] = []
-    for span in source.episodes:
-        mine = [s for s in seeds if s.episode == span.index]
-        if not mine:
-            continue
-        frames = episode_frames(source.lerobot, span.index, view)
-        prompts = [ObjectPrompt(objects[s.object], s.frame, s.box) for s in mine]
-        masks = track_all(tracker, frames, prompts)
-        for s in {s.object: s for s in reversed(mine)}.values():  # an object's first seed
-            got = mask_confidence(masks[objects[s.object]], s.frame, rule=rule)
-            confidence[s.object] = confidence[s.object] + got if s.object in confidence else got
-            if got.confidence < rule.trusted:
-                untrusted.append((span.index, s.object, round(got.confidence, 3)))
-        ids[span.start : span.stop] = compose_ids(masks)
-        if bits is not None:
-            bits[span.start : span.stop] = object_bits(masks)
+    where = engine if engine is not None and runs_in_workers(tracker) else Engine()
+    for got in run_ordered(track_episode, jobs(), shared, engine=where):
+        span = spans[got.episode]
+        ids[span.start : span.stop] = got.ids
+        if bits is not None and got.bits is not None:
+            bits[span.start : span.stop] = got.bits
+        for name, c in got.confidence.items():
+            confidence[name] = confidence[name] + c if name in confidence else c
+            if c.confidence < rule.trusted:
+                untrusted.append((got.episode, name, round(c.confidence, 3)))
         if progress is not None:
             progress()
     return ViewMasks(view, ids, bits, dict(sorted(confidence.items())), untrusted)
@@ -170,8 +175,12 @@ def moving_views(views: Iterable[str], cameras: dict[str, Any]) -> set[str]:
 
 def build_masks(source: SourceDataset, seeds: Iterable[BoxSeed], objects: dict[str, int],
                 tracker: MaskTracker | None, *, mode: MaskMode, tracker_name: str,
-                progress: bool = False, moving: Iterable[str] = ()) -> MaskResult:  # fmt: skip
+                progress: bool = False, moving: Iterable[str] = (),
+                engine: Engine | None = None) -> MaskResult:  # fmt: skip
     """Id maps for every camera that has seeds (see :class:`MaskMode`); status for all.
+
+    ``engine`` tracks the episodes of a view in parallel when the tracker can be sent to
+    workers (the OpenCV tracker; the masks are the same).
 
     A camera in ``moving`` is tracked only by a tracker that says it follows a moving camera
     (``follows_moving_camera``, :class:`annotators.mask_tracker.MaskTracker`); otherwise
@@ -200,7 +209,8 @@ def build_masks(source: SourceDataset, seeds: Iterable[BoxSeed], objects: dict[s
         episodes = len({s.episode for s in mine})
         with tqdm(total=episodes, desc=f"masks {view}", unit="ep", disable=not progress) as bar:
             feat = schema.segmentation_feature(view, *source.image_size(view))
-            got = track_view(source, view, mine, objects, tracker, progress=lambda: bar.update(1))
+            got = track_view(source, view, mine, objects, tracker, engine=engine,
+                             progress=lambda: bar.update(1))  # fmt: skip
         out.tracked[view] = got
         out.labels[feat.name] = got.ids
         out.features += (feat,)

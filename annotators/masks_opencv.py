@@ -31,7 +31,7 @@ segmentation (pooled mean IoU of visible-only masks, boxes at frame 0 only).
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, ClassVar
 
 import numpy as np
 from numpy.typing import NDArray
@@ -105,7 +105,9 @@ def _paste(shape: tuple[int, int], tmpl: NDArray[np.bool_], y: int, x: int) -> N
 
 @dataclass(frozen=True)
 class OpenCVTracker:
-    """Colour-template mask tracker (see the module docstring).
+    """Colour-template mask tracker (see the module docstring). Settings only, so it can be
+    sent to worker processes (``runs_in_workers``: annotate's ``--workers`` track episodes
+    in parallel).
 
     Attributes:
         search: Search radius per frame, as a fraction of the larger image side (>= 3 px).
@@ -151,6 +153,7 @@ class OpenCVTracker:
     small: float = 0.005
     shading: tuple[float, ...] = (1.0, 0.75, 0.5)
     bins: int = 16
+    runs_in_workers: ClassVar[bool] = True
 
     def __post_init__(self) -> None:
         if not 0 < self.search <= 1 or not 0 < self.min_found <= 1:

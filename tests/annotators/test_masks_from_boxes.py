@@ -156,3 +156,16 @@ def test_every_view_records_its_mask_status_and_confidence(demo_dataset: Path,
            for n in ITEMS}  # fmt: skip
     least = min(objects, key=lambda n: objects[n]["confidence"])
     assert iou[least] <= float(np.median(list(iou.values()))), (least, iou, objects)
+
+
+@pytest.mark.slow
+def test_two_workers_track_the_same_masks(recording: Path, from_boxes: Path) -> None:
+    """Episodes tracked on 2 worker processes: the same data files, byte for byte."""
+    from dataset_tools.engine import Engine
+
+    out = recording.parent / "labelled_2w"
+    annotate(AnnotateConfig(src=recording, out=out, boxes=str(recording.parent / "boxes.yaml"),
+                            progress=False, engine=Engine(workers=2)))  # fmt: skip
+    for one in sorted((from_boxes / "data").rglob("*.parquet")):
+        assert (out / one.relative_to(from_boxes)).read_bytes() == one.read_bytes()
+    assert read_rain_meta(out).label_params == read_rain_meta(from_boxes).label_params
