@@ -74,6 +74,7 @@ class RobotEnv:
             raise ConfigError("EE-delta actions need the arm's kinematics (a RobotModel)")
         self.kinematics, self.joint_unit, self.gripper = kinematics, joint_unit, gripper
         self.raw: dict[str, Any] = {}
+        self.steps, self._observed_at = 0, -1
         self._pos: NDArray[np.float64] | None = None
         self._rot: Rotation | None = None
 
@@ -84,9 +85,15 @@ class RobotEnv:
     def observe(self) -> dict[str, Any]:
         """The dataset's observation: images per camera and ``observation.state``."""
         self.raw = dict(self.robot.get_observation())
+        self._observed_at = self.steps
         obs: dict[str, Any] = {IMAGE_PREFIX + c: self.raw[c] for c in self.cameras}
         obs["observation.state"] = np.array([self.raw[m] for m in self.motors], np.float32)
         return obs
+
+    @property
+    def stale(self) -> bool:
+        """Whether an action was sent since the last observation (or none was made)."""
+        return self._observed_at != self.steps
 
     def target_masks(self, subtask: SubtaskSpec) -> Mapping[str, NDArray[np.float32]]:
         """Mask (H, W) per camera of ``subtask``'s target in the last observation."""
@@ -104,6 +111,7 @@ class RobotEnv:
             targets = a
         else:
             targets = self._ee_targets(a)
+        self.steps += 1
         return self.robot.send_action(dict(zip(self.motors, map(float, targets), strict=True)))
 
     def _measured_q(self) -> NDArray[np.float64]:
