@@ -77,7 +77,7 @@ def point_mask(image: NDArray[np.uint8], point: tuple[int, int],
         mask = flood[1:-1, 1:-1] > 0
     mask = cv2.morphologyEx(mask.astype(np.uint8), cv2.MORPH_CLOSE, np.ones((3, 3), np.uint8)) > 0
     share = float(mask.mean())
-    sides = int(mask[0].any()) + int(mask[-1].any()) + int(mask[:, 0].any()) + int(mask[:, -1].any())
+    sides = sum(int(edge.any()) for edge in (mask[0], mask[-1], mask[:, 0], mask[:, -1]))
     if share > prompt.max_fraction or sides >= 2:
         raise PromptError(f"the click ({x}, {y}) is on the background (a region of "
                           f"{100 * share:.0f} % of the image); click on an object")  # fmt: skip

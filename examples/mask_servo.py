@@ -85,7 +85,8 @@ class MaskServo:
     needs_target_point = False
 
     def __init__(self, calibration: Mapping[str, Mapping[str, Any]], kinematics: RobotModel,
-                 space: ActionSpace | None = None, config: ServoConfig | None = None) -> None:  # fmt: skip
+                 space: ActionSpace | None = None,
+                 config: ServoConfig | None = None) -> None:  # fmt: skip
         self.space, self.config = space or ActionSpace(), config or ServoConfig()
         if self.space.kind != "ee_delta":
             raise ConfigError("the mask-servo stand-in drives EE-delta actions (--robot panda)")

@@ -143,7 +143,7 @@ class SimRobot(Robot):
                               f"{list(self.motors)}")  # fmt: skip
         values = np.array([float(action[m]) for m in self.motors])
         if not np.all(np.isfinite(values)):
-            raise ConfigError(f"action has non-finite values: {dict(zip(self.motors, values))}")
+            raise ConfigError(f"action has non-finite values: {values.tolist()} for {self.motors}")
         target = values[:-1] * self._unit
         grip = self._gripper_command(float(values[-1]))
         q0 = sim.arm_q if self._target is None else self._target

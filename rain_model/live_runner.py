@@ -26,7 +26,7 @@ import numpy as np
 from dataset_tools.subtask_spec import SubtaskSpec
 from rain_model.configuration_rain import DeployConfig
 from rain_model.policy import PolicyOutput
-from rain_model.runner import Predictor, RainEnv, SubtaskRunner
+from rain_model.runner import Predictor, RainEnv, SubtaskRunner, SwitchEvent
 from rrs.core.errors import ConfigError
 
 #: Masks of a retargeted subtask: observation -> binary mask (H, W) per view.
@@ -66,7 +66,7 @@ class LiveRunner(SubtaskRunner):
         self._current, self._streak = 0, 0
         self._completions: list[float] = []
         self._subtask_readings: list[float] = []
-        self._switches = []
+        self._switches: list[SwitchEvent] = []
         self._pending: list[np.ndarray] = []
         self._executed = 0  # actions of the current chunk executed
         self.env_steps = 0
@@ -82,6 +82,11 @@ class LiveRunner(SubtaskRunner):
     def completions(self) -> tuple[float, ...]:
         """Every completion reading so far, in order."""
         return tuple(self._completions)
+
+    @property
+    def switches(self) -> tuple[SwitchEvent, ...]:
+        """The Progress Head's switches so far (manual ones are not listed)."""
+        return tuple(self._switches)
 
     def retarget(self, index: int, masks: MaskFn | None) -> None:
         """Masks of subtask ``index`` from ``masks`` (``None``: the environment's again)."""

@@ -55,8 +55,8 @@ class ActSession:
         self._stop = threading.Event()
         self._thread = threading.Thread(target=self._work, name="rrs-act", daemon=True)
         self._thread.start()
-        if config is not None:
-            self.submit(lambda: self._open(config))
+        if config is not None:  # nobody waits for it: a failure is logged and shown
+            self.submit(lambda: self._open(config)).add_done_callback(self._log_failure)
 
     # -- called from any thread ---------------------------------------------------------
     def submit(self, fn: Callable[[], Any]) -> Future[Any]:
@@ -138,6 +138,18 @@ class ActSession:
             self.running = False
             self._note("every subtask is done: reset to run again")
 
+    def _log_failure(self, fut: Future[Any]) -> None:
+        exc = fut.exception()
+        if exc is not None and not isinstance(exc, RainError):
+            log.error("opening the Act loop failed", exc_info=exc)
+            self._note(f"internal error: {type(exc).__name__}: {exc}", error=True)
+            self._publish_state()
+
+    def _publish_state(self) -> None:
+        state = act_state(self)
+        with self._lock:
+            self._state = state
+
     def _note(self, text: str, *, error: bool = False) -> None:
         self.message, self.error = text, error
 
@@ -207,7 +219,8 @@ class ActSession:
     def _click(self, view: str, x: int, y: int) -> dict[str, Any]:
         live = self._need()
         if view not in live.robot.cameras:
-            raise ConfigError(f"camera {view!r}: the robot's cameras are {list(live.robot.cameras)}")
+            raise ConfigError(f"camera {view!r}: the robot's cameras are "
+                              f"{list(live.robot.cameras)}")  # fmt: skip
         index = live.runner.current_subtask
         if live.runner.done:
             raise ConfigError("every subtask is done: press reset or previous, then click")

@@ -65,7 +65,7 @@ def _act_config(data: dict[str, Any]) -> ActConfig:
     unknown = sorted(set(data) - set(known))
     if unknown:
         raise ConfigError(f"unknown settings {unknown}; the Act page takes {sorted(known)}")
-    kinds = {"seed": int, "episode": int, "resolution": int, "fps": float}
+    kinds = {"seed": int, "episode": int, "resolution": int, "fps": float, "torch_threads": int}
     values = {k: (None if v in ("", None) and k in ("checkpoint", "split") else
                   _field(data, k, kinds.get(k, str))) for k, v in data.items()}  # fmt: skip
     return ActConfig(**values)
@@ -167,7 +167,8 @@ def create_app(config: DashboardConfig) -> Starlette:
            ("/api/label/frame", label_frame, "GET"), ("/api/label/boxes", label_boxes, "POST"),
            ("/api/label/save", label_save, "POST"), ("/api/label/track", label_track, "POST"),
            ("/api/label/timeline", label_timeline, "GET")]  # fmt: skip
-    routes = [Route("/", home), Route("/act", page("act.html")), Route("/label", page("label.html")),
+    routes = [Route("/", home), Route("/act", page("act.html")),
+              Route("/label", page("label.html")),
               *[Route(p, _guarded(h), methods=[m]) for p, h, m in api],
               WebSocketRoute("/ws/act", stream),
               Mount("/static", StaticFiles(directory=STATIC), name="static")]  # fmt: skip

@@ -29,6 +29,8 @@ class ActConfig:
         episode: Index of the split's episode.
         resolution: Camera image size, pixels.
         fps: Control rate the loop runs at most, Hz.
+        torch_threads: CPU threads of the policy's torch (set for the process when a RAIN
+            checkpoint opens; 1 is fastest for rain-tiny on a small shared machine).
     """
 
     checkpoint: str | None = None
@@ -40,6 +42,7 @@ class ActConfig:
     episode: int = 0
     resolution: int = 96
     fps: float = 20.0
+    torch_threads: int = 1
 
     def __post_init__(self) -> None:
         if self.policy not in POLICIES:
@@ -50,6 +53,8 @@ class ActConfig:
             raise ConfigError(f"resolution={self.resolution}: must be in 32..480 pixels")
         if not 0 < self.fps <= 60:
             raise ConfigError(f"fps={self.fps}: must be in (0, 60] Hz")
+        if self.torch_threads < 1:
+            raise ConfigError(f"torch_threads={self.torch_threads}: must be >= 1")
         if self.episode < 0:
             raise ConfigError(f"episode={self.episode}: must be >= 0")
 

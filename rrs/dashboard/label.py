@@ -82,7 +82,8 @@ class LabelSession:
                for s in src.episodes]  # fmt: skip
         sizes = {v: list(src.image_size(v)) for v in src.views}
         return {"root": str(src.root), "episodes": eps, "views": list(src.views),
-                "sizes": sizes, "boxes": self.box_rows(), "registry": self.registry_spec}  # fmt: skip
+                "sizes": sizes, "boxes": self.box_rows(),
+                "registry": self.registry_spec}  # fmt: skip
 
     def frames(self, episode: int, view: str) -> NDArray[np.uint8]:
         """Decoded frames (T, H, W, 3) of one episode's camera (cached)."""

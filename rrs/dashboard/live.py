@@ -100,6 +100,9 @@ def _rain_policy(cfg: ActConfig, robot: SimRobot) -> tuple[Any, ActionSpace]:
     if not Path(cfg.checkpoint).is_dir():
         raise ConfigError(f"checkpoint {cfg.checkpoint}: no such directory; pass a directory "
                           "written by rrs train --out")  # fmt: skip
+    import torch
+
+    torch.set_num_threads(cfg.torch_threads)
     policy = RainPolicy.from_pretrained(cfg.checkpoint, seed=cfg.seed)
     mc = policy.config.model
     missing = [v for v in mc.views if v not in robot.cameras]
@@ -124,15 +127,16 @@ def open_live(cfg: ActConfig) -> Live:
         rig = robot.rig
         calib = camera_calibration(robot.sim, cfg.resolution, robot.cameras, rig.ee_body)
         kin = RobotModel.panda() if cfg.robot == "panda" else RobotModel.from_spec(rig.robot)
+        deploy = None
         if cfg.policy == "mask-servo":
             policy: Any = MaskServo(calib, kin)
             space = policy.space
         else:
             policy, space = _rain_policy(cfg, robot)
+            deploy = policy.config.deploy
         unit = np.pi / 180 if rig.robot.joint_units == "deg" else 1.0
         env = RobotEnv(robot, space, sim_target_masks(robot), kinematics=kin, joint_unit=unit,
                        gripper=(rig.robot.gripper_open, rig.robot.gripper_closed))  # fmt: skip
-        deploy = policy.config.deploy if hasattr(policy, "config") else None
         runner = LiveRunner(policy, registry, deploy=deploy)
     except BaseException:
         robot.disconnect()

@@ -17,7 +17,8 @@ from rrs.dashboard.config import DashboardConfig
 def _server(config: DashboardConfig, port: int) -> Any:
     uvicorn = require("uvicorn")
     app = create_app(config)
-    cfg = uvicorn.Config(app, host=config.host, port=port, log_level="warning", ws="websockets")
+    cfg = uvicorn.Config(app, host=config.host, port=port, log_level="warning",
+                         ws="websockets-sansio")
     return uvicorn.Server(cfg), app
 
 
