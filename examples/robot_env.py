@@ -115,7 +115,9 @@ class RobotEnv:
         return self.robot.send_action(dict(zip(self.motors, map(float, targets), strict=True)))
 
     def _measured_q(self) -> NDArray[np.float64]:
-        if not self.raw:
+        """Arm joints (rad) of an observation made after the last action (one is made if
+        none was: the runner's Progress-Head readings observe after every action)."""
+        if self.stale:
             self.observe()
         return np.array([self.raw[m] for m in self.motors[:-1]], float) * self.joint_unit
 

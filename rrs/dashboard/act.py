@@ -106,10 +106,13 @@ class ActSession:
                 pass
             else:
                 try:
-                    fut.set_result(fn())
+                    result = fn()
                 except BaseException as exc:  # handed to the caller, who reports it
+                    self._publish()
                     fut.set_exception(exc)
-                self._publish()
+                else:
+                    self._publish()  # before the caller reads the state
+                    fut.set_result(result)
                 continue
             if self.running and self.live is not None and time.monotonic() >= due:
                 due = max(due + 1.0 / self.live.config.fps, time.monotonic() - 0.5)

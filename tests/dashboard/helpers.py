@@ -1,0 +1,33 @@
+"""Shared by the dashboard tests: where an object is in a camera, and how far the TCP is."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from annotators.point_prompt import centroid
+from examples import scene
+
+
+def object_pixel(live, view: str, name: str) -> tuple[int, int]:
+    """(x, y) of a pixel inside ``name`` in the last observation of ``view``."""
+    mask = live.robot.instances(view) == scene.INSTANCE_IDS[name]
+    if mask.sum() < 4:
+        raise AssertionError(f"{name} is hardly visible in {view} ({int(mask.sum())} px)")
+    return centroid(mask)
+
+
+def other_object(live, target: str) -> str:
+    """The object farthest from ``target`` (the one to click instead)."""
+    sim, names = live.robot.sim, [o.name for o in scene.OBJECTS if o.name != target]
+    here = sim.body_pos(target)[:2]
+    return max(names, key=lambda n: float(np.linalg.norm(sim.body_pos(n)[:2] - here)))
+
+
+def xy_distance(live, name: str) -> float:
+    """Horizontal distance of the TCP from the object, m."""
+    return float(np.linalg.norm(live.robot.tcp_position()[:2] - live.robot.sim.body_pos(name)[:2]))
+
+
+def iou(a: np.ndarray, b: np.ndarray) -> float:
+    a, b = np.asarray(a) > 0.5, np.asarray(b) > 0.5
+    return float((a & b).sum() / max((a | b).sum(), 1))
