@@ -18,7 +18,7 @@ def _server(config: DashboardConfig, port: int) -> Any:
     uvicorn = require("uvicorn")
     app = create_app(config)
     cfg = uvicorn.Config(app, host=config.host, port=port, log_level="warning",
-                         ws="websockets-sansio")
+                         ws="websockets-sansio", timeout_graceful_shutdown=3)
     return uvicorn.Server(cfg), app
 
 

@@ -19,7 +19,7 @@ from rrs.dashboard.act import ActSession
 from rrs.dashboard.config import ActConfig
 from rrs.dashboard.headless import run_headless
 
-from helpers import iou, object_pixel, other_object, xy_distance  # noqa: I001
+from dashboard_helpers import iou, object_pixel, other_object, xy_distance
 
 pytestmark = pytest.mark.slow  # renders
 
