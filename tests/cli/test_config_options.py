@@ -17,6 +17,7 @@ from rrs.cli import build_parser
 from rrs.cli.annotate import annotate_options, inspect_options, propose_options
 from rrs.cli.augment import augment_options
 from rrs.cli.config_options import ConfigOptions, attribute_docs, plain
+from rrs.cli.dashboard import act_options, dashboard_options
 from rrs.cli.demo_data import demo_data_options
 from rrs.cli.evaluate import ablate_options, eval_options
 from rrs.cli.train import train_options
@@ -27,6 +28,8 @@ COMMAND_CONFIGS: dict[str, Callable[[], Any]] = {
     "augment": augment_options, "annotate": annotate_options, "inspect": inspect_options,
     "demo-data": demo_data_options, "validate": validate_options, "train": train_options,
     "eval": eval_options, "ablate": ablate_options, "propose-boxes": propose_options,
+    "dashboard": lambda: (dashboard_options(), act_options(positional=False)),
+    "run": lambda: act_options(positional=True),
 }  # fmt: skip
 
 
@@ -96,6 +99,11 @@ def test_no_options_give_the_configs_own_defaults(tmp_path: Path) -> None:
         TrainRequest(dataset=str(src), output_dir=str(out))]
     assert _build("eval", ["--oracle"]) == [EvalRequest(checkpoints=(), oracle=True)]
     assert _build("ablate", ["--out", str(out)]) == [AblationConfig(out=str(out))]
+    from rrs.dashboard.config import ActConfig, DashboardConfig
+
+    assert _build("run", [], ActConfig={}) == [ActConfig()]
+    assert _build("dashboard", [], DashboardConfig={"act": None}) == [DashboardConfig(),
+                                                                        ActConfig()]
 
 
 def test_options_reach_their_fields() -> None:
