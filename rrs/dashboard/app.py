@@ -107,8 +107,17 @@ def create_app(config: DashboardConfig) -> Starlette:
     async def stream(ws: WebSocket) -> None:
         await ws.accept()
         seq = -1
+        closed = asyncio.Event()
+
+        async def listen() -> None:  # the page sends nothing: this only sees it leave
+            with contextlib.suppress(WebSocketDisconnect):
+                while (await ws.receive())["type"] != "websocket.disconnect":
+                    pass
+            closed.set()
+
+        listener = asyncio.create_task(listen())
         try:
-            while True:
+            while not closed.is_set():
                 now, frames = act.frames()
                 if now != seq:
                     seq = now
@@ -120,6 +129,8 @@ def create_app(config: DashboardConfig) -> Starlette:
                 await asyncio.sleep(0.01)
         except WebSocketDisconnect:
             return
+        finally:
+            listener.cancel()
 
     async def label_open(request: Request) -> Response:
         d = await _body(request)

@@ -11,6 +11,7 @@ import time
 
 import numpy as np
 import pytest
+from dashboard_helpers import iou, object_pixel, other_object, xy_distance
 
 from annotators.point_prompt import PromptError
 from examples import scene
@@ -18,8 +19,6 @@ from rrs.core.errors import ConfigError
 from rrs.dashboard.act import ActSession
 from rrs.dashboard.config import ActConfig
 from rrs.dashboard.headless import run_headless
-
-from dashboard_helpers import iou, object_pixel, other_object, xy_distance
 
 pytestmark = pytest.mark.slow  # renders
 

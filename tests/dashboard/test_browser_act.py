@@ -27,8 +27,8 @@ def _wait(predicate, timeout: float = 60.0, what: str = "") -> object:
 
 
 def _current(chrome) -> str:
-    return chrome.execute_script(
-        "const li = document.querySelector('#subtasks li.current'); return li ? li.textContent : '';")
+    return chrome.execute_script("const li = document.querySelector('#subtasks li.current'); "
+                                 "return li ? li.textContent : '';")
 
 
 def _press(chrome, name: str) -> None:

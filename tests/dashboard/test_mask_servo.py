@@ -47,7 +47,8 @@ def test_chunks_head_for_the_point_above_the_target_at_the_servo_speed() -> None
     steps = out.chunk[:, :3] * servo.space.pos_scale
     assert np.linalg.norm(steps, axis=1).max() <= 0.01 + 1e-9
     after = tcp + steps.sum(axis=0)
-    assert np.linalg.norm(after - goal) == pytest.approx(np.linalg.norm(tcp - goal) - 0.16, abs=1e-6)
+    closer = np.linalg.norm(tcp - goal) - np.linalg.norm(after - goal)
+    assert closer == pytest.approx(0.16, abs=1e-6)  # 16 steps of 1 cm straight at it
     np.testing.assert_allclose(out.plan[-1], mask_point(mask, cal, 0.02))
     assert out.completion == 0.0 and servo.progress(obs, "grasp", {}) == 0.0
     held = servo.predict(obs, "grasp", {})  # no mask: hold still

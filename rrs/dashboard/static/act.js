@@ -53,8 +53,17 @@ function drawPlot(values) {
   g.stroke();
 }
 
+function fillForm(c) {  // what is open, once per opened loop
+  const key = JSON.stringify(c);
+  if (act.filled === key) return;
+  act.filled = key;
+  ["checkpoint", "policy", "robot", "seed", "family", "split", "episode", "resolution"].forEach(
+    (k) => { document.getElementById(k).value = c[k] === null ? "" : c[k]; });
+}
+
 function render(s) {
   act.state = s;
+  if (s.config) fillForm(s.config);
   if (s.message !== undefined) show(s.message, s.error);
   if (!s.opened) return;
   document.getElementById("instruction").textContent = s.instruction;
