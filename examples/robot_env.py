@@ -75,6 +75,7 @@ class RobotEnv:
         self.kinematics, self.joint_unit, self.gripper = kinematics, joint_unit, gripper
         self.raw: dict[str, Any] = {}
         self.steps, self._observed_at = 0, -1
+        self.sent: dict[str, float] = {}
         self._pos: NDArray[np.float64] | None = None
         self._rot: Rotation | None = None
 
@@ -101,8 +102,8 @@ class RobotEnv:
             self.observe()
         return self.masks(subtask, self.raw)
 
-    def step(self, action: NDArray[np.float64]) -> dict[str, float]:
-        """Send one policy action (A,); returns the targets sent."""
+    def step(self, action: NDArray[np.float64]) -> None:
+        """Send one policy action (A,); the targets sent are :attr:`sent`."""
         a = np.asarray(action, dtype=float)
         if self.space.kind == "joint_absolute":
             if a.shape != (len(self.motors),):
@@ -112,7 +113,8 @@ class RobotEnv:
         else:
             targets = self._ee_targets(a)
         self.steps += 1
-        return self.robot.send_action(dict(zip(self.motors, map(float, targets), strict=True)))
+        self.sent = self.robot.send_action(dict(zip(self.motors, map(float, targets),
+                                                    strict=True)))  # fmt: skip
 
     def _measured_q(self) -> NDArray[np.float64]:
         """Arm joints (rad) of an observation made after the last action (one is made if

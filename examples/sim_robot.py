@@ -52,7 +52,8 @@ class SimRobotConfig(RobotConfig):
         super().__post_init__()
         if not 16 <= self.resolution <= 640:
             raise ConfigError(f"resolution={self.resolution}: must be in 16..640 pixels")
-        if self.calibration_dir is None:  # a simulator needs no calibration file
+        given: Path | None = getattr(self, "calibration_dir", None)
+        if given is None:  # a simulator needs no calibration file
             self.calibration_dir = Path(tempfile.gettempdir()) / "rrs-sim-calibration"
 
 
