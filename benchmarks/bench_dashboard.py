@@ -2,7 +2,8 @@
 
 It serves the dashboard in this process, opens a checkpoint on the embedded Panda scene,
 starts the loop and counts, with a websocket client, the frames the Act page receives
-(one per control step, every camera, mask tinted, plan drawn) for ``--seconds``; then it
+(one per control step, every camera, mask tinted, plan drawn) over ``--seconds`` of
+running (when the task is done, it resets and starts again; the pause is not counted); then it
 times the policy alone (a query: chunk, plan and Progress Head, 4 flow steps; and a
 Progress-Head reading) on an observation of the scene. With ``--screenshots DIR`` it also
 saves PNGs of the Act page (after a click on an object) and of the Label page (``--dataset``)
@@ -27,16 +28,28 @@ import numpy as np
 os.environ.setdefault("MUJOCO_GL", "egl")
 
 
-async def _count_frames(url: str, seconds: float) -> int:
+async def _count_frames(url: str, client: httpx.Client, seconds: float) -> tuple[int, float]:
+    """Frames of the first camera and the time the loop was running: when every subtask is
+    done the loop stops, and it is reset and started again (the pause is not counted)."""
     import websockets
 
-    n, end = 0, time.monotonic() + seconds
+    n, active, last = 0, 0.0, None
     async with websockets.connect(url) as ws:
-        while time.monotonic() < end:
-            msg = await ws.recv()
+        while active < seconds:
+            try:
+                msg = await asyncio.wait_for(ws.recv(), timeout=1.0)
+            except TimeoutError:
+                last = None
+                if not client.get("/api/act/state").json()["running"]:
+                    for name in ("reset", "start"):
+                        client.post("/api/act/command", json={"name": name}).raise_for_status()
+                continue
             if isinstance(msg, bytes) and msg[0] == 0:
-                n += 1
-    return n
+                now = time.monotonic()
+                if last is not None:
+                    n, active = n + 1, active + (now - last)
+                last = now
+    return n, active
 
 
 def stream(server, act: dict, seconds: float) -> dict:
@@ -45,10 +58,11 @@ def stream(server, act: dict, seconds: float) -> dict:
     r.raise_for_status()
     c.post("/api/act/command", json={"name": "start"}).raise_for_status()
     time.sleep(2.0)  # warm-up: first query, renderers
-    n = asyncio.run(_count_frames(server.url.replace("http", "ws") + "/ws/act", seconds))
+    n, active = asyncio.run(_count_frames(server.url.replace("http", "ws") + "/ws/act", c,
+                                          seconds))  # fmt: skip
     state = c.get("/api/act/state").json()
     c.post("/api/act/command", json={"name": "pause"})
-    return {"fps": n / seconds, "step_ms": state["step_ms"], "query_ms": state["query_ms"],
+    return {"fps": n / active, "step_ms": state["step_ms"], "query_ms": state["query_ms"],
             "steps": state["env_steps"]}  # fmt: skip
 
 
