@@ -13,7 +13,7 @@ _ROBOT = ("panda", "so101")
 
 def act_options(*, positional: bool) -> ConfigOptions:
     """The fields of :class:`rrs.dashboard.config.ActConfig` as options."""
-    from rrs.dashboard.config import POLICIES, ActConfig
+    from rrs.dashboard.config import CLICK_MASKS, POLICIES, ActConfig
 
     ckpt = Flag("checkpoint", nargs="?", help="trained RAIN directory (rrs train --out)") \
         if positional else Flag(metavar="DIR")  # fmt: skip
@@ -23,7 +23,8 @@ def act_options(*, positional: bool) -> ConfigOptions:
     return ConfigOptions(ActConfig, exclude=exclude, flags={
         "checkpoint": ckpt, "policy": Flag(choices=POLICIES), "robot": arm,
         "split": Flag(metavar="SPLIT"), "resolution": Flag(metavar="PX"),
-        "seed": Flag(metavar="N"), "episode": Flag(metavar="N")})  # fmt: skip
+        "seed": Flag(metavar="N"), "episode": Flag(metavar="N"),
+        "click_masks": Flag(choices=CLICK_MASKS), "sam2_path": Flag(metavar="DIR")})  # fmt: skip
 
 
 def dashboard_options() -> ConfigOptions:

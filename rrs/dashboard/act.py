@@ -23,7 +23,6 @@ from typing import Any
 
 import numpy as np
 
-from annotators.point_prompt import PointFollower
 from examples.robot_env import IMAGE_PREFIX
 from examples.scene import INSTANCE_IDS
 from rrs.core.errors import ConfigError, RainError
@@ -230,7 +229,7 @@ class ActSession:
         if not live.env.raw or live.env.stale:
             live.env.observe()
         try:
-            follower = PointFollower.start(live.env.raw[view], view, (x, y))
+            follower = live.follow(view, (x, y))
         except RainError as exc:
             self._note(str(exc), error=True)
             raise

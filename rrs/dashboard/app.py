@@ -66,8 +66,10 @@ def _act_config(data: dict[str, Any]) -> ActConfig:
     if unknown:
         raise ConfigError(f"unknown settings {unknown}; the Act page takes {sorted(known)}")
     kinds = {"seed": int, "episode": int, "resolution": int, "fps": float, "torch_threads": int}
-    values: dict[str, Any] = {k: (None if v in ("", None) and k in ("checkpoint", "split") else
-                  _field(data, k, kinds.get(k, str))) for k, v in data.items()}  # fmt: skip
+    optional = ("checkpoint", "split", "sam2_path")
+    values: dict[str, Any] = {k: (None if v in ("", None) and k in optional else
+                                  _field(data, k, kinds.get(k, str)))
+                              for k, v in data.items()}  # fmt: skip
     return ActConfig(**values)
 
 

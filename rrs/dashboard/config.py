@@ -10,6 +10,8 @@ from rrs.core.errors import ConfigError, choice_error
 #: (:mod:`examples.mask_servo`).
 POLICIES: tuple[str, ...] = ("rain", "mask-servo")
 ROBOTS: tuple[str, ...] = ("panda", "so101")
+#: ``--click-masks`` choices: what makes a clicked object's mask.
+CLICK_MASKS: tuple[str, ...] = ("opencv", "sam2")
 
 
 @dataclass(frozen=True)
@@ -29,6 +31,10 @@ class ActConfig:
         episode: Index of the split's episode.
         resolution: Camera image size, pixels.
         fps: Control rate the loop runs at most, Hz.
+        click_masks: What makes a clicked object's mask: ``opencv`` (the clicked colour's
+            region, followed frame to frame) or ``sam2`` (that region's box prompting SAM 2,
+            frame by frame; needs ``sam2_path``).
+        sam2_path: Local SAM 2 checkpoint directory (see annotators.masks_sam2).
         torch_threads: CPU threads of the policy's torch (set for the process when a RAIN
             checkpoint opens; 1 is fastest for rain-tiny on a small shared machine).
     """
@@ -42,6 +48,8 @@ class ActConfig:
     episode: int = 0
     resolution: int = 96
     fps: float = 20.0
+    click_masks: str = "opencv"
+    sam2_path: str | None = None
     torch_threads: int = 1
 
     def __post_init__(self) -> None:
@@ -53,6 +61,11 @@ class ActConfig:
             raise ConfigError(f"resolution={self.resolution}: must be in 32..480 pixels")
         if not 0 < self.fps <= 60:
             raise ConfigError(f"fps={self.fps}: must be in (0, 60] Hz")
+        if self.click_masks not in CLICK_MASKS:
+            raise choice_error("click_masks", self.click_masks, CLICK_MASKS)
+        if self.click_masks == "sam2" and not self.sam2_path:
+            raise ConfigError("--click-masks sam2 needs --sam2-path DIR (a local SAM 2 "
+                              "checkpoint, see annotators.masks_sam2)")  # fmt: skip
         if self.torch_threads < 1:
             raise ConfigError(f"torch_threads={self.torch_threads}: must be >= 1")
         if self.episode < 0:

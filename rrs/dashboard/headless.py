@@ -12,7 +12,6 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from annotators.point_prompt import PointFollower
 from examples.robot_env import IMAGE_PREFIX
 from rrs.core.errors import ConfigError
 from rrs.dashboard.config import ActConfig
@@ -63,7 +62,8 @@ def run_headless(cfg: ActConfig, *, steps: int,
             if view not in live.robot.cameras:
                 raise ConfigError(f"--click camera {view!r}: the robot's cameras are "
                                   f"{list(live.robot.cameras)}")  # fmt: skip
-            follower = PointFollower.start(live.env.observe()[IMAGE_PREFIX + view], view, (x, y))
+            live.env.observe()
+            follower = live.follow(view, (x, y))
             live.runner.retarget(0, lambda obs: {
                 view: follower.update(obs[IMAGE_PREFIX + view]).astype(np.float32)})  # fmt: skip
         ticks: list[float] = []

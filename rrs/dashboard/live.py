@@ -16,6 +16,8 @@ from typing import Any
 
 import numpy as np
 
+from annotators.box_follower import BoxFollower
+from annotators.point_prompt import PointFollower
 from dataset_tools.rain_meta import ActionSpace
 from dataset_tools.subtask_spec import SubtaskSpec
 from examples.cameras import camera_calibration
@@ -44,6 +46,7 @@ class Live:
         instruction: The task's words.
         layout: Where the objects stand (for reset).
         calibration: Camera name -> calibration (``examples.cameras``) at the image size.
+        click_tracker: The box-prompted tracker of clicks (SAM 2), or ``None`` (OpenCV).
     """
 
     config: ActConfig
@@ -55,6 +58,15 @@ class Live:
     instruction: str
     layout: Layout
     calibration: dict[str, dict[str, Any]]
+    click_tracker: Any = None
+
+    def follow(self, view: str, click: tuple[int, int]) -> Any:
+        """A follower of the object at pixel ``click`` of ``view`` in the last observation
+        (raises :class:`annotators.point_prompt.PromptError` on the background)."""
+        image = self.env.raw[view]
+        if self.click_tracker is None:
+            return PointFollower.start(image, view, click)
+        return BoxFollower.start(image, view, click, self.click_tracker)
 
     def reset(self) -> None:
         """The layout again, the arm at home, the first subtask (retargets dropped)."""
@@ -138,7 +150,12 @@ def open_live(cfg: ActConfig) -> Live:
         env = RobotEnv(robot, space, sim_target_masks(robot), kinematics=kin, joint_unit=unit,
                        gripper=(rig.robot.gripper_open, rig.robot.gripper_closed))  # fmt: skip
         runner = LiveRunner(policy, registry, deploy=deploy)
+        clicks = None
+        if cfg.click_masks == "sam2":
+            from annotators.masks_sam2 import Sam2Tracker
+
+            clicks = Sam2Tracker(Path(str(cfg.sam2_path)))
     except BaseException:
         robot.disconnect()
         raise
-    return Live(cfg, robot, env, policy, runner, registry, instruction, layout, calib)
+    return Live(cfg, robot, env, policy, runner, registry, instruction, layout, calib, clicks)

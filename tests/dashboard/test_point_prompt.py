@@ -58,3 +58,18 @@ def test_the_follower_keeps_the_clicked_object_when_it_moves() -> None:
     hidden[:] = TABLE  # the object is gone: the last mask is kept, counted as lost
     np.testing.assert_array_equal(f.update(hidden), red_now)
     assert f.lost == 1
+
+
+def test_a_box_prompted_tracker_refines_and_follows_the_click() -> None:
+    from annotators.box_follower import BoxFollower, grown_box
+    from annotators.masks_opencv import OpenCVTracker
+
+    img, red, blue = scene()
+    assert grown_box(red, 2) == (28, 18, 40, 28)
+    f = BoxFollower.start(img, "agentview", (33, 21), OpenCVTracker())
+    assert (f.mask & red).sum() >= 0.8 * red.sum() and not (f.mask & blue).any()
+    moved, red_now, _ = scene((21, 31))
+    m = f.update(moved)
+    assert (m & red_now).sum() >= 0.8 * red_now.sum() and f.lost == 0
+    with pytest.raises(PromptError, match="background"):
+        BoxFollower.start(img, "agentview", (2, 2), OpenCVTracker())

@@ -57,7 +57,8 @@ function fillForm(c) {  // what is open, once per opened loop
   const key = JSON.stringify(c);
   if (act.filled === key) return;
   act.filled = key;
-  ["checkpoint", "policy", "robot", "seed", "family", "split", "episode", "resolution"].forEach(
+  ["checkpoint", "policy", "robot", "seed", "family", "split", "episode", "resolution",
+   "click_masks", "sam2_path"].forEach(
     (k) => { document.getElementById(k).value = c[k] === null ? "" : c[k]; });
 }
 
@@ -123,7 +124,8 @@ document.getElementById("open-form").addEventListener("submit", (ev) => {
   show("opening...", false);
   post("/api/act/open", { checkpoint: v("checkpoint"), policy: v("policy"), robot: v("robot"),
     seed: v("seed"), family: v("family"), split: v("split"), episode: v("episode"),
-    resolution: v("resolution") }).catch(() => {});
+    resolution: v("resolution"), click_masks: v("click_masks"), sam2_path: v("sam2_path") })
+    .catch(() => {});
 });
 
 connect();
