@@ -1,19 +1,18 @@
 """The Act page's session: one worker thread owns the robot and runs the loop.
 
-The simulator's GL contexts belong to the thread that made them, and a real robot wants
-one caller too, so every action on the :class:`~rrs.dashboard.live.Live` loop (open,
-tick, buttons, clicks) runs in the session's worker thread; the HTTP handlers submit
-them and wait (:meth:`ActSession.call`). While running, the worker ticks the live runner
-at up to ``fps`` Hz and, after every tick, renders each camera with its target mask and
-the plan (:mod:`rrs.dashboard.overlay`) for the stream. Bad input (an unknown checkpoint,
-a click on the background) raises the project's errors, which the handlers show on the
-page; a failure inside a tick pauses the loop with its message.
+Every action on the :class:`~rrs.dashboard.live.Live` loop (open, tick, buttons, clicks)
+runs in the session's :class:`~rrs.dashboard.worker.Worker` thread, which owns the robot;
+the HTTP handlers hand them over and wait (:meth:`ActSession.call`). While running, the
+worker ticks the live runner at up to ``fps`` Hz and, after every tick, renders each
+camera with its target mask and the plan (:mod:`rrs.dashboard.overlay`) for the stream.
+Bad input (an unknown checkpoint, a click on the background) raises the project's errors,
+which the handlers show on the page; a failure inside a tick pauses the loop with its
+message.
 """
 
 from __future__ import annotations
 
 import logging
-import queue
 import threading
 import time
 from collections import deque
@@ -21,19 +20,16 @@ from collections.abc import Callable
 from concurrent.futures import Future
 from typing import Any
 
-import numpy as np
-
-from examples.robot_env import IMAGE_PREFIX
-from examples.scene import INSTANCE_IDS
 from rrs.core.errors import ConfigError, RainError
+from rrs.dashboard.clicks import click_to_act
 from rrs.dashboard.config import ActConfig
 from rrs.dashboard.live import Live, open_live
 from rrs.dashboard.overlay import compose, jpeg
 from rrs.dashboard.state import act_state
+from rrs.dashboard.worker import Worker
 
 log = logging.getLogger(__name__)
 COMMANDS = ("start", "pause", "stop", "next", "previous", "reset")
-_NAMES = {v: k for k, v in INSTANCE_IDS.items()}
 
 
 class ActSession:
@@ -46,27 +42,23 @@ class ActSession:
         self.clicked: dict[int, str] = {}  # subtask index -> what the click picked
         self.tick_ms: deque[float] = deque(maxlen=50)
         self.query_ms: deque[float] = deque(maxlen=20)
-        self._jobs: queue.Queue[tuple[Callable[[], Any], Future[Any]]] = queue.Queue()
         self._lock = threading.Lock()
         self._frames: dict[str, bytes] = {}
         self._seq = 0
         self._state: dict[str, Any] = act_state(self)
-        self._stop = threading.Event()
-        self._thread = threading.Thread(target=self._work, name="rrs-act", daemon=True)
-        self._thread.start()
+        self.worker = Worker(step=self._tick, period=self._period, after=self._publish,
+                             name="rrs-act")  # fmt: skip
         if config is not None:  # nobody waits for it: a failure is logged and shown
             self.submit(lambda: self._open(config)).add_done_callback(self._log_failure)
 
     # -- called from any thread ---------------------------------------------------------
     def submit(self, fn: Callable[[], Any]) -> Future[Any]:
         """Run ``fn`` in the worker thread; its future."""
-        fut: Future[Any] = Future()
-        self._jobs.put((fn, fut))
-        return fut
+        return self.worker.submit(fn)
 
     def call(self, fn: Callable[[], Any], timeout: float = 120.0) -> Any:
         """Run ``fn`` in the worker thread and wait for its result (or its error)."""
-        return self.submit(fn).result(timeout)
+        return self.worker.call(fn, timeout)
 
     def open(self, config: ActConfig) -> dict[str, Any]:
         return self.call(lambda: self._open(config))
@@ -89,34 +81,13 @@ class ActSession:
             return self._seq, dict(self._frames)
 
     def close(self) -> None:
-        """Stop the worker and disconnect the robot."""
-        self.submit(self._close)
-        self._stop.set()
-        self._thread.join(timeout=30)
+        """Disconnect the robot and end the worker thread."""
+        self.worker.close(self._close)
 
-    # -- the worker thread --------------------------------------------------------------
-    def _work(self) -> None:
-        due = time.monotonic()
-        while not self._stop.is_set():
-            wait = max(0.0, due - time.monotonic()) if self.running else 0.1
-            try:
-                fn, fut = self._jobs.get(timeout=wait)
-            except queue.Empty:
-                pass
-            else:
-                try:
-                    result = fn()
-                except BaseException as exc:  # handed to the caller, who reports it
-                    self._publish()
-                    fut.set_exception(exc)
-                else:
-                    self._publish()  # before the caller reads the state
-                    fut.set_result(result)
-                continue
-            if self.running and self.live is not None and time.monotonic() >= due:
-                due = max(due + 1.0 / self.live.config.fps, time.monotonic() - 0.5)
-                self._tick()
-                self._publish()
+    # -- in the worker thread -----------------------------------------------------------
+    def _period(self) -> float | None:
+        """Seconds between ticks while running, else ``None``."""
+        return 1.0 / self.live.config.fps if self.running and self.live is not None else None
 
     def _tick(self) -> None:
         live = self.live
@@ -220,32 +191,16 @@ class ActSession:
 
     def _click(self, view: str, x: int, y: int) -> dict[str, Any]:
         live = self._need()
-        if view not in live.robot.cameras:
-            raise ConfigError(f"camera {view!r}: the robot's cameras are "
-                              f"{list(live.robot.cameras)}")  # fmt: skip
-        index = live.runner.current_subtask
-        if live.runner.done:
-            raise ConfigError("every subtask is done: press reset or previous, then click")
-        if not live.env.raw or live.env.stale:
-            live.env.observe()
         try:
-            follower = live.follow(view, (x, y))
+            got = click_to_act(live, view, x, y)
         except RainError as exc:
             self._note(str(exc), error=True)
             raise
-        ids = live.robot.instances(view)[follower.mask]
-        name = _NAMES.get(int(np.bincount(ids).argmax()), "?") if ids.size else "?"
-
-        def masks(obs: Any) -> dict[str, np.ndarray]:
-            return {view: follower.update(obs[IMAGE_PREFIX + view]).astype(np.float32)}
-
-        live.runner.retarget(index, masks)
-        live.runner.last_masks = masks(live.env.observe())
-        self.clicked[index] = name
-        self._note(f"subtask {index} ({live.registry[index].action_type}) now targets the "
-                   f"clicked object ({int(follower.mask.sum())} px in {view}; the simulator "
-                   f"calls it {name})")  # fmt: skip
-        return {"ok": True, "object": name, "pixels": int(follower.mask.sum())}
+        self.clicked[got.subtask] = got.name
+        self._note(f"subtask {got.subtask} ({live.registry[got.subtask].action_type}) now "
+                   f"targets the clicked object ({got.pixels} px in {view}; the simulator "
+                   f"calls it {got.name})")  # fmt: skip
+        return {"ok": True, "object": got.name, "pixels": got.pixels}
 
     def _close(self) -> None:
         self.running = False
