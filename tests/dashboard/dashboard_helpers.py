@@ -31,3 +31,12 @@ def xy_distance(live, name: str) -> float:
 def iou(a: np.ndarray, b: np.ndarray) -> float:
     a, b = np.asarray(a) > 0.5, np.asarray(b) > 0.5
     return float((a & b).sum() / max((a | b).sum(), 1))
+
+
+def down_camera(height: float = 1.0, size: int = 64, f: float = 64.0) -> dict:
+    """A camera at (0.5, 0, height) looking straight down (OpenCV axes: x right, y down)."""
+    t = np.eye(4)
+    t[:3, :3] = np.diag([1.0, -1.0, -1.0])  # camera z is world -z
+    t[:3, 3] = (0.5, 0.0, height)
+    return {"fx": f, "fy": f, "cx": size / 2, "cy": size / 2, "mount": "base",
+            "T_mount_cam": t.tolist(), "width": size, "height": size}

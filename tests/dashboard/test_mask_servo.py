@@ -4,21 +4,13 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from dashboard_helpers import down_camera
 
 from examples.mask_servo import MaskServo, ServoConfig, mask_point, pixel_ray
 from rrs.core.errors import ConfigError
 from rrs.core.robot import RobotModel
 
 HOME = np.array([0.0, -0.3, 0.0, -2.2, 0.0, 1.9, 0.785])
-
-
-def down_camera(height: float = 1.0, size: int = 64, f: float = 64.0) -> dict:
-    """A camera at (0.5, 0, height) looking straight down (OpenCV axes: x right, y down)."""
-    t = np.eye(4)
-    t[:3, :3] = np.diag([1.0, -1.0, -1.0])  # camera z is world -z
-    t[:3, 3] = (0.5, 0.0, height)
-    return {"fx": f, "fy": f, "cx": size / 2, "cy": size / 2, "mount": "base",
-            "T_mount_cam": t.tolist(), "width": size, "height": size}
 
 
 def test_the_centre_ray_points_down_and_an_offset_pixel_lands_where_it_should() -> None:
