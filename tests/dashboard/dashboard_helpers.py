@@ -8,24 +8,24 @@ from annotators.point_prompt import centroid
 from examples import scene
 
 
-def object_pixel(live, view: str, name: str) -> tuple[int, int]:
+def object_pixel(robot, view: str, name: str) -> tuple[int, int]:
     """(x, y) of a pixel inside ``name`` in the last observation of ``view``."""
-    mask = live.robot.instances(view) == scene.INSTANCE_IDS[name]
+    mask = robot.instances(view) == scene.INSTANCE_IDS[name]
     if mask.sum() < 4:
         raise AssertionError(f"{name} is hardly visible in {view} ({int(mask.sum())} px)")
     return centroid(mask)
 
 
-def other_object(live, target: str) -> str:
+def other_object(robot, target: str) -> str:
     """The object farthest from ``target`` (the one to click instead)."""
-    sim, names = live.robot.sim, [o.name for o in scene.OBJECTS if o.name != target]
+    sim, names = robot.sim, [o.name for o in scene.OBJECTS if o.name != target]
     here = sim.body_pos(target)[:2]
     return max(names, key=lambda n: float(np.linalg.norm(sim.body_pos(n)[:2] - here)))
 
 
-def xy_distance(live, name: str) -> float:
+def xy_distance(robot, name: str) -> float:
     """Horizontal distance of the TCP from the object, m."""
-    return float(np.linalg.norm(live.robot.tcp_position()[:2] - live.robot.sim.body_pos(name)[:2]))
+    return float(np.linalg.norm(robot.tcp_position()[:2] - robot.sim.body_pos(name)[:2]))
 
 
 def iou(a: np.ndarray, b: np.ndarray) -> float:

@@ -83,21 +83,21 @@ def test_buttons_move_the_subtask_and_reset_goes_home(session: ActSession) -> No
 def test_a_click_retargets_the_current_subtask_and_the_tcp_goes_there(session: ActSession) -> None:
     session.open(SERVO)
     live = session.live
-    target = live.registry[0].target
-    clicked = session.call(lambda: other_object(live, target))
-    x, y = session.call(lambda: object_pixel(live, "agentview", clicked))
+    robot, target = live.robot, live.registry[0].target
+    clicked = session.call(lambda: other_object(live.robot, target))
+    x, y = session.call(lambda: object_pixel(live.robot, "agentview", clicked))
     got = session.click("agentview", x, y)
     assert got["object"] == clicked
     masks = session.call(lambda: dict(live.runner.last_masks))
     truth = session.call(lambda: live.robot.instances("agentview").copy())
     assert iou(masks["agentview"], truth == scene.INSTANCE_IDS[clicked]) > 0.6
     assert not (masks["agentview"] > 0)[truth == scene.INSTANCE_IDS[target]].any()
-    before = session.call(lambda: (xy_distance(live, clicked), xy_distance(live, target)))
+    before = session.call(lambda: (xy_distance(robot, clicked), xy_distance(robot, target)))
     session.command("start")
     state = _wait_steps(session, 40)
     session.command("pause")
     assert state["subtasks"][0]["retargeted"] and state["subtasks"][0]["clicked"] == clicked
-    near, far = session.call(lambda: (xy_distance(live, clicked), xy_distance(live, target)))
+    near, far = session.call(lambda: (xy_distance(robot, clicked), xy_distance(robot, target)))
     assert near < 0.04 < far, (before, near, far)
     assert near < before[0] - 0.05
 
@@ -112,14 +112,8 @@ def test_rrs_run_headless_follows_a_click() -> None:
     try:
         robot.reset(layout)
         robot.get_observation()
-
-        class View:  # what object_pixel reads
-            pass
-
-        v = View()
-        v.robot = robot
-        name = other_object(v, registry[0].target)
-        x, y = object_pixel(v, "agentview", name)
+        name = other_object(robot, registry[0].target)
+        x, y = object_pixel(robot, "agentview", name)
         goal = robot.sim.body_pos(name)[:2]
     finally:
         robot.disconnect()

@@ -85,19 +85,19 @@ def test_a_click_on_an_object_sends_the_tcp_to_it_not_to_the_target(page, server
     _press(page, "reset")
     _wait(lambda: _current(page).startswith("grasp"), what="reset")
     live = act.live
-    target = live.registry[0].target
-    clicked = act.call(lambda: other_object(live, target))
-    x, y = act.call(lambda: object_pixel(live, "agentview", clicked))
+    robot, target = live.robot, live.registry[0].target
+    clicked = act.call(lambda: other_object(live.robot, target))
+    x, y = act.call(lambda: object_pixel(live.robot, "agentview", clicked))
     img = page.find_element("id", "cam-agentview")
     w = img.size["width"]
     dx, dy = (x + 0.5) * w / 64 - w / 2, (y + 0.5) * w / 64 - w / 2  # from the centre
     ActionChains(page).move_to_element_with_offset(img, round(dx), round(dy)).click().perform()
     _wait(lambda: f"clicked object ({clicked})" in _current(page), what="the retarget")
-    before = act.call(lambda: xy_distance(live, clicked))
+    before = act.call(lambda: xy_distance(live.robot, clicked))
     _press(page, "start")
     _wait(lambda: act.state()["env_steps"] >= 40, what="40 steps")
     _press(page, "pause")
-    near, far = act.call(lambda: (xy_distance(live, clicked), xy_distance(live, target)))
+    near, far = act.call(lambda: (xy_distance(robot, clicked), xy_distance(robot, target)))
     assert near < 0.04 < far and near < before - 0.05, (before, near, far)
 
 
