@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+import time
+from collections.abc import Callable
+
 import numpy as np
 
 from annotators.point_prompt import centroid
@@ -40,3 +43,14 @@ def down_camera(height: float = 1.0, size: int = 64, f: float = 64.0) -> dict:
     t[:3, 3] = (0.5, 0.0, height)
     return {"fx": f, "fy": f, "cx": size / 2, "cy": size / 2, "mount": "base",
             "T_mount_cam": t.tolist(), "width": size, "height": size}
+
+
+def wait_for(predicate: Callable[[], object], timeout: float = 60.0, what: str = "") -> object:
+    """``predicate()``'s first truthy value, polled every 0.1 s for up to ``timeout`` s."""
+    end = time.monotonic() + timeout
+    while time.monotonic() < end:
+        got = predicate()
+        if got:
+            return got
+        time.sleep(0.1)
+    raise AssertionError(f"timed out waiting for {what}")

@@ -8,22 +8,10 @@ does not follow its mask; the robot is the embedded Panda scene behind lerobot's
 
 from __future__ import annotations
 
-import time
-
 import pytest
-from dashboard_helpers import object_pixel, other_object, xy_distance
+from dashboard_helpers import object_pixel, other_object, wait_for, xy_distance
 
 pytestmark = [pytest.mark.slow, pytest.mark.browser]
-
-
-def _wait(predicate, timeout: float = 60.0, what: str = "") -> object:
-    end = time.monotonic() + timeout
-    while time.monotonic() < end:
-        got = predicate()
-        if got:
-            return got
-        time.sleep(0.1)
-    raise AssertionError(f"timed out waiting for {what}")
 
 
 def _current(chrome) -> str:
@@ -45,7 +33,8 @@ def page(chrome, server):
     res.clear()
     res.send_keys("64")
     chrome.find_element("id", "btn-open").click()
-    _wait(lambda: len(chrome.find_elements("css selector", "#subtasks li")) == 2, what="subtasks")
+    wait_for(lambda: len(chrome.find_elements("css selector", "#subtasks li")) == 2,
+             what="subtasks")
     yield chrome
     chrome.get("about:blank")  # closes the stream before the server stops
 
@@ -56,7 +45,7 @@ def test_the_page_streams_frames_and_lists_the_subtasks(page, server) -> None:
     assert _current(page) == items[0]
     _press(page, "start")
     start = page.execute_script("return window.rrsAct.frames")
-    _wait(lambda: page.execute_script("return window.rrsAct.frames") >= start + 20,
+    wait_for(lambda: page.execute_script("return window.rrsAct.frames") >= start + 20,
           what="20 streamed frames")  # fmt: skip
     fps = page.execute_script("return window.rrsAct.fps()")
     _press(page, "pause")
@@ -69,12 +58,12 @@ def test_the_page_streams_frames_and_lists_the_subtasks(page, server) -> None:
 
 def test_the_override_buttons_change_the_subtask(page) -> None:
     _press(page, "next")
-    _wait(lambda: _current(page).startswith("release"), what="the next subtask")
+    wait_for(lambda: _current(page).startswith("release"), what="the next subtask")
     _press(page, "previous")
-    _wait(lambda: _current(page).startswith("grasp"), what="the previous subtask")
+    wait_for(lambda: _current(page).startswith("grasp"), what="the previous subtask")
     _press(page, "next")
     _press(page, "next")
-    _wait(lambda: not _current(page), what="every subtask done")
+    wait_for(lambda: not _current(page), what="every subtask done")
     assert len(page.find_elements("css selector", "#subtasks li.done")) == 2
 
 
@@ -83,7 +72,7 @@ def test_a_click_on_an_object_sends_the_tcp_to_it_not_to_the_target(page, server
 
     act = server.app.state.act
     _press(page, "reset")
-    _wait(lambda: _current(page).startswith("grasp"), what="reset")
+    wait_for(lambda: _current(page).startswith("grasp"), what="reset")
     live = act.live
     robot, target = live.robot, live.registry[0].target
     clicked = act.call(lambda: other_object(live.robot, target))
@@ -92,10 +81,10 @@ def test_a_click_on_an_object_sends_the_tcp_to_it_not_to_the_target(page, server
     w = img.size["width"]
     dx, dy = (x + 0.5) * w / 64 - w / 2, (y + 0.5) * w / 64 - w / 2  # from the centre
     ActionChains(page).move_to_element_with_offset(img, round(dx), round(dy)).click().perform()
-    _wait(lambda: f"clicked object ({clicked})" in _current(page), what="the retarget")
+    wait_for(lambda: f"clicked object ({clicked})" in _current(page), what="the retarget")
     before = act.call(lambda: xy_distance(live.robot, clicked))
     _press(page, "start")
-    _wait(lambda: act.state()["env_steps"] >= 40, what="40 steps")
+    wait_for(lambda: act.state()["env_steps"] >= 40, what="40 steps")
     _press(page, "pause")
     near, far = act.call(lambda: (xy_distance(robot, clicked), xy_distance(robot, target)))
     assert near < 0.04 < far and near < before - 0.05, (before, near, far)
@@ -107,7 +96,7 @@ def test_a_click_on_the_background_is_answered_on_the_page(page) -> None:
     img = page.find_element("id", "cam-agentview")
     w = img.size["width"]
     ActionChains(page).move_to_element_with_offset(img, -w // 2 + 2, w // 2 - 3).click().perform()
-    msg = _wait(lambda: page.find_element("id", "message").text if "background" in
+    msg = wait_for(lambda: page.find_element("id", "message").text if "background" in
                 page.find_element("id", "message").text else "", what="the message")  # fmt: skip
     assert "click on an object" in msg
     assert page.find_element("id", "message").get_attribute("class") == "error"

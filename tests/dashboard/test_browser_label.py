@@ -4,26 +4,16 @@ saved ``boxes.yaml`` and registry are what ``rrs annotate`` reads."""
 from __future__ import annotations
 
 import shutil
-import time
 from pathlib import Path
 
 import numpy as np
 import pytest
+from dashboard_helpers import wait_for
 
 from annotators.seeds import load_seeds
 from examples import scene
 
 pytestmark = [pytest.mark.slow, pytest.mark.browser]
-
-
-def _wait(predicate, timeout: float = 60.0, what: str = "") -> object:
-    end = time.monotonic() + timeout
-    while time.monotonic() < end:
-        got = predicate()
-        if got:
-            return got
-        time.sleep(0.1)
-    raise AssertionError(f"timed out waiting for {what}")
 
 
 def _message(chrome) -> str:
@@ -39,12 +29,12 @@ def test_a_drawn_box_is_saved_and_rrs_annotate_reads_it(chrome, server, demo_dat
     chrome.get(server.url + "/label")
     chrome.find_element("id", "dataset").send_keys(str(tmp_path))  # not a dataset first
     chrome.find_element("id", "btn-open").click()
-    _wait(lambda: "is not a LeRobot dataset" in _message(chrome), what="the refusal")
+    wait_for(lambda: "is not a LeRobot dataset" in _message(chrome), what="the refusal")
     field = chrome.find_element("id", "dataset")
     field.clear()
     field.send_keys(str(demo_dataset))
     chrome.find_element("id", "btn-open").click()
-    _wait(lambda: _message(chrome).startswith("opened"), what="the dataset")
+    wait_for(lambda: _message(chrome).startswith("opened"), what="the dataset")
     name = chrome.execute_script("return document.getElementById('object').value")
     # the object's box at frame 0, from the segmentation the demo dataset records
     label = server.app.state.label
@@ -59,12 +49,13 @@ def test_a_drawn_box_is_saved_and_rrs_annotate_reads_it(chrome, server, demo_dat
         canvas, round(box[0] * s - half) + 1, round(box[1] * s - half) + 1).click_and_hold() \
         .move_by_offset(round((box[2] - box[0]) * s), round((box[3] - box[1]) * s)) \
         .release().perform()  # fmt: skip
-    _wait(lambda: len(chrome.find_elements("css selector", "#box-rows tr")) == 1, what="a box row")
-    _wait(lambda: label.boxes, what="the box on the server")
+    wait_for(lambda: len(chrome.find_elements("css selector", "#box-rows tr")) == 1,
+             what="a box row")
+    wait_for(lambda: label.boxes, what="the box on the server")
     out = tmp_path / "seeds"
     chrome.find_element("id", "out").send_keys(str(out))
     chrome.find_element("id", "btn-save").click()
-    _wait(lambda: _message(chrome).startswith("saved"), what="the save")
+    wait_for(lambda: _message(chrome).startswith("saved"), what="the save")
     (seed,) = load_seeds(out / "boxes.yaml")
     assert (seed.episode, seed.view, seed.frame, seed.object) == (0, "agentview", 0, name)
     assert np.abs(np.array(seed.box) - box).max() <= 1  # drawn to the pixel

@@ -80,11 +80,14 @@ def test_tracking_follows_the_box_and_the_timeline_is_the_subtask_table(
     got = label.track(0, "agentview")
     frames = label.frames(0, "agentview")
     assert got["frames"] == len(frames) > 50
-    assert got["found"][box["object"]] > 0.8 * len(frames)
-    mask = label.masks[(0, "agentview", box["object"])][0]
+    masks = label.masks[(0, "agentview", box["object"])]
+    timeline = label.timeline(0)
+    # found in every frame up to its grasp; carried under the fingers it may be hidden
+    assert masks[: timeline[0]["end"]].any(axis=(1, 2)).all()
+    assert got["found"][box["object"]] == int(masks.any(axis=(1, 2)).sum()) > 0.5 * len(frames)
+    mask = masks[0]
     x0, y0, x1, y1 = box["box"]
     assert mask.sum() > 3 and mask[y0:y1, x0:x1].sum() == mask.sum()  # inside its seed box
-    timeline = label.timeline(0)
     assert [t["index"] for t in timeline] == list(range(len(timeline))) and timeline
     assert timeline[0]["target"] == box["object"] and timeline[-1]["end"] == len(frames) - 1
     assert label.frame_jpeg(0, "agentview", 3)[:2] == b"\xff\xd8"  # a JPEG
