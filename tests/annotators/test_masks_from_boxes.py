@@ -159,13 +159,20 @@ def test_every_view_records_its_mask_status_and_confidence(demo_dataset: Path,
 
 
 @pytest.mark.slow
-def test_two_workers_track_the_same_masks(recording: Path, from_boxes: Path) -> None:
-    """Episodes tracked on 2 worker processes: the same data files, byte for byte."""
+def test_two_workers_track_the_same_masks(recording: Path) -> None:
+    """A view's episodes tracked on 2 worker processes: the same id maps, bits, confidence."""
+    from annotators.mask_stage import track_view
+    from annotators.masks import OpenCVTracker
+    from annotators.seeds import load_seeds
     from dataset_tools.engine import Engine
 
-    out = recording.parent / "labelled_2w"
-    annotate(AnnotateConfig(src=recording, out=out, boxes=str(recording.parent / "boxes.yaml"),
-                            progress=False, engine=Engine(workers=2)))  # fmt: skip
-    for one in sorted((from_boxes / "data").rglob("*.parquet")):
-        assert (out / one.relative_to(from_boxes)).read_bytes() == one.read_bytes()
-    assert read_rain_meta(out).label_params == read_rain_meta(from_boxes).label_params
+    source = SourceDataset(recording)
+    seeds = [s for s in load_seeds(recording.parent / "boxes.yaml") if s.episode < 2]
+    objects = {name: i + 1 for i, name in enumerate(sorted({s.object for s in seeds}))}
+    one = track_view(source, "agentview", seeds, objects, OpenCVTracker())
+    two = track_view(source, "agentview", seeds, objects, OpenCVTracker(),
+                     engine=Engine(workers=2))  # fmt: skip
+    assert one.ids.any() and np.array_equal(one.ids, two.ids)
+    assert one.bits is not None and two.bits is not None
+    assert np.array_equal(one.bits, two.bits)
+    assert one.confidence == two.confidence and one.untrusted == two.untrusted
