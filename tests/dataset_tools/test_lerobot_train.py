@@ -72,8 +72,10 @@ def _train(root: Path, kind: str, out: Path) -> dict[str, Any]:
 
 @pytest.mark.slow
 @pytest.mark.timeout(1800)  # the first case to ask for a dataset fixture builds it (minutes)
-@pytest.mark.parametrize("kind", ["act", "diffusion"])
-@pytest.mark.parametrize("which", ["demo_dataset", "augmented", "imported"])
+# both policies on the plain dataset; ACT on the augmented and the imported ones (the inputs
+# lerobot picks depend on the dataset's features, not on the policy)
+@pytest.mark.parametrize(("kind", "which"), [("act", "demo_dataset"), ("diffusion", "demo_dataset"),
+                                             ("act", "augmented"), ("act", "imported")])
 def test_stock_lerobot_train_runs_with_observation_inputs_only(
     kind: str, which: str, request: pytest.FixtureRequest, tmp_path: Path,
     monkeypatch: pytest.MonkeyPatch,
