@@ -2,13 +2,33 @@
 
 from __future__ import annotations
 
+from collections.abc import Collection
 from dataclasses import asdict
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, Protocol
 
 import numpy as np
 
 if TYPE_CHECKING:
-    from rrs.dashboard.act import ActSession
+    from rrs.dashboard.live import Live
+
+
+class ActView(Protocol):
+    """What the page's state is read from (:class:`rrs.dashboard.act.ActSession` has it)."""
+
+    @property
+    def live(self) -> Live | None: ...
+    @property
+    def running(self) -> bool: ...
+    @property
+    def message(self) -> str: ...
+    @property
+    def error(self) -> bool: ...
+    @property
+    def clicked(self) -> dict[int, str]: ...
+    @property
+    def tick_ms(self) -> Collection[float]: ...
+    @property
+    def query_ms(self) -> Collection[float]: ...
 
 #: Completion readings the page plots (the latest ones).
 PLOTTED = 240
@@ -18,7 +38,7 @@ def _mean(values: Any) -> float | None:
     return round(float(np.mean(values)), 2) if len(values) else None
 
 
-def act_state(session: ActSession) -> dict[str, Any]:
+def act_state(session: ActView) -> dict[str, Any]:
     """What the page shows (``tcp`` is the simulator's TCP, m, for tests and the page)."""
     live = session.live
     base: dict[str, Any] = {"opened": live is not None, "running": session.running,
