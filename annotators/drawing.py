@@ -71,8 +71,8 @@ def retarget_overlays(
     ]
 
 
-def upscale(image: NDArray[np.uint8], scale: int) -> NDArray[np.uint8]:
-    """Nearest-neighbour upscaling by an integer factor."""
+def upscale(image: NDArray[Any], scale: int) -> NDArray[Any]:
+    """Nearest-neighbour upscaling by an integer factor (an image or a mask)."""
     return np.ascontiguousarray(np.repeat(np.repeat(image, scale, axis=0), scale, axis=1))
 
 

@@ -23,6 +23,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from dataset_tools.cameras import camera_in_base
 from dataset_tools.rain_meta import ActionSpace
 from rain_model.policy import PolicyOutput
 from rrs.core.errors import ConfigError
@@ -52,7 +53,7 @@ def pixel_ray(calib: Mapping[str, Any], x: float, y: float
               ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:  # fmt: skip
     """Origin (3,) and unit direction (3,) in the base frame of pixel (x, y) (pixel units,
     0.5 = the first pixel's centre) of a base-mounted camera's calibration."""
-    t = np.asarray(calib["T_mount_cam"], float)
+    t = camera_in_base(dict(calib))  # raises for a camera on the arm (no EE pose here)
     d = np.array([(x - calib["cx"]) / calib["fx"], (y - calib["cy"]) / calib["fy"], 1.0])
     d = t[:3, :3] @ d
     return t[:3, 3], d / np.linalg.norm(d)

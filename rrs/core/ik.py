@@ -28,7 +28,7 @@ from numpy.typing import NDArray
 
 from rrs.core._optional import require
 from rrs.core.errors import ConfigError
-from rrs.core.ik_priority import nullspace_projector, priority_step
+from rrs.core.ik_priority import dls_step, nullspace_projector, priority_step
 from rrs.core.orientation import quat_matrix
 from rrs.core.robot import RobotModel
 
@@ -115,15 +115,6 @@ def _rot_error(r_target: NDArray[np.float64], r: NDArray[np.float64]) -> NDArray
     return np.asarray(require("pinocchio").log3(r_target @ r.T))
 
 
-def _dls_step(
-    jac: NDArray[np.float64], err: NDArray[np.float64], damping: float
-) -> NDArray[np.float64]:
-    """Damped least-squares step ``J^T (J J^T + lambda^2 I)^-1 e``, shape (n,)."""
-    jjt = jac @ jac.T
-    jjt.flat[:: len(jjt) + 1] += damping**2  # + lambda^2 I
-    return np.asarray(jac.T @ np.linalg.solve(jjt, err))
-
-
 def _norm(v: NDArray[np.float64]) -> float:
     return math.sqrt(float(v @ v))
 
@@ -195,7 +186,7 @@ def _full_step(jac: NDArray[np.float64], err: NDArray[np.float64], q: NDArray[np
     weights = np.array([1.0, 1.0, 1.0] + [config.rotation_weight] * 3)
     jw = weights[:, None] * jac
     for _ in range(2):
-        dq = _dls_step(jw, err, config.damping)
+        dq = dls_step(jw, err, config.damping)
         dq += nullspace_projector(jw) @ (config.posture_gain * (posture - q))
         blocked = _blocked(q, dq, lim)
         if not blocked.any():

@@ -37,7 +37,9 @@ class PriorityStep:
     rotation_gain: float
 
 
-def _dls(jac: NDArray[np.float64], err: NDArray[np.float64], damping: float) -> NDArray[np.float64]:
+def dls_step(jac: NDArray[np.float64], err: NDArray[np.float64],
+             damping: float) -> NDArray[np.float64]:  # fmt: skip
+    """Damped least-squares step ``J^T (J J^T + lambda^2 I)^-1 e``, shape (n,)."""
     jjt = jac @ jac.T
     jjt.flat[:: len(jjt) + 1] += damping**2  # + lambda^2 I
     return np.asarray(jac.T @ np.linalg.solve(jjt, err))
@@ -75,10 +77,10 @@ def priority_step(
             relative to the position task).
     """
     jp, jr = jac[:3], jac[3:] * rotation_weight
-    dq_p = _dls(jp, dp, damping)
+    dq_p = dls_step(jp, dp, damping)
     null = nullspace_projector(jp)
     jrn = jr @ null
-    z = _dls(jrn, rotation_weight * dr - jr @ dq_p, damping)
+    z = dls_step(jrn, rotation_weight * dr - jr @ dq_p, damping)
     dq_r = null @ z
     rot = jac[3:] @ dq_r
     return PriorityStep(dq=dq_p + dq_r, rotation_gain=float(np.sqrt(rot @ rot)))

@@ -4,7 +4,7 @@ The path is discretised at gridpoints ``s_0 < ... < s_N``; the state is ``x = sd
 the control ``u = sdd``, constant on each stage, so ``x_{i+1} = x_i + 2 d_i u_i`` with
 ``d_i = s_{i+1} - s_i``. The limits at gridpoint ``i`` (collocation) are rows
 
-    a_ir u + b_ir x + c_ir <= 0,        x_min_i <= x <= x_max_i.
+    a_ir u + b_ir x + c_ir <= 0,        0 <= x <= x_max_i.
 
 1. Backward pass: the controllable sets ``K_N = [x_end, x_end]`` and
    ``K_i = {x : exists u, rows of i hold, x + 2 d_i u in K_{i+1}}``.
