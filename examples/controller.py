@@ -35,7 +35,8 @@ from rrs.core.errors import ConfigError
 from rrs.core.ik import IKConfig, solve_ik
 from rrs.core.robot import RobotModel
 
-_IK = IKConfig(max_iterations=50, position_tolerance=2e-4, rotation_tolerance=2e-3)
+#: The IK that turns a commanded TCP pose into joint targets.
+EE_IK = IKConfig(max_iterations=50, position_tolerance=2e-4, rotation_tolerance=2e-3)
 #: Largest distance between the commanded and the measured TCP position, m.
 MAX_DRIFT = 0.02
 #: Largest angle between the commanded and the measured TCP orientation, rad.
@@ -52,6 +53,20 @@ def bound_drift(
     offset = np.asarray(commanded, float) - np.asarray(measured, float)
     norm = float(np.linalg.norm(offset))
     return measured + offset * (limit / norm) if norm > limit else np.asarray(commanded, float)
+
+
+def next_command(pos: NDArray[np.float64], rot: Rotation, measured_pos: NDArray[np.float64],
+                 measured_rot: Rotation, action: NDArray[np.float64], space: ActionSpace, *,
+                 max_drift: float = MAX_DRIFT, max_rot_drift: float = MAX_ROT_DRIFT,
+                 ) -> tuple[NDArray[np.float64], Rotation]:  # fmt: skip
+    """The commanded TCP pose after one EE-delta action (7,): the commanded pose (m, and a
+    rotation) pulled to within the drift bounds of the measured one, then moved by the action
+    (``p += a[:3] * pos_scale``, ``R = exp(a[3:6] * rot_scale) R``)."""
+    pos = bound_drift(pos, measured_pos, max_drift)
+    err = (rot * measured_rot.inv()).as_rotvec()
+    rot = Rotation.from_rotvec(bound_drift(err, np.zeros(3), max_rot_drift)) * measured_rot
+    return pos + action[:3] * space.pos_scale, Rotation.from_rotvec(
+        action[3:6] * space.rot_scale) * rot
 
 
 @dataclass(frozen=True)
@@ -123,10 +138,11 @@ class EEDeltaController:
         a = np.asarray(action, dtype=float)
         if a.shape != (7,) or not np.all(np.isfinite(a)):
             raise ConfigError(f"an EE-delta action is 7 finite numbers, got {a!r}")
-        self._bound_to_measured()
-        self._pos = self._pos + a[:3] * self.space.pos_scale
-        self._rot = Rotation.from_rotvec(a[3:6] * self.space.rot_scale) * self._rot
-        ik = solve_ik(self.robot, self._pos, self._rot.as_quat(), self._q, config=_IK,
+        m_pos, m_quat = self.robot.fk(self.sim.arm_q)
+        self._pos, self._rot = next_command(self._pos, self._rot, m_pos, Rotation.from_quat(m_quat),
+                                            a, self.space, max_drift=self.max_drift,
+                                            max_rot_drift=self.max_rot_drift)  # fmt: skip
+        ik = solve_ik(self.robot, self._pos, self._rot.as_quat(), self._q, config=EE_IK,
                       q_posture=self.posture)  # fmt: skip
         n = self.sim.substeps
         qd = (ik.q - self._q) * self.sim.fps
@@ -139,14 +155,6 @@ class EEDeltaController:
         measured = self.sim.ee_pose()[0]
         return StepReport(ik.converged, ik.position_error,
                           float(np.linalg.norm(measured - self._pos)))  # fmt: skip
-
-    def _bound_to_measured(self) -> None:
-        """Pull the commanded pose to within the drift bounds of the measured (current) pose."""
-        m_pos, m_quat = self.robot.fk(self.sim.arm_q)
-        self._pos = bound_drift(self._pos, m_pos, self.max_drift)
-        m_rot = Rotation.from_quat(m_quat)
-        err = (self._rot * m_rot.inv()).as_rotvec()
-        self._rot = Rotation.from_rotvec(bound_drift(err, np.zeros(3), self.max_rot_drift)) * m_rot
 
     def run(self, actions: NDArray[np.float64]) -> list[StepReport]:
         """Apply a sequence of actions (T, 7); returns one report per action."""

@@ -26,14 +26,13 @@ from scipy.spatial.transform import Rotation
 
 from dataset_tools.rain_meta import ActionSpace
 from dataset_tools.subtask_spec import SubtaskSpec
-from examples.controller import MAX_DRIFT, MAX_ROT_DRIFT, bound_drift
+from examples.controller import EE_IK, next_command
 from examples.scene import HOME_Q, INSTANCE_IDS
 from rrs.core.errors import ConfigError, choice_error
-from rrs.core.ik import IKConfig, solve_ik
+from rrs.core.ik import solve_ik
 from rrs.core.robot import RobotModel
 
 IMAGE_PREFIX = "observation.images."
-_IK = IKConfig(max_iterations=50, position_tolerance=2e-4, rotation_tolerance=2e-3)
 #: subtask, raw robot observation -> binary mask (H, W) per camera.
 MaskSource = Callable[[SubtaskSpec, Mapping[str, Any]], Mapping[str, NDArray[np.float32]]]
 
@@ -133,13 +132,10 @@ class RobotEnv:
         q = self._measured_q()
         m_pos, m_quat = kin.fk(q)
         m_rot = Rotation.from_quat(m_quat)
-        pos = m_pos if self._pos is None else bound_drift(self._pos, m_pos, MAX_DRIFT)
-        rot = m_rot if self._rot is None else self._rot
-        err = bound_drift((rot * m_rot.inv()).as_rotvec(), np.zeros(3), MAX_ROT_DRIFT)
-        rot = Rotation.from_rotvec(err) * m_rot
-        self._pos = pos + a[:3] * self.space.pos_scale
-        self._rot = Rotation.from_rotvec(a[3:6] * self.space.rot_scale) * rot
-        ik = solve_ik(kin, self._pos, self._rot.as_quat(), q, config=_IK, q_posture=HOME_Q)
+        self._pos, self._rot = next_command(
+            m_pos if self._pos is None else self._pos, m_rot if self._rot is None else self._rot,
+            m_pos, m_rot, a, self.space)
+        ik = solve_ik(kin, self._pos, self._rot.as_quat(), q, config=EE_IK, q_posture=HOME_Q)
         lo, hi = self.space.gripper_open, self.space.gripper_closed
         t = float(np.clip((a[6] - lo) / (hi - lo), 0.0, 1.0))
         grip = self.gripper[0] + t * (self.gripper[1] - self.gripper[0])
