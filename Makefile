@@ -6,7 +6,7 @@ STAMP  := $(VENV)/.installed
 OUT    ?= out
 export MUJOCO_GL ?= egl
 
-.PHONY: demo test test-fast lint lint-imports bench clean
+.PHONY: demo test test-fast lint lint-imports bench clean browser
 
 $(STAMP): pyproject.toml
 	@command -v $(PYTHON) >/dev/null || { echo "need $(PYTHON) on PATH (or run: make PYTHON=/path/to/python3.11)"; exit 1; }
@@ -36,8 +36,21 @@ demo: $(STAMP)
 	@echo "demo done: datasets and pictures under $(OUT)/ (summaries: $(OUT)/*.json)"
 
 ## test: the layer contracts, then the whole offline test suite (both tiers)
-test: $(STAMP) lint-imports
+test: $(STAMP) lint-imports browser
 	$(PYTEST)
+
+## browser: Debian's chromium and chromium-driver for the dashboard's browser tests, installed
+##          when missing (as root, or with password-less sudo); else they are skipped, and said so
+browser:
+	@command -v chromium >/dev/null && command -v chromedriver >/dev/null || { \
+	  if [ "$$(id -u)" -eq 0 ]; then s=""; elif sudo -n true 2>/dev/null; then s="sudo -n"; \
+	  else s=no; fi; \
+	  if [ "$$s" != no ] && command -v apt-get >/dev/null; then \
+	    echo "installing chromium and chromium-driver for the browser tests"; \
+	    $$s apt-get update -qq && $$s env DEBIAN_FRONTEND=noninteractive \
+	      apt-get install -y -qq chromium chromium-driver || true; fi; \
+	  command -v chromedriver >/dev/null || \
+	    echo "WARNING: no chromium / chromedriver: the browser tests will be SKIPPED"; }
 
 ## test-fast: the layer contracts and the unit tier (no test marked slow), under 2 minutes
 test-fast: $(STAMP) lint-imports

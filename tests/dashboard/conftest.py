@@ -21,7 +21,8 @@ def chrome():
     webdriver = pytest.importorskip("selenium.webdriver")
     browser, driver = _binary("chromium", "chromium-browser"), _binary("chromedriver")
     if browser is None or driver is None:
-        pytest.skip("needs Debian's chromium and chromium-driver (.ci/run installs them)")
+        pytest.skip("needs Debian's chromium and chromium-driver (make test installs them as "
+                    "root or with password-less sudo)")
     opts = webdriver.ChromeOptions()
     opts.binary_location = browser
     for arg in ("--headless=new", "--no-sandbox", "--disable-gpu", "--disable-dev-shm-usage",
