@@ -1,6 +1,6 @@
 """Fixtures of the dashboard's tests: a server in a thread, and headless Chromium.
 
-The browser is Debian's ``chromium`` with its ``chromium-driver`` (``.ci/run`` installs
+The browser is Debian's ``chromium`` with its ``chromium-driver`` (``make test`` installs
 them when they are missing), driven by Selenium; nothing is downloaded.
 """
 
