@@ -25,6 +25,7 @@ from annotators.frames import episode_frames
 from annotators.registry import PRESETS, load_registry
 from annotators.seeds import BoxSeed, parse_seeds
 from annotators.source import SourceDataset
+from dataset_tools.output_paths import atomic_write_text
 from rrs.core.errors import ConfigError
 from rrs.core.yaml_file import read_yaml
 from rrs.dashboard.overlay import compose, jpeg
@@ -129,7 +130,8 @@ class LabelSession:
 
     def save(self, out: str) -> dict[str, str]:
         """Write ``<out>/boxes.yaml`` and ``<out>/registry.yaml`` (the registry with the
-        boxes); ``out`` must not lie inside the dataset."""
+        boxes), each atomically; ``out`` must not lie inside the dataset, nor hold the
+        registry file the page read."""
         src = self._need()
         d = Path(out).expanduser().resolve()
         if d == src.root.resolve() or src.root.resolve() in d.parents:
@@ -137,15 +139,17 @@ class LabelSession:
                               "is an input and is not written; pick another folder")  # fmt: skip
         if not self.boxes:
             raise ConfigError("no boxes to save: draw a box on an image first")
-        d.mkdir(parents=True, exist_ok=True)
-        rows = self.box_rows()
-        boxes = d / "boxes.yaml"
-        boxes.write_text(yaml.safe_dump({"boxes": rows}, sort_keys=False))
         spec = self.registry_spec
+        boxes, registry = d / "boxes.yaml", d / "registry.yaml"
+        if spec not in PRESETS and Path(spec).expanduser().resolve() in (boxes, registry):
+            raise ConfigError(f"save folder {d} holds the registry file {spec} this page read; "
+                              "it is an input and is not written; pick another folder")  # fmt: skip
+        rows = self.box_rows()
         reg = dict(PRESETS[spec]) if spec in PRESETS else dict(read_yaml(spec))
         reg["boxes"] = rows
-        registry = d / "registry.yaml"
-        registry.write_text(yaml.safe_dump(reg, sort_keys=False))
+        d.mkdir(parents=True, exist_ok=True)
+        atomic_write_text(boxes, yaml.safe_dump({"boxes": rows}, sort_keys=False))
+        atomic_write_text(registry, yaml.safe_dump(reg, sort_keys=False))
         return {"boxes": str(boxes), "registry": str(registry)}
 
     def track(self, episode: int, view: str) -> dict[str, Any]:

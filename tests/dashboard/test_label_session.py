@@ -7,8 +7,9 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+import yaml
 
-from annotators.registry import load_registry
+from annotators.registry import PRESETS, load_registry
 from annotators.seeds import load_seeds
 from examples import scene
 from rrs.core.errors import ConfigError, DatasetError
@@ -70,6 +71,23 @@ def test_saved_files_read_back_with_annotates_readers(label: LabelSession, tmp_p
     assert [s.__dict__ | {"box": list(s.box)} for s in seeds] == rows
     assert load_registry(paths["registry"]).boxes == seeds
     assert not (demo_dataset / "labels").exists()
+
+
+def test_saving_never_overwrites_the_registry_file_it_read(demo_dataset: Path,
+                                                          tmp_path: Path) -> None:  # fmt: skip
+    folder = tmp_path / "mine"
+    folder.mkdir()
+    registry = folder / "registry.yaml"
+    registry.write_text(yaml.safe_dump(dict(PRESETS["tabletop"]), sort_keys=False))
+    before = registry.read_bytes()
+    label = LabelSession()
+    label.open(str(demo_dataset), registry=str(registry))
+    label.set_boxes([_box(label)])
+    with pytest.raises(ConfigError, match="registry file .* is an input"):
+        label.save(str(folder))
+    assert registry.read_bytes() == before and not (folder / "boxes.yaml").exists()
+    saved = label.save(str(tmp_path / "elsewhere"))
+    assert load_registry(saved["registry"]).boxes == load_seeds(saved["boxes"])
 
 
 def test_tracking_follows_the_box_and_the_timeline_is_the_subtask_table(
