@@ -2,8 +2,10 @@
 
 Per episode: EE poses (:mod:`annotators.ee_pose`), gripper events and arm holds, subtasks
 and hand state (:mod:`annotators.subtasks`, named by the task registry when one is given),
-progress, plan and action-chunk labels (:mod:`annotators.labels`). Then target masks for
-cameras without simulator segmentation (:mod:`annotators.mask_stage`), and DST is written
+progress, plan and action-chunk labels (:mod:`annotators.labels`). Target masks for
+cameras without simulator segmentation are tracked from seed boxes before the episodes
+(:mod:`annotators.mask_stage`); a camera on the hand whose pose is known is masked from 3-D
+with each episode's labels (:mod:`annotators.propagation_stage`). DST is written
 (:mod:`dataset_tools.label_output`). Where SRC carries a subtask table, the segmented boundaries are
 compared with it (:func:`annotators.report.compare_subtasks`).
 
@@ -20,6 +22,7 @@ import time
 from collections import Counter
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
 from tqdm import tqdm
 
@@ -30,22 +33,33 @@ from annotators.frames import episode_frames
 from annotators.gripper import GripperConfig
 from annotators.gripper_range import GripperRange, observed_range
 from annotators.labels import LabelParams
+from annotators.mask_propagation import PropagationConfig
 from annotators.mask_stage import (
     MaskMode,
+    MaskResult,
+    ViewMasks,
     build_masks,
     check_seeds,
     mask_confidence_meta,
     moving_views,
     naming_view,
+    trust_text,
 )
 from annotators.masks import load_tracker
 from annotators.motion import MotionConfig
+from annotators.propagation_stage import (
+    PropagatedView,
+    PropagationPlan,
+    plan_propagation,
+    propagate_view,
+)
 from annotators.registry import TaskRegistry, load_registry
 from annotators.report import AnnotateSummary, compare_subtasks
 from annotators.seeds import BoxSeed, load_seeds
 from annotators.signals import gripper_source
 from annotators.source import EpisodeSpan, SourceDataset
 from dataset_tools import schema
+from dataset_tools.calibration import Calibration, load_calibration
 from dataset_tools.engine import Engine, run_ordered
 from dataset_tools.label_output import labelled_output
 from dataset_tools.lerobot_io import check_output_path
@@ -89,6 +103,10 @@ class AnnotateConfig:
         sam2_path: Local SAM 2 checkpoint directory (``mask_tracker="sam2"``).
         naming_view: Tracked camera whose masks name unnamed targets (default: the one
             with the most seed boxes; use a fixed camera, not the wrist).
+        cameras: Camera calibration file (:mod:`dataset_tools.calibration`), over
+            ``meta/rain``'s cameras: a camera on the hand with a known pose is masked
+            from 3-D (:mod:`annotators.mask_propagation`).
+        propagation: How projected objects become masks in such a camera.
         overwrite: Replace an existing ``out``.
         progress: Show progress bars.
         engine: Where the episodes run (:class:`dataset_tools.engine.Engine`).
@@ -110,6 +128,8 @@ class AnnotateConfig:
     mask_tracker: str = "opencv"
     sam2_path: str | None = None
     naming_view: str | None = None
+    cameras: str | None = None
+    propagation: PropagationConfig = field(default_factory=PropagationConfig)
     overwrite: bool = False
     progress: bool = True
     engine: Engine = field(default_factory=Engine)
@@ -122,7 +142,8 @@ class AnnotateConfig:
 
     def inputs(self) -> list[Path]:
         """Every file and folder the run reads (the output must not overlap them)."""
-        files = [Path(p) for p in (self.registry, self.boxes) if p and Path(p).exists()]
+        given = (self.registry, self.boxes, self.cameras)
+        files = [Path(p) for p in given if p and Path(p).exists()]
         return [Path(self.src), *files]
 
 
@@ -164,6 +185,44 @@ def _assign_objects(objects: _Objects, registry: TaskRegistry | None,
         objects.add([n for r in rules for n in (r.target, r.held_object or "")])
 
 
+def _propagation_plans(cfg: AnnotateConfig, src: SourceDataset, masks: MaskResult,
+                       naming: ViewMasks | None, cameras: dict[str, dict[str, Any]],
+                       seeds: tuple[BoxSeed, ...], robot: RobotSpec | None,
+                       table_z: float | None) -> list[PropagationPlan]:  # fmt: skip
+    """Plans for the cameras on the hand the mask stage left without masks (their status
+    says why when there is none)."""
+    if not masks.tracked:
+        return []
+    moving = moving_views(src.views, cameras)
+    left = [v for v in src.views
+            if v in moving and v not in masks.tracked and not src.has_segmentation(v)]  # fmt: skip
+    fixed = [naming.view] if naming is not None else []
+    fixed += [v for v in masks.tracked if v not in fixed]
+    plans, why = plan_propagation(left, cameras, fixed, list(seeds),
+                                  ee_frame=robot.ee_frame if robot is not None else None,
+                                  table_z=table_z)  # fmt: skip
+    masks.status.update(why)
+    return [dataclasses.replace(p, config=cfg.propagation) for p in plans]
+
+
+def _propagate(plan: PropagationPlan, src: SourceDataset, span: EpisodeSpan, res: Any,
+               masks: MaskResult, objects: dict[str, int], into: PropagatedView,
+               ) -> dict[str, Any]:  # fmt: skip
+    """One episode of a propagated camera: its label columns (its confidence and anchors
+    are added to ``into``)."""
+    fixed = masks.tracked[plan.fixed_view]
+    got, anchors = propagate_view(
+        plan, span.index, ee=res.labels[schema.EE_POSE], subtasks=res.subtasks,
+        fixed_masks=fixed.episode_masks(span.start, span.stop, objects),
+        frames=episode_frames(src.lerobot, span.index, plan.view),
+        fixed_frames=lambda: episode_frames(src.lerobot, span.index, plan.fixed_view),
+        objects=objects)  # fmt: skip
+    into.confidence.add(span.index, got.confidence)
+    into.anchors[span.index] = anchors
+    feats = plan.features(*src.image_size(plan.view), bits=got.bits is not None)
+    return {f.name: v for f, v in zip(feats, (got.ids, got.bits), strict=False)}
+
+
 def annotate(cfg: AnnotateConfig) -> AnnotateSummary:
     """Annotate ``cfg.src`` into ``cfg.out``; returns the summary."""
     t0 = time.perf_counter()
@@ -173,10 +232,12 @@ def annotate(cfg: AnnotateConfig) -> AnnotateSummary:
         load_seeds(cfg.boxes) if cfg.boxes else ()
     )
     tracker = load_tracker(cfg.mask_tracker, sam2_path=cfg.sam2_path) if seeds else None
+    calibration = load_calibration(cfg.cameras) if cfg.cameras else Calibration()
     src = SourceDataset(cfg.src)
     t_open = time.perf_counter()
     recorded = has_rain_meta(cfg.src)
     meta = read_rain_meta(cfg.src) if recorded else RainMeta()
+    cameras = {**meta.cameras, **calibration.cameras}
     source = subtask_source(cfg, meta)
     robot = dataset_robot(cfg.robot, meta.robot, src.robot_type)
     EEPoser(cfg.ee, robot, src.state_names)  # a missing robot or joint fails here, once
@@ -219,12 +280,16 @@ def annotate(cfg: AnnotateConfig) -> AnnotateSummary:
         tracker_name=cfg.mask_tracker,
         progress=cfg.progress,
         engine=cfg.engine,
-        moving=moving_views(src.views, meta.cameras),
+        moving=moving_views(src.views, cameras),
     )
     summary.seconds["masks"] = time.perf_counter() - t1
     naming = naming_view(masks, seeds, cfg.naming_view)
     if source == "events":
         _assign_objects(objects, registry, src.episodes)
+    plans = _propagation_plans(cfg, src, masks, naming, cameras, seeds, robot,
+                               calibration.table_z)  # fmt: skip
+    with_bits = max(objects.ids.values(), default=0) <= 16
+    propagated = {plan.view: PropagatedView() for plan in plans}
     shared = AnnotateShared(
         subtask_source=source, meta=meta, registry=registry,
         objects=dict(objects.ids), action_types=types, grip=grip, ee=cfg.ee, robot=robot,
@@ -234,6 +299,8 @@ def annotate(cfg: AnnotateConfig) -> AnnotateSummary:
         src.action_dim, chunk=cfg.labels.chunk, plan=cfg.labels.plan
     )
     features += masks.features
+    for plan in plans:
+        features += plan.features(*src.image_size(plan.view), bits=with_bits)
     summary.masks = masks.status
     jobs = (  # unnamed targets are named from the naming camera's masks and frames
         EpisodeJob(span, src.episode_columns(span),
@@ -249,6 +316,11 @@ def annotate(cfg: AnnotateConfig) -> AnnotateSummary:
                               on_done=lambda _: bar.update(1))  # fmt: skip
         for span, res in zip(src.episodes, results, strict=True):
             tracked = {k: v[span.start : span.stop] for k, v in masks.labels.items()}
+            t = time.perf_counter()
+            for plan in plans:
+                tracked.update(_propagate(plan, src, span, res, masks, objects.ids,
+                                          propagated[plan.view]))  # fmt: skip
+            summary.seconds["masks"] += time.perf_counter() - t
             ep_labels = {**res.labels, **tracked}
             t = time.perf_counter()
             stream.add_episode(span.index, ep_labels)
@@ -256,16 +328,24 @@ def annotate(cfg: AnnotateConfig) -> AnnotateSummary:
             rows.extend(res.subtasks)
             summary.trailing_frames += res.trailing
         bar.close()
+        for plan in plans:
+            got = masks.propagated[plan.view] = propagated[plan.view].confidence
+            masks.status[plan.view] = propagated[plan.view].status(plan) + trust_text(
+                got.objects, got.untrusted)
+        confidence = mask_confidence_meta(masks)
+        for view, got in propagated.items():
+            confidence["mask_confidence"][view]["anchors"] = got.to_meta()
         out_meta = dataclasses.replace(
             meta,
             action_types=types,
             action_space=space,
             robot=robot.to_dict() if robot is not None else dict(meta.robot),
+            cameras=cameras,
             objects={i: n for n, i in objects.ids.items()},
             shapes={**meta.shapes, **schema.logical_shapes(features)},
             label_params={**cfg.labels.to_meta(),
                           **({"gripper_range": grip.range.to_meta()} if grip.range else {}),
-                          **mask_confidence_meta(masks)},
+                          **confidence},
             subtasks=rows,
         )
         write_rain_meta(stream.root, out_meta)

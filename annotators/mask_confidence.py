@@ -18,7 +18,7 @@ An object below ``trusted`` in some episode is listed by name, episode and view.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 from numpy.typing import NDArray
@@ -106,3 +106,20 @@ def mask_confidence(masks: NDArray[np.bool_], seed_frame: int, *,
     empty = int((area == 0).sum())
     return MaskConfidence(frames=len(m), plausible=plausible, empty=empty, jumps=jumps,
                           area=int((~sized & (area > 0)).sum()))  # fmt: skip
+
+
+@dataclass
+class ViewConfidence:
+    """One view's figures over the episodes: per object its summed confidence, and the
+    (episode, object, confidence) below the rule's ``trusted``."""
+
+    objects: dict[str, MaskConfidence] = field(default_factory=dict)
+    untrusted: list[tuple[int, str, float]] = field(default_factory=list)
+
+    def add(self, episode: int, scores: dict[str, MaskConfidence], *,
+            rule: ConfidenceRule = DEFAULT_RULE) -> None:  # fmt: skip
+        """Add one episode's per-object figures."""
+        for name, c in scores.items():
+            self.objects[name] = self.objects[name] + c if name in self.objects else c
+            if c.confidence < rule.trusted:
+                self.untrusted.append((episode, name, round(c.confidence, 3)))

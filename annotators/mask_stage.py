@@ -20,7 +20,12 @@ import numpy as np
 from numpy.typing import NDArray
 
 from annotators.frames import episode_frames
-from annotators.mask_confidence import DEFAULT_RULE, ConfidenceRule, MaskConfidence
+from annotators.mask_confidence import (
+    DEFAULT_RULE,
+    ConfidenceRule,
+    MaskConfidence,
+    ViewConfidence,
+)
 from annotators.masks import MaskTracker
 from annotators.seeds import BoxSeed
 from annotators.source import SourceDataset
@@ -40,12 +45,14 @@ class MaskMode(enum.Enum):
 @dataclass
 class MaskResult:
     """New mask features and their values (N, H, W) per feature, the tracked masks per view,
-    and a status per view."""
+    a status per view, and the confidence of views masked later (propagated, per episode:
+    :mod:`annotators.propagation_stage`)."""
 
     features: tuple[schema.LabelFeature, ...] = ()
     labels: dict[str, NDArray[Any]] = field(default_factory=dict)
     status: dict[str, str] = field(default_factory=dict)
     tracked: dict[str, ViewMasks] = field(default_factory=dict)
+    propagated: dict[str, ViewConfidence] = field(default_factory=dict)
 
 
 def check_seeds(seeds: Iterable[BoxSeed], source: SourceDataset, objects: dict[str, int]) -> None:
@@ -142,25 +149,23 @@ def track_view(
                 yield TrackJob(span.index, episode_frames(source.lerobot, span.index, view), mine)
 
     shared = TrackShared(tracker, objects, rule, with_bits)
-    confidence: dict[str, MaskConfidence] = {}
-    untrusted: list[tuple[int, str, float]] = []
+    scores = ViewConfidence()
     where = engine if engine is not None and runs_in_workers(tracker) else Engine()
     for got in run_ordered(track_episode, jobs(), shared, engine=where):
         span = spans[got.episode]
         ids[span.start : span.stop] = got.ids
         if bits is not None and got.bits is not None:
             bits[span.start : span.stop] = got.bits
-        for name, c in got.confidence.items():
-            confidence[name] = confidence[name] + c if name in confidence else c
-            if c.confidence < rule.trusted:
-                untrusted.append((got.episode, name, round(c.confidence, 3)))
+        scores.add(got.episode, got.confidence, rule=rule)
         if progress is not None:
             progress()
-    return ViewMasks(view, ids, bits, dict(sorted(confidence.items())), untrusted)
+    return ViewMasks(view, ids, bits, dict(sorted(scores.objects.items())), scores.untrusted)
 
 
 #: Words in a camera's name that say it rides on the hand (when ``meta/rain`` has no mount).
 MOVING_WORDS = ("wrist", "hand", "gripper", "eye_in_hand")
+
+
 def moving_views(views: Iterable[str], cameras: dict[str, Any]) -> set[str]:
     """The cameras that move with the hand: mounted on the robot in ``meta/rain`` cameras,
     or, unrecorded, named like a wrist camera (:data:`MOVING_WORDS`)."""
@@ -218,19 +223,21 @@ def build_masks(source: SourceDataset, seeds: Iterable[BoxSeed], objects: dict[s
             bits = schema.object_masks_feature(view, *source.image_size(view))
             out.labels[bits.name] = got.bits
             out.features += (bits,)
-        out.status[view] = f"tracked from {len(mine)} seed boxes ({tracker_name})" + _trust(got)
+        out.status[view] = f"tracked from {len(mine)} seed boxes ({tracker_name})" + trust_text(
+            got.confidence, got.untrusted)
     return out
 
 
-def _trust(masks: ViewMasks) -> str:
+def trust_text(confidence: dict[str, MaskConfidence], untrusted: list[tuple[int, str, float]]
+               ) -> str:  # fmt: skip
     """``; confidence ...`` of a view's status: the least trusted object, and the untrusted."""
-    if not masks.confidence:
+    if not confidence:
         return ""
-    name, low = min(masks.confidence.items(), key=lambda kv: kv[1].confidence)
+    name, low = min(confidence.items(), key=lambda kv: kv[1].confidence)
     text = f"; mask confidence {low.confidence:.2f} at worst ({name})"
-    if masks.untrusted:
-        worst = ", ".join(f"{o} in episode {e} ({c:.2f})" for e, o, c in masks.untrusted[:3])
-        more = f" and {len(masks.untrusted) - 3} more" if len(masks.untrusted) > 3 else ""
+    if untrusted:
+        worst = ", ".join(f"{o} in episode {e} ({c:.2f})" for e, o, c in untrusted[:3])
+        more = f" and {len(untrusted) - 3} more" if len(untrusted) > 3 else ""
         text += f"; NOT TRUSTED: {worst}{more} (see meta/rain label_params.mask_confidence)"
     return text
 
@@ -238,16 +245,19 @@ def _trust(masks: ViewMasks) -> str:
 def mask_confidence_meta(result: MaskResult) -> dict[str, Any]:
     """``label_params`` entry ``mask_confidence``: per view its status and, tracked, per
     object the confidence figures and the untrusted (episode, object)."""
-    if not result.tracked:
+    if not result.tracked and not result.propagated:
         return {}
     out: dict[str, Any] = {}
     for view, status in sorted(result.status.items()):
         out[view] = {"status": status}
+        scores = result.propagated.get(view)
         if view in result.tracked:
             m = result.tracked[view]
-            out[view]["objects"] = {o: c.to_dict() for o, c in m.confidence.items()}
+            scores = ViewConfidence(m.confidence, m.untrusted)
+        if scores is not None:
+            out[view]["objects"] = {o: c.to_dict() for o, c in sorted(scores.objects.items())}
             out[view]["untrusted"] = [{"episode": e, "object": o, "confidence": c}
-                                      for e, o, c in m.untrusted]  # fmt: skip
+                                      for e, o, c in scores.untrusted]  # fmt: skip
     return {"mask_confidence": out}
 
 

@@ -6,14 +6,17 @@ Run: ``MUJOCO_GL=egl python benchmarks/bench_masks.py [--resolutions 64 128 224]
 Per resolution two demo datasets of the same episodes (seed 0) are generated (not timed;
 reused from ``--dataset-dir`` when there): ``rrs demo-data`` (the truth: segmentation and
 subtask table) and ``rrs demo-data --like-recording`` (what a recording has: no
-segmentation, no objects, no subtask table). The recording gets the boxes a user would draw
-around every object on each episode's first frame (:func:`examples.sim_boxes.first_frame_boxes`)
-and the full ``rrs annotate --boxes`` pipeline runs on it without a registry. Printed:
+segmentation, no objects, no subtask table, no cameras). The recording gets the boxes a
+user would draw around every object on each episode's first frame, in every view
+(:func:`examples.sim_boxes.first_frame_boxes`), and a camera calibration file (the
+simulator's cameras, as a user's calibration would give them), and the full
+``rrs annotate --boxes --cameras`` pipeline runs on it without a registry: the fixed camera
+is tracked, the wrist camera masked from 3-D (:mod:`annotators.mask_propagation`). Printed:
 
-- pooled mean IoU of visible-only masks over every object-frame where the simulator shows
-  the object with >= 4 pixels, and per kind (grasped object, plate, drawer)
+- per view, pooled mean IoU of visible-only masks over every object-frame where the
+  simulator shows the object with >= 4 pixels, and per kind (grasped object, plate, drawer)
   (:mod:`examples.mask_eval`);
-- frames/s of the mask stage (episode frames per second, every object of the frame tracked);
+- frames/s of the mask stage (episode frames per second, every object of every view);
 - naming accuracy of grasp and release targets against the demo's subtask table;
 - ``--augment``: label sets per frame of ``rrs augment`` with simulator masks (the demo,
   annotated with the ``tabletop`` registry) and with tracked masks (the recording, annotated
@@ -40,7 +43,7 @@ from dataset_tools.rain_meta import read_rain_meta
 from examples.mask_eval import mask_scores, naming_scores
 from examples.sim_boxes import ITEMS, first_frame_boxes
 
-VIEW = "agentview"
+VIEW = "agentview"  # the fixed camera (naming, SAM 2 timing)
 
 
 def _demo(root: Path, resolution: int, episodes: int, *, like_recording: bool) -> Path:
@@ -80,27 +83,33 @@ def run(res: int, args: argparse.Namespace, tmp: Path) -> None:
     base = args.dataset_dir or tmp
     truth = _demo(base / f"demo{res}_e{args.episodes}", res, args.episodes, like_recording=False)
     rec = _demo(base / f"rec{res}_e{args.episodes}", res, args.episodes, like_recording=True)
-    rows = [r for r in first_frame_boxes(rec) if r["view"] == VIEW]
-    boxes = tmp / f"boxes{res}.yaml"
+    rows = first_frame_boxes(rec)
+    boxes, cams = tmp / f"boxes{res}.yaml", tmp / f"cameras{res}.yaml"
     boxes.write_text(yaml.safe_dump({"boxes": rows}))
+    cameras = read_rain_meta(truth).cameras
+    cams.write_text(yaml.safe_dump({"cameras": cameras}))
     out = tmp / f"tracked{res}"
-    summary = annotate(AnnotateConfig(src=rec, out=out, boxes=str(boxes), progress=False))
+    summary = annotate(AnnotateConfig(src=rec, out=out, boxes=str(boxes), cameras=str(cams),
+                                      progress=False))  # fmt: skip
     spans = [(s.start, s.stop) for s in SourceDataset(rec).episodes]
     frames = sum(b - a for a, b in spans)
-    scores = mask_scores(truth, out, VIEW, ITEMS, spans=spans)
+    for view in cameras:
+        scores = mask_scores(truth, out, view, ITEMS, spans=spans)
+        seeded = sum(r["view"] == view for r in rows)
+        how = summary.masks[view].split(" (")[0]
+        print(f"{res:>4} px  {view:<9} IoU {scores.to_text()}  [{how}, {seeded} boxes]")
     ok, total, bad = naming_scores(read_rain_meta(truth), read_rain_meta(out))
     fps = frames / summary.seconds["masks"]
-    print(f"{res:>4} px  IoU {scores.to_text()}")
     print(
-        f"        opencv tracking {fps:.1f} frames/s ({len(rows) / len(spans):.0f} objects "
-        f"per frame, {frames} frames, {len(spans)} episodes)  naming {ok}/{total} "
+        f"        mask stage {fps:.1f} frames/s ({len(rows) / len(spans):.0f} boxes per "
+        f"episode, {frames} frames, {len(spans)} episodes)  naming {ok}/{total} "
         f"({100 * ok / max(total, 1):.1f} %)" + (f"  wrong: {bad}" if bad else "")
     )
     if args.augment:
         sim, trk = tmp / f"sim{res}", tmp / f"trk{res}"
         annotate(AnnotateConfig(src=truth, out=sim, registry="tabletop", progress=False))
         annotate(AnnotateConfig(src=rec, out=trk, registry="tabletop", boxes=str(boxes),
-                                progress=False))  # fmt: skip
+                                cameras=str(cams), progress=False))  # fmt: skip
         a_sim = _sets_per_frame(sim, tmp / f"sim_rrs{res}")
         a_trk = _sets_per_frame(trk, tmp / f"trk_rrs{res}")
         a_box = _sets_per_frame(out, tmp / f"box_rrs{res}")
@@ -116,7 +125,7 @@ def run(res: int, args: argparse.Namespace, tmp: Path) -> None:
         ids = {n: i for i, n in read_rain_meta(out).objects.items()}
         clip = episode_frames(open_dataset(rec), 0, VIEW)
         prompts = [ObjectPrompt(ids[r["object"]], 0, tuple(r["box"]))
-                   for r in rows if r["episode"] == 0]  # fmt: skip
+                   for r in rows if r["episode"] == 0 and r["view"] == VIEW]  # fmt: skip
         print(f"        sam2 tracking {_sam2_fps(clip, prompts, tmp)}")
 
 

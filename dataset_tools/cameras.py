@@ -43,6 +43,21 @@ def camera_in_base(calib: dict[str, Any],
     return pose_matrix(*ee_pose) @ t_mount_cam
 
 
+def pixel_ray(calib: dict[str, Any], x: float, y: float,
+              ee_pose: tuple[NDArray[np.float64], NDArray[np.float64]] | None = None,
+              ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:  # fmt: skip
+    """Origin (3,) m and unit direction (3,) in the base frame of the ray through pixel
+    (x, y) (pixel units; pixel i spans [i, i + 1), so 0.5 is the first pixel's centre).
+
+    ``ee_pose`` as for :func:`camera_in_base` (a camera on the arm needs it).
+    """
+    t = camera_in_base(calib, ee_pose)
+    d = t[:3, :3] @ np.array(
+        [(x - calib["cx"]) / calib["fx"], (y - calib["cy"]) / calib["fy"], 1.0]
+    )
+    return t[:3, 3].copy(), d / np.linalg.norm(d)
+
+
 def project(points: NDArray[np.float64], calib: dict[str, Any],
             ee_pose: tuple[NDArray[np.float64], NDArray[np.float64]] | None = None,
             ) -> tuple[NDArray[np.float64], NDArray[np.bool_]]:  # fmt: skip

@@ -23,7 +23,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from dataset_tools.cameras import camera_in_base
+from dataset_tools.cameras import pixel_ray
 from dataset_tools.rain_meta import ActionSpace
 from rain_model.policy import PolicyOutput
 from rrs.core.errors import ConfigError
@@ -49,23 +49,13 @@ class ServoConfig:
     waypoints: int = 8
 
 
-def pixel_ray(calib: Mapping[str, Any], x: float, y: float
-              ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:  # fmt: skip
-    """Origin (3,) and unit direction (3,) in the base frame of pixel (x, y) (pixel units,
-    0.5 = the first pixel's centre) of a base-mounted camera's calibration."""
-    t = camera_in_base(dict(calib))  # raises for a camera on the arm (no EE pose here)
-    d = np.array([(x - calib["cx"]) / calib["fx"], (y - calib["cy"]) / calib["fy"], 1.0])
-    d = t[:3, :3] @ d
-    return t[:3, 3], d / np.linalg.norm(d)
-
-
 def mask_point(mask: NDArray[Any], calib: Mapping[str, Any], plane_z: float
                ) -> NDArray[np.float64] | None:  # fmt: skip
     """The point (3,) m on ``z = plane_z`` under the mask's centroid; ``None`` for no mask."""
     ys, xs = np.nonzero(np.asarray(mask) > 0.5)
     if len(xs) == 0:
         return None
-    origin, d = pixel_ray(calib, xs.mean() + 0.5, ys.mean() + 0.5)
+    origin, d = pixel_ray(dict(calib), xs.mean() + 0.5, ys.mean() + 0.5)
     if abs(d[2]) < 1e-9:
         return None
     s = (plane_z - origin[2]) / d[2]

@@ -119,16 +119,21 @@ def test_annotate_tracks_seeded_targets_when_segmentation_is_withheld(
         )
     )
     assert summary.masks["agentview"].startswith("tracked from 2 seed boxes")
-    assert summary.masks["wrist"].startswith("no mask: RGB only (no segmentation, no seed")
+    # meta/rain records the wrist camera's mount: it is masked from 3-D, both objects
+    # placed on the base plane (nothing else places them: no wrist box, neither grasped)
+    assert summary.masks["wrist"].startswith("propagated from 3-D (agentview masks")
+    assert "objects: 2 by base plane" in summary.masks["wrist"]
     ds = open_dataset(out)
-    assert (
-        "label.segmentation.agentview" in ds.meta.features
-        and "label.segmentation.wrist" not in ds.meta.features
-    )
+    assert {"label.segmentation.agentview", "label.segmentation.wrist"} <= set(ds.meta.features)
     ids = read_segmentation(out, "agentview")
     assert ids[span.stop :].max() == 0  # episodes without seeds: background only
     for oid in (1, 5):
         assert iou(ids[span.start : span.stop] == oid, truth == oid).mean() >= 0.6
+    wrist = read_segmentation(out, "wrist", start=span.start, stop=span.stop)
+    seen = read_segmentation(demo_dataset, "wrist", start=span.start, stop=span.stop)
+    for oid in (1, 5):  # measured: 0.81 (cube, 14 frames), 0.58 (plate, 92 frames)
+        shown = (seen == oid).sum(axis=(1, 2)) >= 4
+        assert shown.sum() >= 10 and iou(wrist == oid, seen == oid)[shown].mean() >= 0.5
     cover = ds.meta.stats["label.segmentation.agentview"]["mean"]  # per-id coverage
     assert cover.shape == (256,)
     np.testing.assert_allclose(cover[5], (ids == 5).mean(), rtol=1e-9)

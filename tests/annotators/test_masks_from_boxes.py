@@ -176,3 +176,44 @@ def test_two_workers_track_the_same_masks(recording: Path) -> None:
     assert one.bits is not None and two.bits is not None
     assert np.array_equal(one.bits, two.bits)
     assert one.confidence == two.confidence and one.untrusted == two.untrusted
+
+
+@pytest.mark.slow
+def test_a_calibrated_wrist_camera_is_masked_from_3d(demo_dataset: Path, recording: Path,
+                                                      tmp_path: Path) -> None:  # fmt: skip
+    """The recording with boxes at frame 0 of both views and its cameras in a calibration
+    file (``rrs annotate --cameras``): the wrist is masked from 3-D, against the simulator's
+    segmentation (the issue's target at 64 px: wrist >= 0.6, agentview >= 0.7)."""
+    from rrs.cli import main
+
+    rows = yaml.safe_load((recording.parent / "boxes.yaml").read_text())["boxes"]
+    for span in SourceDataset(demo_dataset).episodes:
+        truth = read_segmentation(demo_dataset, "wrist", start=span.start, stop=span.stop)
+        rows += seed_boxes(truth, OBJECTS, episode=span.index, view="wrist")
+    boxes, cams = tmp_path / "boxes.yaml", tmp_path / "cameras.yaml"
+    boxes.write_text(yaml.safe_dump({"boxes": rows}))
+    calib = read_rain_meta(demo_dataset).cameras
+    cams.write_text(yaml.safe_dump({"cameras": calib}))
+    lab = tmp_path / "lab"
+    assert main(["annotate", str(recording), "--out", str(lab), "--boxes", str(boxes),
+                 "--cameras", str(cams), "--quiet"]) == 0  # fmt: skip
+    spans = [(s.start, s.stop) for s in SourceDataset(demo_dataset).episodes]
+    wrist = mask_scores(demo_dataset, lab, "wrist", ITEMS, spans=spans)
+    fixed = mask_scores(demo_dataset, lab, "agentview", ITEMS, spans=spans)
+    assert wrist.pooled >= 0.6 and fixed.pooled >= 0.7, (wrist.to_text(), fixed.to_text())
+    assert np.mean(wrist.by_kind["object"]) >= 0.6, wrist.to_text()  # 0.75 measured
+    meta = read_rain_meta(lab)
+    assert meta.cameras == calib  # the calibration used is recorded
+    record = meta.label_params["mask_confidence"]["wrist"]
+    assert record["status"].startswith("propagated from 3-D (agentview masks")
+    placed = {a["source"] for ep in record["anchors"].values() for a in ep.values()}
+    assert {"grasp", "two views"} <= placed
+    grasped = {(s.episode, s.target) for s in meta.subtasks if s.action_type == "grasp"}
+    for ep, objs in record["anchors"].items():
+        for name, a in objs.items():
+            assert (a["source"] == "grasp") == ((int(ep), name) in grasped)
+    bits = read_id_maps(lab, "label.object_masks.wrist")
+    ids = read_segmentation(lab, "wrist")
+    for oid in meta.objects:
+        own = (bits >> np.uint16(oid - 1)) & 1 > 0
+        assert own[ids == oid].all()

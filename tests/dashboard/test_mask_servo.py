@@ -6,7 +6,8 @@ import numpy as np
 import pytest
 from dashboard_helpers import down_camera
 
-from examples.mask_servo import MaskServo, ServoConfig, mask_point, pixel_ray
+from dataset_tools.cameras import pixel_ray
+from examples.mask_servo import MaskServo, ServoConfig, mask_point
 from rrs.core.errors import ConfigError
 from rrs.core.robot import RobotModel
 
