@@ -13,7 +13,9 @@ nullspace postures likewise, so the approach enters the junction moving the join
 the recorded commands leave it. Without this, a redundant arm's IK posture (or a 5-joint
 arm's orientation) arrives from another joint direction and the junction has an
 acceleration spike (the joint checks reject it). The EE leaves the Cartesian approach
-there by second order in d; the joint checks' IK-residual bound still applies.
+there by second order in d, the more so on a short arm; with ``blend_tolerance`` the blend
+is shortened (halved, at most three times) until FK of every blended waypoint lies within
+that distance of its approach pose, and it is dropped when none does.
 """
 
 from __future__ import annotations
@@ -63,6 +65,7 @@ def joint_approach(
     config: IKConfig = DEFAULT_IK,
     end_tangent: NDArray[np.float64] | None = None,
     blend_length: float = 0.0,
+    blend_tolerance: float | None = None,
 ) -> JointApproach:
     """Joint waypoints along an approach.
 
@@ -77,6 +80,8 @@ def joint_approach(
             rad per metre of EE path; None: no blend.
         blend_length: EE path length before the junction over which the joints are
             blended onto the tangent line, m (0: no blend).
+        blend_tolerance: Largest distance of FK of a blended waypoint from its approach
+            position, m; None: the blend is kept whatever it costs.
     """
     p, q = np.asarray(positions, dtype=float), np.asarray(quats, dtype=float)
     qc, qj = np.asarray(q_current, dtype=float), np.asarray(q_junction, dtype=float)
@@ -89,10 +94,18 @@ def joint_approach(
         blend, line = _tangent_blend(p, qj, np.asarray(end_tangent, dtype=float), blend_length)
         postures = (1.0 - blend[1:, None]) * postures + blend[1:, None] * line[1:]
     ik = solve_ik_path(robot, p[1:], q[1:], qc, config=config, postures=postures)
-    joints = np.vstack([qc, ik.q[:-1], qj])
-    if blend is not None:
-        joints = (1.0 - blend[:, None]) * joints + blend[:, None] * line
+    solved = np.vstack([qc, ik.q[:-1], qj])
+    joints = solved
+    for shrink in range(4 if blend is not None else 0):
+        if shrink:  # the EE left the approach: blend over half the length
+            blend, line = _tangent_blend(p, qj, np.asarray(end_tangent), blend_length / 2**shrink)
+        joints = (1.0 - blend[:, None]) * solved + blend[:, None] * line
         joints[-1] = qj
+        if blend_tolerance is None or _deviation(robot, joints, p) <= blend_tolerance:
+            break
+    else:
+        if blend is not None:
+            joints, blend = solved, None
     return JointApproach(
         joints=joints,
         ik=ik,
@@ -100,6 +113,13 @@ def joint_approach(
         max_step=float(np.max(np.abs(np.diff(joints, axis=0)))),
         blend=blend,
     )
+
+
+def _deviation(robot: RobotModel, joints: NDArray[np.float64],
+               positions: NDArray[np.float64]) -> float:  # fmt: skip
+    """Largest distance (m) of FK of the joint waypoints from their approach positions."""
+    return max(float(np.linalg.norm(robot.fk_se3(qi)[0] - pi))
+               for qi, pi in zip(joints, positions, strict=True))  # fmt: skip
 
 
 def _tangent_blend(

@@ -144,7 +144,7 @@ def select_junction(
 
 
 def ranked_junctions(
-    result: JunctionResult, reference: NDArray[np.float64], count: int
+    result: JunctionResult, reference: NDArray[np.float64], count: int, *, spacing: int = 1
 ) -> list[JunctionResult]:
     """The ``count`` best admissible junctions of a selection, best (k*) first.
 
@@ -156,11 +156,18 @@ def ranked_junctions(
         result: The selection of :func:`select_junction` on ``reference``.
         reference: The reference positions it was made on, shape (M, 3), m.
         count: How many to return at most (>= 1).
+        spacing: A runner-up is at least this many frames from every better one taken
+            (neighbouring points fail alike: 1 takes every admissible k).
     """
     if not result.ok:
         return [result]
     order = np.argsort(-np.where(result.admissible, result.scores, -np.inf), kind="stable")
-    ks = [int(k) for k in order[: max(1, count)] if result.admissible[k]]
+    ks: list[int] = []
+    for k in order:
+        if len(ks) >= max(1, count) or not result.admissible[k]:
+            break
+        if all(abs(int(k) - j) >= spacing for j in ks):
+            ks.append(int(k))
     r = np.asarray(reference, dtype=float)
     t = reference_tangents(r)
     return [

@@ -8,11 +8,12 @@ the reference to r_{k*}), so the next action of the chunk, the recorded ``a_{k*}
 continues the recorded command stream without a jump even where the commands lead the
 measured joints (a leader arm); over the last ``config.joint_blend`` metres the joints
 follow the recorded commands' joint tangent there, so it continues without a kink either.
-Timed by TOPP-RA under joint limits (end speed: the reference's joint speed at k*) and
-sampled at the reference's fps. Actions are ``(q_{k+1}, gripper)`` along the approach, then
-the reference's recorded actions from k* on, unchanged but for the gripper channel while
-holding (:mod:`rrs.core.gripper_hold`). EE poses are FK of the timed joints. Junction and
-approach are chosen on the poses the recorded commands reach (:func:`command_reference`).
+Timed by TOPP-RA under joint limits (end speed and direction: the chunk's next step,
+a_{k*} - a_{k*-1}) and sampled at the reference's fps. Actions are ``(q_{k+1}, gripper)``
+along the approach, then the reference's recorded actions from k* on, unchanged but for
+the gripper channel while holding (:mod:`rrs.core.gripper_hold`). EE poses are FK of the
+timed joints. Junction and approach are chosen on the poses the recorded commands reach
+(:func:`command_reference`).
 """
 
 from __future__ import annotations
@@ -33,7 +34,6 @@ from rrs.core.retarget import (
     approach_geometry,
     approach_waypoints,
     first_retarget,
-    reference_speed,
     reused_actions,
 )
 from rrs.core.retarget_types import (
@@ -57,12 +57,18 @@ def _start_speed(qd: NDArray[np.float64] | None, joints: NDArray[np.float64]) ->
 
 
 def _joint_tangent(reference: Reference, k: int) -> NDArray[np.float64] | None:
-    """dq/ds of the recorded commands at k (n,), rad per metre of EE path; None at rest."""
+    """dq/ds of the recorded commands' next step at k (n,), rad per metre of EE path; None
+    at rest.
+
+    The step the chunk takes after the approach, ``a_{k*} - a_{k*-1}``: a central difference
+    would also weigh the step into k, which at k = 1 is the jump from the measured start to
+    the first command (a leader arm's lead).
+    """
     q = np.asarray(reference.joints, dtype=float)
     if not 0 < k < len(q) - 1:
         return None
-    ds = float(np.linalg.norm(reference.positions[k + 1] - reference.positions[k - 1]))
-    return (q[k + 1] - q[k - 1]) / ds if ds > 1e-9 else None
+    ds = float(np.linalg.norm(reference.positions[k + 1] - reference.positions[k]))
+    return (q[k + 1] - q[k]) / ds if ds > 1e-9 else None
 
 
 def _fk_all(robot: RobotModel, joints: NDArray[np.float64]) -> tuple[NDArray[np.float64], ...]:
@@ -128,7 +134,8 @@ def retarget_joint(
     limits = config.joint_limits or joint_limits_from_demos(
         [q_cmd], reference.fps, robot=robot_lim, percentile=config.percentile
     )
-    tries = ranked_junctions(junction, reference.positions, config.junction_tries)
+    tries = ranked_junctions(junction, reference.positions, config.joint_junction_tries,
+                             spacing=config.joint_junction_spacing)  # fmt: skip
     return first_retarget(
         tries,
         lambda cand: _retarget_at(measured, reference, state, robot, cand, limits, config),
@@ -153,17 +160,20 @@ def _retarget_at(
     q_end = q_cmd[k]  # = a_{k*-1}, the recorded command that reached the junction
     ja = joint_approach(robot, pts, quats_wp, np.asarray(state.joints), q_end, config=config.ik,
                         end_tangent=_joint_tangent(reference, k),
-                        blend_length=config.joint_blend)  # fmt: skip
+                        blend_length=config.joint_blend,
+                        blend_tolerance=config.joint_blend_tolerance)  # fmt: skip
     if not ja.converged or ja.max_step > config.max_joint_step:
         why = (f"the arm cannot follow the approach: IK converged "
                f"{int(ja.ik.converged.sum())}/{len(ja.ik.converged)}, worst "
                f"{ja.ik.position_error.max():.2e} m / {ja.ik.rotation_error.max():.2e} rad, "
                f"largest joint step {ja.max_step:.3f} rad")  # fmt: skip
         return RetargetResult.failed(RetargetStatus.IK_FAILED, why, junction, None, config.method)
-    v0, v1 = _start_speed(state.joint_velocity, ja.joints), reference_speed(q_cmd, k, reference.fps)
-    # leave along the recorded commands (no kink in joint space); when that end cannot be
-    # timed, the free spline end, whose join the checks then judge
-    for end in (q_cmd[k + 1] - q_cmd[k - 1], None):
+    # end at the speed and in the direction of the chunk's next step a_{k*} - a_{k*-1} (no
+    # jump in speed, no kink in joint space); when that end cannot be timed, the free
+    # spline end, whose join the checks then judge
+    v0 = _start_speed(state.joint_velocity, ja.joints)
+    v1 = float(np.linalg.norm(q_cmd[k + 1] - q_cmd[k])) * reference.fps
+    for end in (q_cmd[k + 1] - q_cmd[k], None):
         timed = time_joint_path(ja.joints, limits=limits, fps=reference.fps, start_speed=v0,
                                 end_speed=v1, config=config.timing, end_tangent=end)  # fmt: skip
         if timed.ok:

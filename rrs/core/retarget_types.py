@@ -108,8 +108,16 @@ class RetargetConfig:
         max_joint_step: Largest joint change between approach waypoints, rad.
         junction_tries: How many admissible junctions, best S_k first, are tried when the
             approach to a better one cannot be timed under the limits (1: k* only).
+        joint_junction_tries: The same for a joint-absolute retarget, where IK and joint
+            timing rule out far more junctions (a short arm cannot reach the reference's
+            joint speed at a junction close to where it starts from rest).
+        joint_junction_spacing: Frames between the junctions a joint retarget tries
+            (neighbours fail alike; 1: every admissible k in turn).
         joint_blend: EE path length before the junction over which a joint-absolute
             approach is blended onto the recorded commands' joint tangent, m (0: off).
+        joint_blend_tolerance: Largest distance of the blended approach's EE from the
+            Cartesian approach, m; the blend is shortened until it holds
+            (:func:`rrs.core.joint_approach.joint_approach`). None: no bound.
     """
 
     d_max: float = 0.3
@@ -123,7 +131,10 @@ class RetargetConfig:
     ik: IKConfig = IKConfig()
     max_joint_step: float = 0.5
     junction_tries: int = 3
+    joint_junction_tries: int = 8
+    joint_junction_spacing: int = 5
     joint_blend: float = 0.05
+    joint_blend_tolerance: float | None = 0.003
 
 
 #: The default options (RRS approach).

@@ -81,3 +81,30 @@ def test_only_the_tangent_approach_blends() -> None:
     residual with a blend, 63 label sets without, 9 with)."""
     assert RETARGET_PRESETS["rrs"].joint_blend == BLEND
     assert RETARGET_PRESETS["linear"].joint_blend == 0.0
+
+
+def test_a_blend_that_leaves_the_approach_is_shortened_until_it_holds(
+    panda: RobotModel, case: dict[str, np.ndarray]
+) -> None:
+    """Over the whole approach the tangent line pulls the EE centimetres off the Cartesian
+    approach; with a tolerance the blend is halved until every waypoint is within it."""
+    left = np.concatenate([np.cumsum(np.linalg.norm(np.diff(case["pts"], axis=0),
+                                                    axis=1)[::-1])[::-1], [0.0]])  # fmt: skip
+    whole = float(left[0])
+
+    def off(ja: object) -> float:
+        ee = np.array([panda.fk(qi)[0] for qi in ja.joints])  # type: ignore[attr-defined]
+        return float(np.max(np.linalg.norm(ee - case["pts"], axis=1)))
+
+    loose = _approach(panda, case, end_tangent=case["dq_ds"], blend_length=whole)
+    tight = _approach(panda, case, end_tangent=case["dq_ds"], blend_length=whole,
+                      blend_tolerance=0.003)  # fmt: skip
+    assert off(loose) > 0.003 and off(tight) <= 0.003, (off(loose), off(tight))
+    assert tight.blend is not None and loose.blend is not None
+    assert 0 < np.count_nonzero(tight.blend) < np.count_nonzero(loose.blend)
+    np.testing.assert_array_equal(tight.joints[-1], case["qj"])
+    # none holds: no blend, the IK solutions on the approach (their nullspace postures
+    # were still drawn toward the tangent line)
+    none = _approach(panda, case, end_tangent=case["dq_ds"], blend_length=whole,
+                     blend_tolerance=1e-9)  # fmt: skip
+    assert none.blend is None and off(none) < 1e-3

@@ -127,8 +127,9 @@ def test_joint_retarget_ends_on_the_recorded_joints(
     dev = np.min(np.linalg.norm(res.positions[:n_app, None] - res.path[None], axis=2), axis=1)
     assert np.max(dev) < 0.01
     np.testing.assert_allclose(res.positions[n_app], ref.positions[k], atol=1e-9)
-    v_ref = reference_speed(ref.joints, k, ref.fps)
-    assert np.linalg.norm(res.timing.velocities[-1]) == pytest.approx(v_ref, rel=1e-6)
+    # it arrives at the speed of the chunk's next step, a_{k*} - a_{k*-1} = q_{k+1} - q_k here
+    v_next = float(np.linalg.norm(ref.joints[k + 1] - ref.joints[k])) * ref.fps
+    assert np.linalg.norm(res.timing.velocities[-1]) == pytest.approx(v_next, rel=1e-6)
     assert np.all(np.abs(res.timing.velocities) <= panda.limits.velocity * 1.001)
 
 
