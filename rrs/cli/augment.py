@@ -70,6 +70,7 @@ def cmd_augment(args: argparse.Namespace) -> Any:
         registry=args.registry,
         merge=merge,
         boxes=args.boxes,
+        cameras=args.cameras,
         robot=robot_from_args(args),
         action_space=args.action_space,
         observe_gripper_range=args.gripper_open is None and args.gripper_closed is None,
@@ -84,6 +85,7 @@ def annotate_then_augment(
     registry: str | None = None,
     merge: list[Path] | None = None,
     boxes: str | None = None,
+    cameras: str | None = None,
     robot: Any = None,
     action_space: str | None = None,
     observe_gripper_range: bool = True,
@@ -95,6 +97,8 @@ def annotate_then_augment(
         registry: Task registry for annotating an unlabelled source (``rrs annotate
             --registry``).
         boxes: Mask seed boxes for annotating an unlabelled source (``--boxes``).
+        cameras: Camera calibration file for annotating (``--cameras``: hand cameras are
+            masked from 3-D).
         robot: :class:`rrs.core.robots.RobotSpec` for annotating (``None``: the dataset's).
         action_space: ``ee_delta`` / ``joint_absolute`` for annotating (``None``: detected).
         observe_gripper_range: Read the gripper range from the follower when annotating
@@ -117,7 +121,7 @@ def annotate_then_augment(
     src = Path(cfg.src)
     if not src.is_dir():
         return augment(cfg, merge=merge)  # which says what is wrong with SRC
-    files = [Path(f) for f in (registry, boxes) if f and Path(f).exists()]
+    files = [Path(f) for f in (registry, boxes, cameras) if f and Path(f).exists()]
     out = check_output_path(cfg.destination(), overwrite=cfg.overwrite, inputs=[src, *files])
     if has_labels(src):
         return augment(cfg, merge=merge)
@@ -130,7 +134,8 @@ def annotate_then_augment(
     from dataset_tools.rain_meta import RainMeta, has_rain_meta, read_rain_meta
 
     tmp = temp_sibling(out, "annotate")  # removed by the next run if this one is killed
-    acfg = AnnotateConfig(src=src, out=tmp, registry=registry, boxes=boxes, robot=robot,
+    acfg = AnnotateConfig(src=src, out=tmp, registry=registry, boxes=boxes, cameras=cameras,
+                          robot=robot,
                           action_space=action_space, overwrite=True, progress=cfg.progress,
                           observe_gripper_range=observe_gripper_range)  # fmt: skip
     recorded = read_rain_meta(src) if has_rain_meta(src) else RainMeta()
@@ -165,6 +170,9 @@ def register_augment(p: argparse.ArgumentParser) -> None:
     p.add_argument("--acceleration", type=float, help="explicit EE acceleration limit, m/s^2")
     p.add_argument("--registry", help="task registry for annotating an unlabelled SRC")
     p.add_argument("--boxes", help="mask seed boxes for annotating an unlabelled SRC")
+    p.add_argument("--cameras", metavar="FILE",
+                   help="camera calibration for annotating an unlabelled SRC (hand cameras "
+                        "are then masked from 3-D)")  # fmt: skip
     add_robot_options(p)
     add_quiet_option(p)
     add_json_option(p)
