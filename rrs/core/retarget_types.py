@@ -131,8 +131,8 @@ class RetargetConfig:
     ik: IKConfig = IKConfig()
     max_joint_step: float = 0.5
     junction_tries: int = 3
-    joint_junction_tries: int = 8
-    joint_junction_spacing: int = 5
+    joint_junction_tries: int = 4
+    joint_junction_spacing: int = 8
     joint_blend: float = 0.05
     joint_blend_tolerance: float | None = 0.003
 
