@@ -333,8 +333,8 @@ def annotate(cfg: AnnotateConfig) -> AnnotateSummary:
             masks.status[plan.view] = propagated[plan.view].status(plan) + trust_text(
                 got.objects, got.untrusted)
         confidence = mask_confidence_meta(masks)
-        for view, got in propagated.items():
-            confidence["mask_confidence"][view]["anchors"] = got.to_meta()
+        for view, record in propagated.items():
+            confidence["mask_confidence"][view]["anchors"] = record.to_meta()
         out_meta = dataclasses.replace(
             meta,
             action_types=types,

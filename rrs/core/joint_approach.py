@@ -94,18 +94,10 @@ def joint_approach(
         blend, line = _tangent_blend(p, qj, np.asarray(end_tangent, dtype=float), blend_length)
         postures = (1.0 - blend[1:, None]) * postures + blend[1:, None] * line[1:]
     ik = solve_ik_path(robot, p[1:], q[1:], qc, config=config, postures=postures)
-    solved = np.vstack([qc, ik.q[:-1], qj])
-    joints = solved
-    for shrink in range(4 if blend is not None else 0):
-        if shrink:  # the EE left the approach: blend over half the length
-            blend, line = _tangent_blend(p, qj, np.asarray(end_tangent), blend_length / 2**shrink)
-        joints = (1.0 - blend[:, None]) * solved + blend[:, None] * line
-        joints[-1] = qj
-        if blend_tolerance is None or _deviation(robot, joints, p) <= blend_tolerance:
-            break
-    else:
-        if blend is not None:
-            joints, blend = solved, None
+    joints = np.vstack([qc, ik.q[:-1], qj])
+    if blend is not None and end_tangent is not None:
+        joints, blend = _bounded_blend(robot, joints, p, qj, np.asarray(end_tangent, dtype=float),
+                                       blend_length, blend_tolerance)  # fmt: skip
     return JointApproach(
         joints=joints,
         ik=ik,
@@ -113,6 +105,22 @@ def joint_approach(
         max_step=float(np.max(np.abs(np.diff(joints, axis=0)))),
         blend=blend,
     )
+
+
+def _bounded_blend(robot: RobotModel, solved: NDArray[np.float64],
+                   positions: NDArray[np.float64], q_junction: NDArray[np.float64],
+                   tangent: NDArray[np.float64], length: float, tolerance: float | None,
+                   ) -> tuple[NDArray[np.float64], NDArray[np.float64] | None]:  # fmt: skip
+    """The IK solutions blended onto the tangent line over ``length``, halved (at most three
+    times) while FK leaves the approach by more than ``tolerance``; (solutions, None) when
+    no length holds."""
+    for shrink in range(4):
+        weight, line = _tangent_blend(positions, q_junction, tangent, length / 2**shrink)
+        joints = (1.0 - weight[:, None]) * solved + weight[:, None] * line
+        joints[-1] = q_junction
+        if tolerance is None or _deviation(robot, joints, positions) <= tolerance:
+            return joints, weight
+    return solved, None
 
 
 def _deviation(robot: RobotModel, joints: NDArray[np.float64],

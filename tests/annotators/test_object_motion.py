@@ -132,8 +132,8 @@ def test_projection_keeps_the_region_pixels_of_the_objects_colour() -> None:
     frames[truth] = (200, 30, 30)
     fg, bg = truth[0], ~truth[0]
     colours = ColourModel.learn(frames[0], fg, bg)
-    got = propagate_episode(frames, _wrist(), ee,
-                            [PropagatedObject("ball", Anchor(ball, r, "grasp"), [], colours)])  # fmt: skip
+    ball_obj = PropagatedObject("ball", Anchor(ball, r, "grasp"), [], colours)
+    got = propagate_episode(frames, _wrist(), ee, [ball_obj])
     m = got.masks["ball"]
     assert np.array_equal(m[:2], truth[:2])  # the colour decides inside the region
     assert not m[2].any()  # the camera passed below the ball: it is behind it
