@@ -48,11 +48,29 @@ def recording(demo_dataset: Path, tmp_path_factory: pytest.TempPathFactory) -> P
     return bare
 
 
+def _both_views_boxes(demo_dataset: Path, recording: Path, out: Path) -> Path:
+    """The recording's agentview boxes plus the wrist's at frame 0, written to ``out``."""
+    rows = yaml.safe_load((recording.parent / "boxes.yaml").read_text())["boxes"]
+    for span in SourceDataset(demo_dataset).episodes:
+        truth = read_segmentation(demo_dataset, "wrist", start=span.start, stop=span.stop)
+        rows += seed_boxes(truth, OBJECTS, episode=span.index, view="wrist")
+    out.write_text(yaml.safe_dump({"boxes": rows}))
+    return out
+
+
 @pytest.fixture(scope="module")
-def from_boxes(recording: Path) -> Path:
+def from_boxes(demo_dataset: Path, recording: Path) -> Path:
+    """The recording annotated by ``rrs annotate`` from boxes at frame 0 of both views and
+    a calibration file with the simulator's cameras (no registry): the agentview is
+    tracked, the wrist masked from 3-D."""
+    from rrs.cli import main
+
     out = recording.parent / "labelled"
-    boxes = recording.parent / "boxes.yaml"
-    annotate(AnnotateConfig(src=recording, out=out, boxes=str(boxes), progress=False))
+    boxes = _both_views_boxes(demo_dataset, recording, recording.parent / "both_boxes.yaml")
+    cams = recording.parent / "cameras.yaml"
+    cams.write_text(yaml.safe_dump({"cameras": read_rain_meta(demo_dataset).cameras}))
+    assert main(["annotate", str(recording), "--out", str(out), "--boxes", str(boxes),
+                 "--cameras", str(cams), "--quiet"]) == 0  # fmt: skip
     return out
 
 
@@ -76,13 +94,13 @@ def test_targets_are_named_from_the_masks(demo_dataset: Path, from_boxes: Path) 
 
 @pytest.mark.slow
 def test_per_object_masks_are_stored_and_cover_the_id_maps(from_boxes: Path) -> None:
-    ids = read_segmentation(from_boxes, "agentview")
-    bits = read_id_maps(from_boxes, "label.object_masks.agentview")
-    assert bits.dtype == np.uint16 and bits.shape == ids.shape
-    for oid in read_rain_meta(from_boxes).objects:
-        own = (bits >> np.uint16(oid - 1)) & 1 > 0
-        assert own[ids == oid].all()  # the composed map shows an object only inside its mask
-    assert "label.object_masks.wrist" not in open_dataset(from_boxes).meta.features
+    for view in ("agentview", "wrist"):  # tracked, and masked from 3-D
+        ids = read_segmentation(from_boxes, view)
+        bits = read_id_maps(from_boxes, f"label.object_masks.{view}")
+        assert bits.dtype == np.uint16 and bits.shape == ids.shape
+        for oid in read_rain_meta(from_boxes).objects:
+            own = (bits >> np.uint16(oid - 1)) & 1 > 0
+            assert own[ids == oid].all()  # the map shows an object only inside its mask
 
 
 @pytest.mark.slow
@@ -111,12 +129,7 @@ def test_a_wrist_camera_nothing_can_track_is_rgb_only_and_trains_and_evaluates(
     from rain_model.trainer import fit
     from rrs.cli import main
 
-    rows = yaml.safe_load((recording.parent / "boxes.yaml").read_text())["boxes"]
-    for span in SourceDataset(demo_dataset).episodes:
-        truth = read_segmentation(demo_dataset, "wrist", start=span.start, stop=span.stop)
-        rows += seed_boxes(truth, OBJECTS, episode=span.index, view="wrist")
-    boxes = tmp_path / "boxes.yaml"
-    boxes.write_text(yaml.safe_dump({"boxes": rows}))
+    boxes = _both_views_boxes(demo_dataset, recording, tmp_path / "boxes.yaml")
     lab = tmp_path / "lab"
     summary = annotate(AnnotateConfig(src=recording, out=lab, registry="tabletop",
                                       boxes=str(boxes), progress=False))  # fmt: skip
@@ -141,7 +154,8 @@ def test_every_view_records_its_mask_status_and_confidence(demo_dataset: Path,
     are poorly tracked ones (IoU against the simulator's segmentation)."""
     record = read_rain_meta(from_boxes).label_params["mask_confidence"]
     assert set(record) == {"agentview", "wrist"}
-    assert record["wrist"]["status"].startswith("no mask") and "objects" not in record["wrist"]
+    assert record["wrist"]["status"].startswith("propagated from 3-D")
+    assert set(record["wrist"]["objects"]) <= set(ITEMS) and record["wrist"]["anchors"]
     objects = record["agentview"]["objects"]
     assert set(objects) == set(ITEMS)  # every seeded object, over every episode
     spans = [(s.start, s.stop) for s in SourceDataset(demo_dataset).episodes]
@@ -179,41 +193,21 @@ def test_two_workers_track_the_same_masks(recording: Path) -> None:
 
 
 @pytest.mark.slow
-def test_a_calibrated_wrist_camera_is_masked_from_3d(demo_dataset: Path, recording: Path,
-                                                      tmp_path: Path) -> None:  # fmt: skip
-    """The recording with boxes at frame 0 of both views and its cameras in a calibration
-    file (``rrs annotate --cameras``): the wrist is masked from 3-D, against the simulator's
+def test_a_calibrated_wrist_camera_is_masked_from_3d(demo_dataset: Path,
+                                                      from_boxes: Path) -> None:  # fmt: skip
+    """``rrs annotate --cameras``: the wrist is masked from 3-D, against the simulator's
     segmentation (the issue's target at 64 px: wrist >= 0.6, agentview >= 0.7)."""
-    from rrs.cli import main
-
-    rows = yaml.safe_load((recording.parent / "boxes.yaml").read_text())["boxes"]
-    for span in SourceDataset(demo_dataset).episodes:
-        truth = read_segmentation(demo_dataset, "wrist", start=span.start, stop=span.stop)
-        rows += seed_boxes(truth, OBJECTS, episode=span.index, view="wrist")
-    boxes, cams = tmp_path / "boxes.yaml", tmp_path / "cameras.yaml"
-    boxes.write_text(yaml.safe_dump({"boxes": rows}))
-    calib = read_rain_meta(demo_dataset).cameras
-    cams.write_text(yaml.safe_dump({"cameras": calib}))
-    lab = tmp_path / "lab"
-    assert main(["annotate", str(recording), "--out", str(lab), "--boxes", str(boxes),
-                 "--cameras", str(cams), "--quiet"]) == 0  # fmt: skip
     spans = [(s.start, s.stop) for s in SourceDataset(demo_dataset).episodes]
-    wrist = mask_scores(demo_dataset, lab, "wrist", ITEMS, spans=spans)
-    fixed = mask_scores(demo_dataset, lab, "agentview", ITEMS, spans=spans)
+    wrist = mask_scores(demo_dataset, from_boxes, "wrist", ITEMS, spans=spans)
+    fixed = mask_scores(demo_dataset, from_boxes, "agentview", ITEMS, spans=spans)
     assert wrist.pooled >= 0.6 and fixed.pooled >= 0.7, (wrist.to_text(), fixed.to_text())
     assert np.mean(wrist.by_kind["object"]) >= 0.6, wrist.to_text()  # 0.75 measured
-    meta = read_rain_meta(lab)
-    assert meta.cameras == calib  # the calibration used is recorded
+    meta = read_rain_meta(from_boxes)
+    assert meta.cameras == read_rain_meta(demo_dataset).cameras  # the calibration used
     record = meta.label_params["mask_confidence"]["wrist"]
-    assert record["status"].startswith("propagated from 3-D (agentview masks")
     placed = {a["source"] for ep in record["anchors"].values() for a in ep.values()}
     assert {"grasp", "two views"} <= placed
     grasped = {(s.episode, s.target) for s in meta.subtasks if s.action_type == "grasp"}
     for ep, objs in record["anchors"].items():
         for name, a in objs.items():
             assert (a["source"] == "grasp") == ((int(ep), name) in grasped)
-    bits = read_id_maps(lab, "label.object_masks.wrist")
-    ids = read_segmentation(lab, "wrist")
-    for oid in meta.objects:
-        own = (bits >> np.uint16(oid - 1)) & 1 > 0
-        assert own[ids == oid].all()
