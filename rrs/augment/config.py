@@ -74,8 +74,9 @@ class AugmentConfig:
             tangent at the junction for an RRS approach, degrees (acceptance gate).
         rules: Candidate rules (hand-state table, thresholds).
         timing_solver: TOPP-RA implementation (:data:`rrs.core.timing.SOLVERS`):
-            ``"toppra"`` (the reference) or ``"numpy"`` (the same algorithm, faster on
-            joint paths; path velocities equal to toppra's up to rounding).
+            ``"toppra"`` (the reference), ``"numpy"`` (the same algorithm, faster on joint
+            paths; path velocities equal to toppra's up to rounding) or ``"auto"``: NumPy
+            for joint paths, toppra for EE curves.
         overwrite: Replace an existing destination.
         progress: Show a progress bar.
     """
@@ -96,7 +97,7 @@ class AugmentConfig:
     d_max: float | None = None
     tangent_deg: float = 15.0
     rules: CandidateRules = field(default_factory=CandidateRules)
-    timing_solver: str = "toppra"
+    timing_solver: str = "auto"
     overwrite: bool = False
     progress: bool = True
 

@@ -26,7 +26,7 @@ from rrs.core.timing import (
 )
 
 FPS = 20.0
-TOPPRA, NUMPY = TimingConfig(), TimingConfig(solver="numpy")
+TOPPRA, NUMPY = TimingConfig(solver="toppra"), TimingConfig(solver="numpy")
 
 
 def _same(ref: TimedPath, got: TimedPath) -> None:
