@@ -45,8 +45,9 @@ def test_the_page_streams_frames_and_lists_the_subtasks(page, server) -> None:
     assert _current(page) == items[0]
     _press(page, "start")
     start = page.execute_script("return window.rrsAct.frames")
-    wait_for(lambda: page.execute_script("return window.rrsAct.frames") >= start + 20,
-          what="20 streamed frames")  # fmt: skip
+    # 21: a frame of the paused scene may have been on its way when start was pressed
+    wait_for(lambda: page.execute_script("return window.rrsAct.frames") >= start + 21,
+          what="21 streamed frames")  # fmt: skip
     fps = page.execute_script("return window.rrsAct.fps()")
     _press(page, "pause")
     src = page.find_element("id", "cam-agentview").get_attribute("src")
