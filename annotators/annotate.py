@@ -187,13 +187,12 @@ def _assign_objects(objects: _Objects, registry: TaskRegistry | None,
 
 def _propagation_plans(cfg: AnnotateConfig, src: SourceDataset, masks: MaskResult,
                        naming: ViewMasks | None, cameras: dict[str, dict[str, Any]],
-                       seeds: tuple[BoxSeed, ...], robot: RobotSpec | None,
+                       moving: set[str], seeds: tuple[BoxSeed, ...], robot: RobotSpec | None,
                        table_z: float | None) -> list[PropagationPlan]:  # fmt: skip
-    """Plans for the cameras on the hand the mask stage left without masks (their status
-    says why when there is none)."""
+    """Plans for the cameras on the hand (``moving``) the mask stage left without masks
+    (their status says why when there is none)."""
     if not masks.tracked:
         return []
-    moving = moving_views(src.views, cameras)
     left = [v for v in src.views
             if v in moving and v not in masks.tracked and not src.has_segmentation(v)]  # fmt: skip
     fixed = [naming.view] if naming is not None else []
@@ -271,6 +270,7 @@ def annotate(cfg: AnnotateConfig) -> AnnotateSummary:
     t1 = time.perf_counter()
     objects.add([s.object for s in seeds])
     check_seeds(seeds, src, objects.ids)
+    moving = moving_views(src.views, cameras)
     masks = build_masks(
         src,
         seeds,
@@ -280,13 +280,13 @@ def annotate(cfg: AnnotateConfig) -> AnnotateSummary:
         tracker_name=cfg.mask_tracker,
         progress=cfg.progress,
         engine=cfg.engine,
-        moving=moving_views(src.views, cameras),
+        moving=moving,
     )
     summary.seconds["masks"] = time.perf_counter() - t1
     naming = naming_view(masks, seeds, cfg.naming_view)
     if source == "events":
         _assign_objects(objects, registry, src.episodes)
-    plans = _propagation_plans(cfg, src, masks, naming, cameras, seeds, robot,
+    plans = _propagation_plans(cfg, src, masks, naming, cameras, moving, seeds, robot,
                                calibration.table_z)  # fmt: skip
     with_bits = max(objects.ids.values(), default=0) <= 16
     propagated = {plan.view: PropagatedView() for plan in plans}

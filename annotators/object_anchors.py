@@ -15,11 +15,10 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from annotators.mask_propagation import Box
 from annotators.object_motion import Anchor, Hold, closest_point, on_plane
 from dataset_tools.cameras import camera_in_base, pixel_ray
 from dataset_tools.rain_meta import Subtask
-
-Box = tuple[int, int, int, int]
 
 #: Rays further apart than this (m) do not see the same object (a wrong seed or view).
 MAX_RAY_GAP_M = 0.05
@@ -41,7 +40,8 @@ def episode_holds(subtasks: list[Subtask]) -> dict[str, list[Hold]]:
 
 def _depth(point: NDArray[np.float64], cam_in_base: NDArray[np.float64]) -> float:
     """Distance (m) of a base-frame point along a camera's optical axis."""
-    return float(np.linalg.inv(cam_in_base)[2, :3] @ point + np.linalg.inv(cam_in_base)[2, 3])
+    base_in_cam = np.linalg.inv(cam_in_base)
+    return float(base_in_cam[2, :3] @ point + base_in_cam[2, 3])
 
 
 def _ray_gap(p: NDArray[np.float64], o: NDArray[np.float64], d: NDArray[np.float64]) -> float:

@@ -33,7 +33,6 @@ from annotators.seeds import BoxSeed
 from annotators.track_job import TrackedEpisode
 from dataset_tools import schema
 from dataset_tools.rain_meta import Subtask
-from rrs.core.errors import ConfigError
 
 
 @dataclass(frozen=True)
@@ -95,8 +94,8 @@ def plan_propagation(candidates: list[str], cameras: dict[str, dict[str, Any]],
         ee_frame: The robot's EE frame (the frame of ``label.ee_pose``), or None.
         table_z: The table plane's height, if given.
 
-    Raises:
-        ConfigError: A moving camera is calibrated on a frame other than the EE's.
+    A moving camera calibrated on a frame other than the EE's stays RGB only: the EE
+    poses cannot place it.
     """
     base = [v for v in fixed if (cameras.get(v) or {}).get("mount") == "base"]
     plans, status = [], {}
@@ -108,9 +107,10 @@ def plan_propagation(candidates: list[str], cameras: dict[str, dict[str, Any]],
                             "--mask-tracker sam2 --sam2-path DIR)")  # fmt: skip
             continue
         if ee_frame is not None and calib["mount"] != ee_frame:
-            raise ConfigError(f"camera {view!r} is calibrated on {calib['mount']!r}, but the EE "
-                              f"poses are of {ee_frame!r}: give its T_mount_cam in the EE frame "
-                              "(--cameras FILE)")  # fmt: skip
+            status[view] = (f"no mask: RGB only (the camera is calibrated on "
+                            f"{calib['mount']!r}, the EE poses are of {ee_frame!r}: give its "
+                            "T_mount_cam in the EE frame with --cameras FILE)")  # fmt: skip
+            continue
         if not base:
             status[view] = ("no mask: RGB only (propagating it needs a fixed camera with seed "
                             "boxes and a calibration)")  # fmt: skip

@@ -76,6 +76,8 @@ def test_which_hand_cameras_are_propagated_and_why_not() -> None:
     # the fixed camera must be calibrated too
     _, why = plan_propagation(["wrist"], {"wrist": hand}, ["front"], seeds, ee_frame="tcp")
     assert why["wrist"].startswith("no mask: RGB only (propagating it needs a fixed camera")
-    with pytest.raises(ConfigError, match="calibrated on 'tcp', but the EE poses are of 'hand'"):
-        plan_propagation(["wrist"], {"front": base, "wrist": hand}, ["front"], seeds,
-                         ee_frame="hand")  # fmt: skip
+    # calibrated on another frame than the EE poses': RGB only, and what to pass
+    plans, why = plan_propagation(["wrist"], {"front": base, "wrist": hand}, ["front"], seeds,
+                                  ee_frame="hand")  # fmt: skip
+    assert not plans
+    assert "calibrated on 'tcp', the EE poses are of 'hand'" in why["wrist"]
