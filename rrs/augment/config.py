@@ -75,8 +75,9 @@ class AugmentConfig:
         rules: Candidate rules (hand-state table, thresholds).
         timing_solver: TOPP-RA implementation (:data:`rrs.core.timing.SOLVERS`):
             ``"toppra"`` (the reference), ``"numpy"`` (the same algorithm, faster on joint
-            paths; path velocities equal to toppra's up to rounding) or ``"auto"``: NumPy
-            for joint paths, toppra for EE curves.
+            paths; path velocities equal to toppra's up to rounding), ``"numba"`` (that
+            algorithm compiled; needs numba) or ``"auto"``: NumPy for joint paths, toppra
+            for EE curves.
         overwrite: Replace an existing destination.
         progress: Show a progress bar.
     """

@@ -20,6 +20,7 @@ _PACKAGES = {
     "mcap_ros2": "mcap-ros2-support",
     "example_robot_data": "example-robot-data",
     "cv2": "opencv-python-headless",
+    "numba": "numba",
 }
 
 

@@ -21,14 +21,13 @@ from __future__ import annotations
 import enum
 import math
 from dataclasses import dataclass
-from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
 
 from rrs.core._optional import require
 from rrs.core.errors import ConfigError
-from rrs.core.ik_priority import dls_step, nullspace_projector, priority_step
+from rrs.core.ik_steps import full_step, reduced_step
 from rrs.core.orientation import quat_matrix
 from rrs.core.robot import RobotModel
 
@@ -165,50 +164,18 @@ def solve_ik(
         if it == config.max_iterations:
             break
         if reduced:
-            dq, stalled = _reduced_step(jac, dp, dr, q, lim, config)
+            dq, gain = reduced_step(jac, dp, dr, q, lim.lower, lim.upper, config.damping,
+                                    config.rotation_weight)  # fmt: skip
+            stalled = gain < ROTATION_STALL
         else:
-            dq = _full_step(jac, weights * np.concatenate([dp, dr]), q, posture, lim, config)
+            dq = full_step(jac, weights * np.concatenate([dp, dr]), q, posture, lim.lower,
+                           lim.upper, config.damping, config.rotation_weight,
+                           config.posture_gain)  # fmt: skip
         peak = np.max(np.abs(dq))
         if peak > config.max_step:
             dq *= config.max_step / peak
         q = np.clip(q + dq, lim.lower, lim.upper)
     return IKResult(IKStatus.MAX_ITERATIONS, q, _norm(dp), _norm(dr), it)
-
-
-def _blocked(q: NDArray[np.float64], dq: NDArray[np.float64], lim: Any) -> NDArray[np.bool_]:
-    return np.asarray(((q <= lim.lower) & (dq < 0)) | ((q >= lim.upper) & (dq > 0)))
-
-
-def _full_step(jac: NDArray[np.float64], err: NDArray[np.float64], q: NDArray[np.float64],
-               posture: NDArray[np.float64], lim: Any,
-               config: IKConfig) -> NDArray[np.float64]:  # fmt: skip
-    """Weighted DLS step plus the nullspace posture pull (6+ joints)."""
-    weights = np.array([1.0, 1.0, 1.0] + [config.rotation_weight] * 3)
-    jw = weights[:, None] * jac
-    for _ in range(2):
-        dq = dls_step(jw, err, config.damping)
-        dq += nullspace_projector(jw) @ (config.posture_gain * (posture - q))
-        blocked = _blocked(q, dq, lim)
-        if not blocked.any():
-            break
-        jw = jw.copy()
-        jw[:, blocked] = 0.0
-    return dq
-
-
-def _reduced_step(jac: NDArray[np.float64], dp: NDArray[np.float64], dr: NDArray[np.float64],
-                  q: NDArray[np.float64], lim: Any,
-                  config: IKConfig) -> tuple[NDArray[np.float64], bool]:  # fmt: skip
-    """Task-priority step (fewer than 6 joints); also whether the orientation has stalled."""
-    jac = jac.copy()
-    for _ in range(2):
-        step = priority_step(jac, dp, dr, damping=config.damping,
-                             rotation_weight=config.rotation_weight)  # fmt: skip
-        blocked = _blocked(q, step.dq, lim)
-        if not blocked.any():
-            break
-        jac[:, blocked] = 0.0
-    return step.dq, step.rotation_gain < ROTATION_STALL
 
 
 @dataclass(frozen=True)

@@ -13,14 +13,21 @@ with ``J_p``/``J_r`` the position/rotation rows of the base-frame Jacobian and `
 rotation weight. The orientation is at the arm's best when the rotation the nullspace
 step would still achieve, ``|J_r N z|``, vanishes; the remaining rotation error is the
 residual the solver reports.
+
+The functions are compiled kernels (:func:`rrs.core._jit.jit`): arrays in, arrays out.
 """
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import NDArray
+
+from rrs.core._jit import jit
+
+Vec = NDArray[np.float64]
 
 
 @dataclass(frozen=True)
@@ -37,25 +44,43 @@ class PriorityStep:
     rotation_gain: float
 
 
+@jit
 def dls_step(jac: NDArray[np.float64], err: NDArray[np.float64],
              damping: float) -> NDArray[np.float64]:  # fmt: skip
     """Damped least-squares step ``J^T (J J^T + lambda^2 I)^-1 e``, shape (n,)."""
-    jjt = jac @ jac.T
-    jjt.flat[:: len(jjt) + 1] += damping**2  # + lambda^2 I
-    return np.asarray(jac.T @ np.linalg.solve(jjt, err))
+    jjt = np.dot(jac, jac.T)
+    for k in range(len(jjt)):  # + lambda^2 I
+        jjt[k, k] += damping**2
+    return np.dot(jac.T, np.linalg.solve(jjt, err))
 
 
+@jit
 def nullspace_projector(jac: NDArray[np.float64]) -> NDArray[np.float64]:
     """``I - J^+ J`` (n, n) with ``J^+ = J^T (J J^T)^-1``; SVD when J J^T is near-singular."""
-    try:
-        pinv = jac.T @ np.linalg.inv(jac @ jac.T)
-    except np.linalg.LinAlgError:
-        pinv = None
-    if pinv is None or not np.all(np.abs(pinv) < 1e4):
-        pinv = np.linalg.pinv(jac, rcond=1e-6)
-    null = -(pinv @ jac)
-    null.flat[:: len(null) + 1] += 1.0
-    return np.asarray(null)
+    jjt = np.dot(jac, jac.T)
+    singular = np.linalg.det(jjt) == 0.0  # exactly: LAPACK's inverse would fail
+    pinv = np.linalg.pinv(jac, 1e-6) if singular else np.dot(jac.T, np.linalg.inv(jjt))
+    if not np.all(np.abs(pinv) < 1e4):
+        pinv = np.linalg.pinv(jac, 1e-6)
+    null = -np.dot(np.ascontiguousarray(pinv), jac)  # the branches differ in layout
+    for k in range(len(null)):
+        null[k, k] += 1.0
+    return null
+
+
+@jit
+def priority_arrays(jac: NDArray[np.float64], dp: NDArray[np.float64], dr: NDArray[np.float64],
+                    damping: float, rotation_weight: float) -> tuple[Vec, float]:  # fmt: skip
+    """:func:`priority_step` as arrays: (dq (n,), rotation gain)."""
+    jp = jac[:3].copy()
+    jr = jac[3:] * rotation_weight
+    dq_p = dls_step(jp, dp, damping)
+    null = nullspace_projector(jp)
+    jrn = np.dot(jr, null)
+    z = dls_step(jrn, rotation_weight * dr - np.dot(jr, dq_p), damping)
+    dq_r = np.dot(null, z)
+    rot = np.dot(jac[3:].copy(), dq_r)
+    return dq_p + dq_r, math.sqrt(np.dot(rot, rot))
 
 
 def priority_step(
@@ -76,11 +101,7 @@ def priority_step(
         rotation_weight: w, metres per radian of the rotation task (scales its damping
             relative to the position task).
     """
-    jp, jr = jac[:3], jac[3:] * rotation_weight
-    dq_p = dls_step(jp, dp, damping)
-    null = nullspace_projector(jp)
-    jrn = jr @ null
-    z = dls_step(jrn, rotation_weight * dr - jr @ dq_p, damping)
-    dq_r = null @ z
-    rot = jac[3:] @ dq_r
-    return PriorityStep(dq=dq_p + dq_r, rotation_gain=float(np.sqrt(rot @ rot)))
+    jac = np.ascontiguousarray(jac, dtype=float)
+    dp, dr = np.asarray(dp, dtype=float), np.asarray(dr, dtype=float)
+    dq, gain = priority_arrays(jac, dp, dr, float(damping), float(rotation_weight))
+    return PriorityStep(dq=dq, rotation_gain=float(gain))

@@ -22,7 +22,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from rrs.core import topp_ra
+from rrs.core import topp_ra, topp_ra_compiled
 from rrs.core._optional import require
 from rrs.core._topp import (
     ACCEL_NORMALS,
@@ -38,7 +38,7 @@ from rrs.core._topp import (
 from rrs.core.errors import ConfigError, choice_error
 
 #: TOPP-RA implementations (:attr:`TimingConfig.solver`).
-SOLVERS: tuple[str, ...] = ("auto", "toppra", "numpy")
+SOLVERS: tuple[str, ...] = ("auto", "toppra", "numpy", "numba")
 
 
 class TimingStatus(enum.Enum):
@@ -89,7 +89,9 @@ class TimingConfig:
             equal path velocities up to rounding, checked against toppra in the tests; it
             asks toppra only to explain an infeasible path) or ``"auto"``: the faster of
             the two per path, NumPy for joint paths (1.7x) and toppra for EE curves (where
-            NumPy is no faster than toppra's Cython).
+            NumPy is no faster than toppra's Cython). ``"numba"``: the NumPy module's
+            algorithm compiled (:mod:`rrs.core.topp_ra_compiled`; needs numba), checked
+            against toppra like the NumPy one.
     """
 
     grid_points: int = 20
@@ -223,8 +225,9 @@ def _time_geometric(path: Any, s_end: float, ws: NDArray[np.float64], first: NDA
     if not np.all(d_ends > 1e-12):
         return _fail(TimingStatus.DEGENERATE_PATH, "the path has zero tangent at an end", dof, ws)
     scale_v, scale_a, ratios = 1.0, 1.0, (0.0, 0.0)
-    numpy = config.solver == "numpy" or (config.solver == "auto" and not cartesian)
-    derivs = (path(grid, 1), path(grid, 2)) if numpy else None
+    solver = config.solver if config.solver != "auto" else "toppra" if cartesian else "numpy"
+    solve = topp_ra_compiled.solve if solver == "numba" else topp_ra.solve
+    derivs = (path(grid, 1), path(grid, 2)) if solver != "toppra" else None
     for rounds in range(config.max_resolves + 1):
         v, a = vlim * scale_v, alim * scale_a
         if derivs is None:
@@ -234,7 +237,7 @@ def _time_geometric(path: Any, s_end: float, ws: NDArray[np.float64], first: NDA
             rows = (topp_ra.speed_accel_norm_rows(*derivs, float(v[0]), float(a[0]) * INSCRIBE,
                                                   ACCEL_NORMALS) if cartesian
                     else topp_ra.joint_box_rows(*derivs, v, a, grid))  # fmt: skip
-            sd = topp_ra.solve(rows, grid, v0 / d_ends[0], v1 / d_ends[1])
+            sd = solve(rows, grid, v0 / d_ends[0], v1 / d_ends[1])
         if sd is None or not np.all(np.isfinite(sd)):
             why = _diagnose(_toppra(path, grid, v, a, cartesian), v0, v1, d_ends)
             why += f" (limit scale {scale_v:.3g}, {scale_a:.3g})"

@@ -1,16 +1,20 @@
-"""The NumPy TOPP-RA (``TimingConfig(solver="numpy")``) against toppra, the reference.
+"""Our TOPP-RA solvers (``TimingConfig(solver="numpy" | "numba")``) against toppra, the
+reference.
 
 Same verdicts, durations within 1e-6 relative and samples within 1e-6 of the path's units,
 on Hermite approaches (the EE paths RRS times) and joint splines of both arms' limits, with
-start and end speeds that toppra can and cannot meet.
+start and end speeds that toppra can and cannot meet. The numba solver is compared where
+numba is installed (``make test`` installs it).
 """
 
 from __future__ import annotations
 
+import importlib.util
+
 import numpy as np
 import pytest
 
-from rrs.core import topp_ra
+from rrs.core import topp_ra, topp_ra_compiled
 from rrs.core.errors import ConfigError
 from rrs.core.hermite import HermiteCurve
 from rrs.core.robot import RobotModel
@@ -26,7 +30,9 @@ from rrs.core.timing import (
 )
 
 FPS = 20.0
-TOPPRA, NUMPY = TimingConfig(solver="toppra"), TimingConfig(solver="numpy")
+TOPPRA = TimingConfig(solver="toppra")
+NO_NUMBA = importlib.util.find_spec("numba") is None
+OURS = ["numpy", pytest.param("numba", marks=pytest.mark.skipif(NO_NUMBA, reason="no numba"))]
 
 
 def _same(ref: TimedPath, got: TimedPath) -> None:
@@ -42,7 +48,8 @@ def _same(ref: TimedPath, got: TimedPath) -> None:
     np.testing.assert_allclose(got.velocities, ref.velocities, atol=1e-5)
 
 
-def test_ee_approaches_match_toppra() -> None:
+@pytest.mark.parametrize("solver", OURS)
+def test_ee_approaches_match_toppra(solver: str) -> None:
     rng = np.random.default_rng(0)
     statuses = set()
     for _ in range(60):
@@ -53,13 +60,14 @@ def test_ee_approaches_match_toppra() -> None:
         v0, v1 = rng.choice([0.0, 0.05]), rng.uniform(0.0, 1.2)  # some end speeds unreachable
         args = dict(limits=limits, fps=FPS, start_speed=v0, end_speed=v1)
         ref = time_cartesian_curve(curve, **args, config=TOPPRA)
-        _same(ref, time_cartesian_curve(curve, **args, config=NUMPY))
+        _same(ref, time_cartesian_curve(curve, **args, config=TimingConfig(solver=solver)))
         statuses.add(ref.status)
     assert {TimingStatus.OK, TimingStatus.INFEASIBLE} <= statuses
 
 
+@pytest.mark.parametrize("solver", OURS)
 @pytest.mark.parametrize("arm", ["panda", "so101"])
-def test_joint_splines_match_toppra(arm: str) -> None:
+def test_joint_splines_match_toppra(arm: str, solver: str) -> None:
     robot = RobotModel.from_spec(PRESETS[arm])
     limits = JointLimitsVA(robot.limits.velocity, robot.limits.acceleration)
     rng = np.random.default_rng(1)
@@ -69,17 +77,19 @@ def test_joint_splines_match_toppra(arm: str) -> None:
         tangent = rng.normal(size=robot.nq) if rng.random() < 0.5 else None
         args = dict(limits=limits, fps=FPS, end_speed=rng.uniform(0.0, 1.5), end_tangent=tangent)
         ref = time_joint_path(waypoints, **args, config=TOPPRA)
-        _same(ref, time_joint_path(waypoints, **args, config=NUMPY))
+        _same(ref, time_joint_path(waypoints, **args, config=TimingConfig(solver=solver)))
         resolved += ref.resolves > 0
     assert resolved > 0  # the shrink-and-resolve rounds are compared too
 
 
-def test_controllable_sets_of_a_single_speed_bound_are_the_braking_limit() -> None:
+@pytest.mark.parametrize("solver", OURS)
+def test_controllable_sets_of_a_single_speed_bound_are_the_braking_limit(solver: str) -> None:
     """x <= 1 everywhere and |u| <= 1: K_i's top is min(1, x_end + 2 (s_N - s_i))."""
     grid = np.linspace(0.0, 2.0, 11)
     rows = topp_ra.StageRows(a=np.tile([[1.0, -1.0]], (11, 1)), b=np.zeros((11, 2)),
                              c=-np.ones((11, 2)), x_max=np.ones(11))  # fmt: skip
-    sd = topp_ra.solve(rows, grid, 0.0, 0.0)
+    solve = topp_ra_compiled.solve if solver == "numba" else topp_ra.solve
+    sd = solve(rows, grid, 0.0, 0.0)
     assert sd is not None
     expect = np.sqrt(np.minimum(2.0 * grid, 2.0 * (2.0 - grid)).clip(0.0, 1.0))
     np.testing.assert_allclose(sd, expect, atol=1e-3)  # toppra's forward shrink: 1e-4 a step

@@ -1,0 +1,135 @@
+"""TOPP-RA of :mod:`rrs.core.topp_ra`, compiled with numba (``TimingConfig.solver="numba"``).
+
+The same two passes on the same rows ``a u + b x + c <= 0``, ``0 <= x <= x_max``: a row with
+``a > 0`` bounds u from above by ``u <= q x + p`` (``q = -b/a``, ``p = -c/a``), one with
+``a < 0`` from below; rows without u bound x. The loops run over every row of a stage
+instead of the NumPy module's pruned envelopes (a pruned line never sets a bound, so the
+results agree to rounding) and follow toppra's constants and forward-step safeguards.
+``tests/rrs/test_topp_ra.py`` checks this solver against toppra as it checks the NumPy one.
+
+numba is optional (``pip install numba``); the kernel compiles on first use and is cached
+on disk next to this module.
+"""
+
+from __future__ import annotations
+
+import functools
+import math
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from rrs.core._optional import require
+from rrs.core.topp_ra import StageRows
+
+#: toppra's seidel-wrapper variable bound, its row tolerance, its forward-pass constants.
+_VAR_BOUND, _ZERO = 1e8, 1e-10
+_SMALL, _TINY, _MAX_TRIES = 1e-5, 1e-8, 10
+
+
+def _solve(a: Any, b: Any, c: Any, x_max: Any, deltas: Any, x_start: float,
+           x_end: float) -> tuple[int, Any]:  # fmt: skip
+    """(status, x): status 0 ok, 1 a controllable set is empty, 2 the start is outside K_0
+    or the forward pass ran out of retries; x: sd^2 per gridpoint (N + 1,).
+
+    One function, so that numba caches it as one unit.
+    """
+    n, rows = len(deltas), a.shape[1]
+    ranges = np.empty((n + 1, 2))  # x range of each gridpoint's rows
+    for i in range(n + 1):
+        lo, hi = 0.0, min(x_max[i], _VAR_BOUND)
+        for r in range(rows):
+            if abs(a[i, r]) <= _ZERO:  # a bound on x alone: b x + c <= 0
+                if b[i, r] > 0:
+                    hi = min(hi, -c[i, r] / b[i, r])
+                elif b[i, r] < 0:
+                    lo = max(lo, -c[i, r] / b[i, r])
+                elif c[i, r] > _ZERO:
+                    hi = -math.inf
+        for j in range(-1, rows):  # each lower line j stays under each upper line k
+            if j >= 0 and not a[i, j] < -_ZERO:
+                continue
+            q_lo, p_lo = (0.0, -_VAR_BOUND) if j < 0 else (-b[i, j] / a[i, j], -c[i, j] / a[i, j])
+            for k in range(-1, rows):
+                if k >= 0 and not a[i, k] > _ZERO:
+                    continue
+                q_up = 0.0 if k < 0 else -b[i, k] / a[i, k]
+                p_up = _VAR_BOUND if k < 0 else -c[i, k] / a[i, k]
+                dq, dp = q_lo - q_up, p_up - p_lo
+                if dq > 0:
+                    hi = min(hi, dp / dq)
+                elif dq < 0:
+                    lo = max(lo, dp / dq)
+                elif dp < 0:
+                    hi = -math.inf
+        ranges[i, 0], ranges[i, 1] = lo, hi
+    sets = np.empty((n + 1, 2))
+    k0 = k1 = x_end
+    sets[n, 0], sets[n, 1] = k0, k1
+    for i in range(n - 1, -1, -1):  # backward: K_i, the x that reach K_{i+1} via x + h u
+        h, lo, hi = 2.0 * deltas[i], ranges[i, 0], ranges[i, 1]
+        for r in range(rows):
+            if abs(a[i, r]) <= _ZERO:
+                continue
+            lower = a[i, r] < 0  # u >= q x + p against the top of K_{i+1}, else u <= ...
+            q, p = -b[i, r] / a[i, r], -c[i, r] / a[i, r]
+            cc, rr = 1.0 + h * q, (k1 if lower else k0) - h * p
+            if cc == 0:
+                if (rr < 0) if lower else (rr > 0):
+                    return 1, sets[:, 0]
+            elif lower == (cc > 0):
+                hi = min(hi, rr / cc)
+            else:
+                lo = max(lo, rr / cc)
+        hi = min(hi, k1 + h * _VAR_BOUND)  # toppra's u >= -1e8 and u <= 1e8
+        lo = max(lo, k0 - h * _VAR_BOUND)
+        if not lo <= hi + 1e-12 * max(1.0, abs(hi)):
+            return 1, sets[:, 0]
+        k0, k1 = max(min(lo, hi), 0.0), hi
+        sets[i, 0], sets[i, 1] = k0, k1
+    xs = np.empty(n + 1)
+    if x_start + _SMALL < sets[0, 0] or sets[0, 1] + _SMALL < x_start:
+        return 2, xs
+    x = xs[0] = x_start
+    i = tries = 0
+    while i < n:  # forward: the largest u keeping x_{i+1} in K_{i+1}
+        h = 2.0 * deltas[i]
+        u_hi, u_lo = (sets[i + 1, 1] - x) / h, (sets[i + 1, 0] - x) / h
+        u_hi, u_lo = min(u_hi, _VAR_BOUND), max(u_lo, -_VAR_BOUND)
+        for r in range(rows):
+            if a[i, r] > _ZERO:
+                u_hi = min(u_hi, (-b[i, r] / a[i, r]) * x + (-c[i, r] / a[i, r]))
+            elif a[i, r] < -_ZERO:
+                u_lo = max(u_lo, (-b[i, r] / a[i, r]) * x + (-c[i, r] / a[i, r]))
+        feasible = ranges[i, 0] - _ZERO <= x <= ranges[i, 1] + _ZERO
+        if not (feasible and u_lo <= u_hi + _ZERO):
+            if tries >= _MAX_TRIES:
+                return 2, xs
+            x = xs[i] = max(x - _TINY, 0.999 * x)
+            tries += 1
+            continue
+        tries = 0
+        x_next = x + h * u_hi
+        x_next = max(x_next - _TINY, 0.9999 * x_next)
+        x = xs[i + 1] = min(sets[i + 1, 1], max(sets[i + 1, 0], x_next))
+        i += 1
+    return 0, xs
+
+
+@functools.cache
+def _kernel() -> Any:
+    """The compiled solver (numba, on-disk cache), built on first use."""
+    return require("numba").njit(cache=True)(_solve)
+
+
+def solve(rows: StageRows, grid: NDArray[np.float64], sd_start: float,
+          sd_end: float) -> NDArray[np.float64] | None:  # fmt: skip
+    """Time-optimal path velocities sd (N + 1,) at the gridpoints, or None if infeasible.
+
+    The same contract as :func:`rrs.core.topp_ra.solve`.
+    """
+    status, xs = _kernel()(np.ascontiguousarray(rows.a), np.ascontiguousarray(rows.b),
+                           np.ascontiguousarray(rows.c), np.asarray(rows.x_max, dtype=float),
+                           np.diff(grid), float(sd_start) ** 2, float(sd_end) ** 2)  # fmt: skip
+    return None if status else np.sqrt(xs)
