@@ -43,6 +43,18 @@ class Curve(Protocol):
     def __call__(self, s: NDArray[np.float64], order: int, /) -> NDArray[np.float64]: ...
 
 
+class SplinePath:
+    """toppra's ``SplineInterpolator`` without toppra: SciPy's cubic spline through the
+    waypoints and its derivatives, evaluated as ``path(s, order)`` (the same numbers)."""
+
+    def __init__(self, ss: NDArray[np.float64], waypoints: NDArray[np.float64], bc_type: Any):
+        spline = require("scipy.interpolate").CubicSpline(ss, waypoints, bc_type=bc_type)
+        self._orders = (spline, spline.derivative(), spline.derivative().derivative())
+
+    def __call__(self, s: NDArray[np.float64], order: int = 0) -> NDArray[np.float64]:
+        return np.asarray(self._orders[order](s))
+
+
 @functools.cache
 def _classes() -> dict[str, Any]:
     """toppra subclasses, defined once on first use (toppra is imported lazily)."""
@@ -209,4 +221,4 @@ class TimeLaw:
         acc_tau = d2 * (sd**2)[:, None] + d1 * sdd[:, None]
         vel = vel_tau * rate[:, None]
         acc = acc_tau * (rate**2)[:, None] + vel_tau * rate_d[:, None]
-        return s, path(s), vel, acc
+        return s, path(s, 0), vel, acc

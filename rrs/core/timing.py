@@ -28,6 +28,7 @@ from rrs.core._topp import (
     ACCEL_NORMALS,
     INSCRIBE,
     Curve,
+    SplinePath,
     TimeLaw,
     chord_parameter,
     curve_path,
@@ -166,13 +167,25 @@ def _ratios(vel: NDArray[np.float64], acc: NDArray[np.float64], vlim: NDArray[np
     return float(np.max(np.abs(vel) / vlim)), float(np.max(np.abs(acc) / alim))
 
 
-def _diagnose(inst: Any, v0: float, v1: float, d_ends: NDArray[np.float64]) -> str:
-    """Why toppra failed: the start speed, or the end speed beyond what is reachable."""
-    reach = inst.compute_reachable_sets(v0 / d_ends[0], v0 / d_ends[0])
-    if not np.isfinite(reach).all():
+def _solver(config: TimingConfig, cartesian: bool) -> str:
+    """The TOPP-RA implementation that times this path (``auto`` resolved)."""
+    if config.solver != "auto":
+        return config.solver
+    return "toppra" if cartesian else "numpy"
+
+
+def _explain(v0: float, v1: float, top: float | None) -> str:
+    """Why the timing failed: the start speed, or the end speed beyond the reachable ``top``."""
+    if top is None:
         return f"no feasible motion from the start speed {v0:.3g}/s under the limits"
-    top = float(np.sqrt(reach[-1, 1]) * d_ends[1])
     return f"end speed {v1:.3g}/s is not reachable: at most {top:.3g}/s under the limits"
+
+
+def _diagnose(inst: Any, v0: float, v1: float, d_ends: NDArray[np.float64]) -> str:
+    """toppra's explanation: its reachable sets from the start speed."""
+    reach = inst.compute_reachable_sets(v0 / d_ends[0], v0 / d_ends[0])
+    top = float(np.sqrt(reach[-1, 1]) * d_ends[1]) if np.isfinite(reach).all() else None
+    return _explain(v0, v1, top)
 
 
 def _check_speeds(fps: float, v0: float, v1: float) -> None:
@@ -196,7 +209,10 @@ def _time_spline(w: NDArray[np.float64], vlim: NDArray[np.float64], alim: NDArra
         norm = float(np.linalg.norm(u))
         if norm > 1e-12 and len(ss) > 2:
             bc = ("not-a-knot", (1, u / norm))
-    path = require("toppra").SplineInterpolator(ss, w[idx], bc_type=bc)
+    if _solver(config, cartesian) == "numba":  # no toppra at all
+        path: Any = SplinePath(ss, w[idx], bc)
+    else:
+        path = require("toppra").SplineInterpolator(ss, w[idx], bc_type=bc)
     return _time_geometric(path, float(ss[-1]), ws, w[0], w[-1], vlim, alim, cartesian, fps,
                            v0, v1, config)  # fmt: skip
 
@@ -225,7 +241,7 @@ def _time_geometric(path: Any, s_end: float, ws: NDArray[np.float64], first: NDA
     if not np.all(d_ends > 1e-12):
         return _fail(TimingStatus.DEGENERATE_PATH, "the path has zero tangent at an end", dof, ws)
     scale_v, scale_a, ratios = 1.0, 1.0, (0.0, 0.0)
-    solver = config.solver if config.solver != "auto" else "toppra" if cartesian else "numpy"
+    solver = _solver(config, cartesian)
     solve = topp_ra_compiled.solve if solver == "numba" else topp_ra.solve
     derivs = (path(grid, 1), path(grid, 2)) if solver != "toppra" else None
     for rounds in range(config.max_resolves + 1):
@@ -239,7 +255,11 @@ def _time_geometric(path: Any, s_end: float, ws: NDArray[np.float64], first: NDA
                     else topp_ra.joint_box_rows(*derivs, v, a, grid))  # fmt: skip
             sd = solve(rows, grid, v0 / d_ends[0], v1 / d_ends[1])
         if sd is None or not np.all(np.isfinite(sd)):
-            why = _diagnose(_toppra(path, grid, v, a, cartesian), v0, v1, d_ends)
+            if solver == "numba":  # its own reachable sets
+                top = topp_ra_compiled.reachable_end_speed(rows, grid, v0 / d_ends[0])
+                why = _explain(v0, v1, None if top is None else top * float(d_ends[1]))
+            else:
+                why = _diagnose(_toppra(path, grid, v, a, cartesian), v0, v1, d_ends)
             why += f" (limit scale {scale_v:.3g}, {scale_a:.3g})"
             return _fail(TimingStatus.INFEASIBLE, why, dof, ws, rounds, ratios)
         law = TimeLaw.build(grid, np.asarray(sd, dtype=float), fps)
@@ -341,5 +361,6 @@ def time_cartesian_curve(
     if not np.linalg.norm(ends[1] - ends[0]) > 1e-9:
         return _fail(TimingStatus.DEGENERATE_PATH, "the curve's ends coincide", 3, ws)
     vlim, alim = np.array([limits.speed]), np.array([limits.acceleration])
-    return _time_geometric(curve_path(curve), curve.interval, ws, ends[0], ends[1], vlim,
-                           alim, True, fps, start_speed, end_speed, config)  # fmt: skip
+    path = curve if _solver(config, True) == "numba" else curve_path(curve)
+    return _time_geometric(path, curve.interval, ws, ends[0], ends[1], vlim, alim, True, fps,
+                           start_speed, end_speed, config)  # fmt: skip

@@ -7,19 +7,19 @@ instead of the NumPy module's pruned envelopes (a pruned line never sets a bound
 results agree to rounding) and follow toppra's constants and forward-step safeguards.
 ``tests/rrs/test_topp_ra.py`` checks this solver against toppra as it checks the NumPy one.
 
-numba is optional (``pip install numba``); the kernel compiles on first use and is cached
-on disk next to this module.
+numba is optional (``pip install numba``): asking for this solver without it is an error.
+The kernels compile on first use and are cached on disk next to this module.
 """
 
 from __future__ import annotations
 
-import functools
 import math
 from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
 
+from rrs.core._jit import HAVE_NUMBA, jit
 from rrs.core._optional import require
 from rrs.core.topp_ra import StageRows
 
@@ -28,16 +28,13 @@ _VAR_BOUND, _ZERO = 1e8, 1e-10
 _SMALL, _TINY, _MAX_TRIES = 1e-5, 1e-8, 10
 
 
-def _solve(a: Any, b: Any, c: Any, x_max: Any, deltas: Any, x_start: float,
-           x_end: float) -> tuple[int, Any]:  # fmt: skip
-    """(status, x): status 0 ok, 1 a controllable set is empty, 2 the start is outside K_0
-    or the forward pass ran out of retries; x: sd^2 per gridpoint (N + 1,).
-
-    One function, so that numba caches it as one unit.
-    """
-    n, rows = len(deltas), a.shape[1]
-    ranges = np.empty((n + 1, 2))  # x range of each gridpoint's rows
-    for i in range(n + 1):
+@jit
+def _x_ranges(a: Any, b: Any, c: Any, x_max: Any) -> Any:
+    """[lo, hi] per gridpoint (G, 2): the x where its rows leave some u (toppra's feasible
+    sets; hi < lo where none)."""
+    rows = a.shape[1]
+    ranges = np.empty((len(a), 2))
+    for i in range(len(a)):
         lo, hi = 0.0, min(x_max[i], _VAR_BOUND)
         for r in range(rows):
             if abs(a[i, r]) <= _ZERO:  # a bound on x alone: b x + c <= 0
@@ -64,6 +61,17 @@ def _solve(a: Any, b: Any, c: Any, x_max: Any, deltas: Any, x_start: float,
                 elif dp < 0:
                     hi = -math.inf
         ranges[i, 0], ranges[i, 1] = lo, hi
+    return ranges
+
+
+@jit
+def _solve(a: Any, b: Any, c: Any, x_max: Any, deltas: Any, x_start: float,
+           x_end: float) -> tuple[int, Any]:  # fmt: skip
+    """(status, x): status 0 ok, 1 a controllable set is empty, 2 the start is outside K_0
+    or the forward pass ran out of retries; x: sd^2 per gridpoint (N + 1,).
+    """
+    n, rows = len(deltas), a.shape[1]
+    ranges = _x_ranges(a, b, c, x_max)
     sets = np.empty((n + 1, 2))
     k0 = k1 = x_end
     sets[n, 0], sets[n, 1] = k0, k1
@@ -117,10 +125,68 @@ def _solve(a: Any, b: Any, c: Any, x_max: Any, deltas: Any, x_start: float,
     return 0, xs
 
 
-@functools.cache
-def _kernel() -> Any:
-    """The compiled solver (numba, on-disk cache), built on first use."""
-    return require("numba").njit(cache=True)(_solve)
+@jit
+def _reach(a: Any, b: Any, c: Any, x_max: Any, deltas: Any, x_start: float) -> tuple[int, float]:
+    """(status, top): the largest x at the last gridpoint reachable from ``x_start`` (toppra's
+    ``compute_reachable_sets``); status 1 where a reachable set is empty.
+
+    Stage i maps ``L_i`` to the range of ``x + h u`` (h = 2 d_i) over the x in ``L_i`` and
+    the u its rows allow, with ``x + h u`` inside the next gridpoint's feasible x range. With
+    h > 0 the top is ``max_x min_k (x + h (q_k x + p_k))`` over the upper lines k (a concave
+    function: its maximum is at an end of the x range or where two lines cross), the bottom
+    the same with the lower lines.
+    """
+    n, rows = len(deltas), a.shape[1]
+    feas = _x_ranges(a, b, c, x_max)  # toppra's feasible sets X_i
+    l0 = l1 = x_start
+    for i in range(n):
+        h = 2.0 * deltas[i]
+        # lines (q, p) of u: the rows', toppra's +-1e8, and the next set's slab on x + h u
+        up_q, up_p = [0.0, -1.0 / h], [_VAR_BOUND, feas[i + 1, 1] / h]
+        lo_q, lo_p = [0.0, -1.0 / h], [-_VAR_BOUND, feas[i + 1, 0] / h]
+        for r in range(rows):
+            if a[i, r] > _ZERO:
+                up_q.append(-b[i, r] / a[i, r])
+                up_p.append(-c[i, r] / a[i, r])
+            elif a[i, r] < -_ZERO:
+                lo_q.append(-b[i, r] / a[i, r])
+                lo_p.append(-c[i, r] / a[i, r])
+        lo, hi = max(l0, feas[i, 0]), min(l1, feas[i, 1])
+        for j in range(len(lo_q)):  # where every lower line stays under every upper line
+            for k in range(len(up_q)):
+                dq, dp = lo_q[j] - up_q[k], up_p[k] - lo_p[j]
+                if dq > 0:
+                    hi = min(hi, dp / dq)
+                elif dq < 0:
+                    lo = max(lo, dp / dq)
+                elif dp < 0:
+                    return 1, 0.0
+        if not lo <= hi + 1e-12 * max(1.0, abs(hi)):
+            return 1, 0.0
+        hi = max(hi, lo)
+        l0, l1 = _extreme(lo_q, lo_p, lo, hi, h, False), _extreme(up_q, up_p, lo, hi, h, True)
+        l0 = max(l0, 0.0)
+    return 0, l1
+
+
+@jit
+def _extreme(qs: Any, ps: Any, lo: float, hi: float, h: float, top: bool) -> float:
+    """max over x in [lo, hi] of min_k (x + h (q_k x + p_k)) (``top``), else min of max."""
+    best = -math.inf if top else math.inf
+    xs = [lo, hi]
+    for j in range(len(qs)):
+        for k in range(j):
+            if qs[j] != qs[k]:
+                x = (ps[k] - ps[j]) / (qs[j] - qs[k])
+                if lo < x < hi:
+                    xs.append(x)
+    for x in xs:
+        val = math.inf if top else -math.inf
+        for k in range(len(qs)):
+            v = x + h * (qs[k] * x + ps[k])
+            val = min(val, v) if top else max(val, v)
+        best = max(best, val) if top else min(best, val)
+    return best
 
 
 def solve(rows: StageRows, grid: NDArray[np.float64], sd_start: float,
@@ -129,7 +195,24 @@ def solve(rows: StageRows, grid: NDArray[np.float64], sd_start: float,
 
     The same contract as :func:`rrs.core.topp_ra.solve`.
     """
-    status, xs = _kernel()(np.ascontiguousarray(rows.a), np.ascontiguousarray(rows.b),
+    _check_numba()
+    status, xs = _solve(np.ascontiguousarray(rows.a), np.ascontiguousarray(rows.b),
                            np.ascontiguousarray(rows.c), np.asarray(rows.x_max, dtype=float),
                            np.diff(grid), float(sd_start) ** 2, float(sd_end) ** 2)  # fmt: skip
     return None if status else np.sqrt(xs)
+
+
+def reachable_end_speed(rows: StageRows, grid: NDArray[np.float64],
+                        sd_start: float) -> float | None:  # fmt: skip
+    """The largest path velocity sd at the last gridpoint reachable from ``sd_start`` under the
+    rows (toppra's ``compute_reachable_sets``), or None where no motion from it is feasible."""
+    _check_numba()
+    status, top = _reach(np.ascontiguousarray(rows.a), np.ascontiguousarray(rows.b),
+                         np.ascontiguousarray(rows.c), np.asarray(rows.x_max, dtype=float),
+                         np.diff(grid), float(sd_start) ** 2)  # fmt: skip
+    return None if status else math.sqrt(top)
+
+
+def _check_numba() -> None:
+    if not HAVE_NUMBA:
+        require("numba")  # raises DependencyError: how to install it
