@@ -19,21 +19,20 @@ and the orientation cannot improve any more; ``rotation_error`` is then the resi
 from __future__ import annotations
 
 import enum
-import math
 from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import NDArray
 
+from rrs.core import ik_steps
 from rrs.core._optional import require
 from rrs.core.errors import ConfigError
-from rrs.core.ik_steps import full_step, reduced_step
 from rrs.core.orientation import quat_matrix
 from rrs.core.robot import RobotModel
 
 #: Rotation (rad) a nullspace step must still achieve for the orientation to count as
 #: improving (reduced arms).
-ROTATION_STALL = 1e-6
+ROTATION_STALL = ik_steps.ROTATION_STALL
 
 
 class IKStatus(enum.Enum):
@@ -114,10 +113,6 @@ def _rot_error(r_target: NDArray[np.float64], r: NDArray[np.float64]) -> NDArray
     return np.asarray(require("pinocchio").log3(r_target @ r.T))
 
 
-def _norm(v: NDArray[np.float64]) -> float:
-    return math.sqrt(float(v @ v))
-
-
 def solve_ik(
     robot: RobotModel,
     position: NDArray[np.float64],
@@ -145,37 +140,22 @@ def solve_ik(
     posture = q.copy() if q_posture is None else np.asarray(q_posture, dtype=float)
     p_target = np.asarray(position, dtype=float).reshape(3)
     r_target = quat_matrix(quat)
-    weights = np.array([1.0, 1.0, 1.0] + [config.rotation_weight] * 3)
-    reduced = robot.nq < 6
-    stalled = False
-    dp: NDArray[np.float64] = np.zeros(3)
-    dr: NDArray[np.float64] = np.zeros(3)
-    it = 0
+    params = np.array([config.damping, config.rotation_weight, config.posture_gain,
+                       config.position_tolerance, config.rotation_tolerance, config.max_step])
+    stalled, verdict, e_p, e_r, it = False, ik_steps.STEP, 0.0, 0.0, 0
     for it in range(config.max_iterations + 1):
         jac = robot.jacobian(q)
         p, r = robot.ee_placement()
-        dp, dr = p_target - p, _rot_error(r_target, r)
-        e_p, e_r = _norm(dp), _norm(dr)
-        pos_ok = e_p <= config.position_tolerance
-        if pos_ok and e_r <= config.rotation_tolerance:
-            return IKResult(IKStatus.CONVERGED, q, e_p, e_r, it)
-        if pos_ok and stalled:
-            return IKResult(IKStatus.ORIENTATION_LIMITED, q, e_p, e_r, it)
-        if it == config.max_iterations:
+        verdict, q_next, e_p, e_r, stalled = ik_steps.iterate(
+            jac, p_target - p, _rot_error(r_target, r), q, posture, lim.lower, lim.upper,
+            stalled, it == config.max_iterations, params)  # fmt: skip
+        if verdict != ik_steps.STEP:
             break
-        if reduced:
-            dq, gain = reduced_step(jac, dp, dr, q, lim.lower, lim.upper, config.damping,
-                                    config.rotation_weight)  # fmt: skip
-            stalled = gain < ROTATION_STALL
-        else:
-            dq = full_step(jac, weights * np.concatenate([dp, dr]), q, posture, lim.lower,
-                           lim.upper, config.damping, config.rotation_weight,
-                           config.posture_gain)  # fmt: skip
-        peak = np.max(np.abs(dq))
-        if peak > config.max_step:
-            dq *= config.max_step / peak
-        q = np.clip(q + dq, lim.lower, lim.upper)
-    return IKResult(IKStatus.MAX_ITERATIONS, q, _norm(dp), _norm(dr), it)
+        q = q_next
+    status = {ik_steps.CONVERGED: IKStatus.CONVERGED,
+              ik_steps.ORIENTATION_LIMITED: IKStatus.ORIENTATION_LIMITED}.get(
+                  verdict, IKStatus.MAX_ITERATIONS)  # fmt: skip
+    return IKResult(status, q, float(e_p), float(e_r), it)
 
 
 @dataclass(frozen=True)
