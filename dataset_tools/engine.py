@@ -5,7 +5,8 @@ generation) hands its jobs to :func:`run_ordered`. A job depends only on its inp
 shared settings, and the results come back in submission order whatever the engine, so the
 single writer downstream produces the same bytes for 1 worker, N workers or a Ray cluster.
 
-- ``local``: ``workers`` spawned processes (1 = this process), one BLAS thread each.
+- ``local``: ``workers`` spawned processes (1 = this process), one BLAS thread each and
+  software rendering in the worker's own thread.
 - ``ray``: one Ray task per job; ``ray_address`` None starts a local instance with
   ``workers`` CPUs, ``"auto"`` or ``"ray://host:10001"`` joins an existing cluster (started
   with ``ray start``, KubeRay or a SLURM allocation). A task whose worker dies is retried
@@ -46,7 +47,12 @@ R = TypeVar("R")
 S = TypeVar("S")
 
 ENGINES = ("local", "ray")
-_THREAD_VARS = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS")
+#: What each worker's environment pins: one BLAS thread, and Mesa's software renderer
+#: (llvmpipe, MuJoCo's EGL on a CPU) drawing in the calling thread instead of a pool of
+#: its own. Workers already fill the cores; with two of them, llvmpipe's threads cost a
+#: demo dataset 22 % more render CPU (``benchmarks/bench_demo_data.py``).
+_WORKER_ENV = {"OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1", "MKL_NUM_THREADS": "1",
+               "LP_NUM_THREADS": "0"}  # fmt: skip
 
 
 @dataclass(frozen=True)
@@ -80,9 +86,10 @@ class Engine:
 
 @contextmanager
 def _single_threaded_children() -> Iterator[None]:
-    """Spawned children read these variables when numpy loads; the parent's are restored."""
-    old = {k: os.environ.get(k) for k in _THREAD_VARS}
-    os.environ.update({k: "1" for k in _THREAD_VARS})
+    """Spawned children read these variables when numpy (or Mesa) loads; the parent's are
+    restored."""
+    old = {k: os.environ.get(k) for k in _WORKER_ENV}
+    os.environ.update(_WORKER_ENV)
     try:
         yield
     finally:
@@ -158,7 +165,7 @@ def _ray_ordered(func: Callable[[J, S], R], jobs: Iterable[J], shared: S,
                  engine: Engine) -> Iterator[R]:  # fmt: skip
     ray = require("ray")
     if not ray.is_initialized():
-        env = {"env_vars": {k: "1" for k in _THREAD_VARS}}
+        env = {"env_vars": dict(_WORKER_ENV)}
         if engine.ray_address is None:  # a local instance, talking over loopback only
             ray.init(num_cpus=engine.workers, include_dashboard=False, log_to_driver=False,
                      runtime_env=env, _node_ip_address="127.0.0.1")  # fmt: skip
