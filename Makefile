@@ -6,7 +6,7 @@ STAMP  := $(VENV)/.installed
 OUT    ?= out
 export MUJOCO_GL ?= egl
 
-.PHONY: demo test test-fast lint lint-imports bench clean browser
+.PHONY: demo test test-fast lint lint-imports bench clean browser kernels
 
 $(STAMP): pyproject.toml
 	@command -v $(PYTHON) >/dev/null || { echo "need $(PYTHON) on PATH (or run: make PYTHON=/path/to/python3.11)"; exit 1; }
@@ -36,7 +36,7 @@ demo: $(STAMP)
 	@echo "demo done: datasets and pictures under $(OUT)/ (summaries: $(OUT)/*.json)"
 
 ## test: the layer contracts, then the whole offline test suite (both tiers)
-test: $(STAMP) lint-imports browser
+test: $(STAMP) lint-imports browser kernels
 	$(PYTEST)
 
 ## browser: Debian's chromium and chromium-driver for the dashboard's browser tests, installed
@@ -53,8 +53,13 @@ browser:
 	    echo "WARNING: no chromium / chromedriver: the browser tests will be SKIPPED"; }
 
 ## test-fast: the layer contracts and the unit tier (no test marked slow), under 2 minutes
-test-fast: $(STAMP) lint-imports
+test-fast: $(STAMP) lint-imports kernels
 	$(PYTEST) -m "not slow"
+
+## kernels: compile the numba kernels once (about 20 s after an install; then cached), so
+##          the test processes load them instead of each compiling its own
+kernels: $(STAMP)
+	$(PY) -m rrs.core.kernels
 
 ## lint-imports: the import-linter contracts of pyproject.toml (the layers, one direction)
 lint-imports: $(STAMP)

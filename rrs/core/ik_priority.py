@@ -51,7 +51,7 @@ def dls_step(jac: NDArray[np.float64], err: NDArray[np.float64],
     jjt = np.dot(jac, jac.T)
     for k in range(len(jjt)):  # + lambda^2 I
         jjt[k, k] += damping**2
-    return np.dot(jac.T, np.linalg.solve(jjt, err))
+    return np.dot(jac.T, np.dot(np.linalg.inv(jjt), err))  # inv: numba compiles solve slowly
 
 
 @jit
