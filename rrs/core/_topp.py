@@ -45,14 +45,18 @@ class Curve(Protocol):
 
 class SplinePath:
     """toppra's ``SplineInterpolator`` without toppra: SciPy's cubic spline through the
-    waypoints and its derivatives, evaluated as ``path(s, order)`` (the same numbers)."""
+    waypoints, ``path(s, order)`` its value or derivative (toppra builds derivative splines
+    instead; the numbers agree to 1e-13)."""
 
     def __init__(self, ss: NDArray[np.float64], waypoints: NDArray[np.float64], bc_type: Any):
-        spline = require("scipy.interpolate").CubicSpline(ss, waypoints, bc_type=bc_type)
-        self._orders = (spline, spline.derivative(), spline.derivative().derivative())
+        self._spline = require("scipy.interpolate").CubicSpline(ss, waypoints, bc_type=bc_type)
 
     def __call__(self, s: NDArray[np.float64], order: int = 0) -> NDArray[np.float64]:
-        return np.asarray(self._orders[order](s))
+        return np.asarray(self._spline(s, order))
+
+    def piecewise(self) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """Breaks (m + 1,) and coefficients (4, m, dof) of the cubic pieces."""
+        return np.asarray(self._spline.x), np.asarray(self._spline.c)
 
 
 @functools.cache

@@ -129,6 +129,10 @@ class HermiteCurve:
         # Horner rows per derivative order (TOPP-RA evaluates the curve thousands of times).
         object.__setattr__(self, "_rows", ((a, b, c, d), (3 * a, 2 * b, c), (6 * a, 2 * b)))
 
+    def piecewise(self) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """One cubic piece on [0, 1]: breaks (2,) and coefficients (4, 1, 3), u^3 first."""
+        return np.array([0.0, 1.0]), np.stack(self._rows[0])[:, None, :]  # type: ignore[attr-defined]
+
     def __call__(self, u: NDArray[np.float64], order: int) -> NDArray[np.float64]:
         if order not in (0, 1, 2):
             raise ConfigError(f"order must be 0, 1 or 2, got {order}")
@@ -147,6 +151,12 @@ class LineCurve:
     x0: NDArray[np.float64]
     junction_point: NDArray[np.float64]
     interval: float = 1.0
+
+    def piecewise(self) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """One piece on [0, 1]: breaks (2,) and coefficients (4, 1, 3), u^3 first."""
+        x0 = np.asarray(self.x0, float)
+        d = np.asarray(self.junction_point, float) - x0
+        return np.array([0.0, 1.0]), np.stack([0.0 * d, 0.0 * d, d, x0])[:, None, :]
 
     def __call__(self, u: NDArray[np.float64], order: int) -> NDArray[np.float64]:
         u = np.asarray(u, dtype=float)[:, None]

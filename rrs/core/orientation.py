@@ -1,4 +1,4 @@
-"""The project's one orientation toolkit: scipy ``Rotation``/``Slerp`` on (x, y, z, w) quaternions.
+"""The project's one orientation toolkit: scipy ``Rotation`` on (x, y, z, w) quaternions.
 
 Quaternions are (x, y, z, w), as scipy's ``Rotation.as_quat()``; q and -q are the same
 orientation, and every interpolation here takes the shorter arc. Everything that
@@ -9,9 +9,11 @@ rather than quaternion arithmetic of its own.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 from numpy.typing import NDArray
-from scipy.spatial.transform import Rotation, Slerp
+from scipy.spatial.transform import Rotation
 
 from rrs.core.errors import ConfigError
 
@@ -20,6 +22,11 @@ def slerp(
     quat_start: NDArray[np.float64], quat_end: NDArray[np.float64], fractions: NDArray[np.float64]
 ) -> NDArray[np.float64]:
     """Spherical linear interpolation at ``fractions`` in [0, 1].
+
+    Closed form on the shorter arc, ``q(f) = (sin((1 - f) W) q0 + sin(f W) q1) / sin W`` with
+    ``cos W = |q0 . q1|`` (q1 negated where the dot is negative), which is scipy's
+    ``Slerp``, ``q0 exp(f log(q0^-1 q1))``, without building its objects (a test checks the
+    two agree to 1e-12); nearly equal ends are interpolated linearly and normalised.
 
     Args:
         quat_start: Orientation at fraction 0, shape (4,), (x, y, z, w).
@@ -33,8 +40,20 @@ def slerp(
     q0, q1 = np.asarray(quat_start, dtype=float), np.asarray(quat_end, dtype=float)
     if q0.shape != (4,) or q1.shape != (4,):
         raise ConfigError(f"quaternions must have shape (4,), got {q0.shape} and {q1.shape}")
-    f = np.clip(np.asarray(fractions, dtype=float), 0.0, 1.0)
-    return np.asarray(Slerp([0.0, 1.0], Rotation.from_quat([q0, q1]))(f).as_quat())
+    n0, n1 = math.sqrt(float(q0 @ q0)), math.sqrt(float(q1 @ q1))
+    if not (n0 > 0 and n1 > 0 and math.isfinite(n0 + n1)):
+        raise ConfigError(f"quaternions must be finite and non-zero, got {q0} and {q1}")
+    q0, q1 = q0 / n0, q1 / n1
+    dot = float(q0 @ q1)
+    if dot < 0.0:  # the shorter arc
+        q1, dot = -q1, -dot
+    f = np.clip(np.asarray(fractions, dtype=float), 0.0, 1.0)[:, None]
+    if dot > 1.0 - 1e-12:  # (nearly) the same orientation
+        out = (1.0 - f) * q0 + f * q1
+        return np.asarray(out / np.linalg.norm(out, axis=1, keepdims=True))
+    angle = math.acos(min(dot, 1.0))
+    return np.asarray((np.sin((1.0 - f) * angle) * q0 + np.sin(f * angle) * q1)
+                      / math.sin(angle))  # fmt: skip
 
 
 def slerp_pairs(

@@ -36,6 +36,7 @@ from rrs.core._topp import (
     make_speed_norm_constraint,
     seidel_toppra,
 )
+from rrs.core.dense_check import dense_samples
 from rrs.core.errors import ConfigError, choice_error
 
 #: TOPP-RA implementations (:attr:`TimingConfig.solver`).
@@ -244,6 +245,7 @@ def _time_geometric(path: Any, s_end: float, ws: NDArray[np.float64], first: NDA
     solver = _solver(config, cartesian)
     solve = topp_ra_compiled.solve if solver == "numba" else topp_ra.solve
     derivs = (path(grid, 1), path(grid, 2)) if solver != "toppra" else None
+    compiled_check = solver == "numba" and hasattr(path, "piecewise")
     for rounds in range(config.max_resolves + 1):
         v, a = vlim * scale_v, alim * scale_a
         if derivs is None:
@@ -266,8 +268,12 @@ def _time_geometric(path: Any, s_end: float, ws: NDArray[np.float64], first: NDA
         n = int(round(law.duration * fps))
         factor = max(config.check_factor, -(-64 // max(n, 1)))
         dense = np.arange(n * factor + 1, dtype=float) / (fps * factor)  # holds every sample
-        s, pos, vel, acc = law.evaluate(path, dense)
-        ratios = _ratios(vel, acc, vlim, alim, cartesian)
+        if compiled_check:
+            s, pos, vel, acc, peaks = dense_samples(law, path, dense, vlim, alim, cartesian)
+            ratios = (float(peaks[0]), float(peaks[1]))
+        else:
+            s, pos, vel, acc = law.evaluate(path, dense)
+            ratios = _ratios(vel, acc, vlim, alim, cartesian)
         if max(ratios) <= 1.0 + config.tolerance:
             keep = slice(None, None, factor)
             pos = pos[keep].copy()

@@ -21,3 +21,19 @@ def test_slerp_ends_constant_rate_and_shortest_arc() -> None:
     # -q1 is the same orientation: same interpolation
     qs_neg = slerp(q0, -q1, f)
     np.testing.assert_allclose(angle_between(qs, qs_neg), 0.0, atol=1e-9)
+
+
+def test_slerp_is_scipys_slerp() -> None:
+    """The closed form against scipy's ``Slerp`` (sign included), far and near ends, both
+    hemispheres, unnormalised inputs."""
+    from scipy.spatial.transform import Slerp
+
+    rng = np.random.default_rng(0)
+    f = np.linspace(0.0, 1.0, 9)
+    for scale in (3.0, 1e-3, 1e-7):
+        for _ in range(20):
+            q0 = Rotation.random(random_state=rng).as_quat() * rng.uniform(0.5, 2.0)
+            step = Rotation.from_rotvec(rng.normal(size=3) * scale)
+            q1 = (step * Rotation.from_quat(q0)).as_quat() * rng.choice([-1.0, 1.0])
+            ref = Slerp([0.0, 1.0], Rotation.from_quat([q0, q1]))(f).as_quat()
+            np.testing.assert_allclose(slerp(q0, q1, f), ref, atol=1e-12)
