@@ -73,6 +73,10 @@ class IKConfig:
             raise ConfigError(f"IK tolerances must be positive: {self}")
 
 
+#: :func:`rrs.core.ik_steps.iterate`'s verdicts as statuses.
+_STATUS = {ik_steps.CONVERGED: IKStatus.CONVERGED,
+           ik_steps.ORIENTATION_LIMITED: IKStatus.ORIENTATION_LIMITED}  # fmt: skip
+
 #: The default solver options.
 DEFAULT_IK = IKConfig()
 
@@ -113,6 +117,12 @@ def _rot_error(r_target: NDArray[np.float64], r: NDArray[np.float64]) -> NDArray
     return np.asarray(require("pinocchio").log3(r_target @ r.T))
 
 
+def _params(config: IKConfig) -> NDArray[np.float64]:
+    """The options :func:`rrs.core.ik_steps.iterate` reads, in its order."""
+    return np.array([config.damping, config.rotation_weight, config.posture_gain,
+                     config.position_tolerance, config.rotation_tolerance, config.max_step])
+
+
 def solve_ik(
     robot: RobotModel,
     position: NDArray[np.float64],
@@ -140,8 +150,13 @@ def solve_ik(
     posture = q.copy() if q_posture is None else np.asarray(q_posture, dtype=float)
     p_target = np.asarray(position, dtype=float).reshape(3)
     r_target = quat_matrix(quat)
-    params = np.array([config.damping, config.rotation_weight, config.posture_gain,
-                       config.position_tolerance, config.rotation_tolerance, config.max_step])
+    params = _params(config)
+    chain = robot.chain
+    if chain is not None:  # the whole solve compiled, kinematics included
+        verdict, q, e_p, e_r, it = ik_steps.solve(
+            chain.kinds, chain.placements, chain.axes, chain.ee, p_target, r_target, q, posture,
+            lim.lower, lim.upper, params, config.max_iterations)  # fmt: skip
+        return IKResult(_STATUS.get(verdict, IKStatus.MAX_ITERATIONS), q, e_p, e_r, it)
     stalled, verdict, e_p, e_r, it = False, ik_steps.STEP, 0.0, 0.0, 0
     for it in range(config.max_iterations + 1):
         jac = robot.jacobian(q)
@@ -152,10 +167,7 @@ def solve_ik(
         if verdict != ik_steps.STEP:
             break
         q = q_next
-    status = {ik_steps.CONVERGED: IKStatus.CONVERGED,
-              ik_steps.ORIENTATION_LIMITED: IKStatus.ORIENTATION_LIMITED}.get(
-                  verdict, IKStatus.MAX_ITERATIONS)  # fmt: skip
-    return IKResult(status, q, float(e_p), float(e_r), it)
+    return IKResult(_STATUS.get(verdict, IKStatus.MAX_ITERATIONS), q, float(e_p), float(e_r), it)
 
 
 @dataclass(frozen=True)
@@ -208,6 +220,14 @@ def solve_ik_path(
                           f"{positions.shape} and {quats.shape}")  # fmt: skip
     if postures is not None and np.shape(postures) != (len(positions), robot.nq):
         raise ConfigError(f"postures must have shape ({len(positions)}, {robot.nq})")
+    chain, lim = robot.chain, robot.limits
+    if chain is not None:  # the whole path in one compiled call (the same warm starts)
+        posts = np.zeros((0, robot.nq)) if postures is None else np.asarray(postures, float)
+        qs, ok, ep, er, total = ik_steps.solve_path(
+            chain.kinds, chain.placements, chain.axes, chain.ee, positions, quat_matrix(quats),
+            np.asarray(q_init, dtype=float), np.ascontiguousarray(posts), lim.lower, lim.upper,
+            _params(config), config.max_iterations)  # fmt: skip
+        return IKPathResult(qs, ok, ep, er, int(total))
     n = len(positions)
     qs = np.zeros((n, robot.nq))
     ok = np.zeros(n, dtype=bool)

@@ -45,21 +45,51 @@ class PriorityStep:
 
 
 @jit
+def _gram_inverse(jac: NDArray[np.float64], damping: float) -> tuple[NDArray[np.float64], bool]:
+    """``(J J^T + lambda^2 I)^-1`` (m, m) by Cholesky in loops (the matrices are at most
+    6 x 6, too small for LAPACK's call overhead), and whether the matrix was positive
+    definite (False: the inverse is not computed)."""
+    m, n = jac.shape
+    low = np.zeros((m, m))
+    for i in range(m):
+        for j in range(i + 1):
+            s = damping**2 if i == j else 0.0
+            for k in range(n):
+                s += jac[i, k] * jac[j, k]
+            for k in range(j):
+                s -= low[i, k] * low[j, k]
+            if i == j:
+                if not s > 0.0:
+                    return low, False
+                low[i, i] = math.sqrt(s)
+            else:
+                low[i, j] = s / low[j, j]
+    inv_low = np.zeros((m, m))  # L^-1, then (L L^T)^-1 = L^-T L^-1
+    for i in range(m):
+        inv_low[i, i] = 1.0 / low[i, i]
+        for j in range(i):
+            s = 0.0
+            for k in range(j, i):
+                s -= low[i, k] * inv_low[k, j]
+            inv_low[i, j] = s / low[i, i]
+    return np.dot(inv_low.T.copy(), inv_low), True
+
+
+@jit
 def dls_step(jac: NDArray[np.float64], err: NDArray[np.float64],
              damping: float) -> NDArray[np.float64]:  # fmt: skip
     """Damped least-squares step ``J^T (J J^T + lambda^2 I)^-1 e``, shape (n,)."""
-    jjt = np.dot(jac, jac.T)
-    for k in range(len(jjt)):  # + lambda^2 I
-        jjt[k, k] += damping**2
-    return np.dot(jac.T, np.dot(np.linalg.inv(jjt), err))  # inv: numba compiles solve slowly
+    inv, ok = _gram_inverse(jac, damping)
+    if not ok:  # lambda = 0 and J rank deficient: the least-norm step
+        return np.dot(np.linalg.pinv(jac, 1e-6), err)
+    return np.dot(jac.T, np.dot(inv, err))
 
 
 @jit
 def nullspace_projector(jac: NDArray[np.float64]) -> NDArray[np.float64]:
     """``I - J^+ J`` (n, n) with ``J^+ = J^T (J J^T)^-1``; SVD when J J^T is near-singular."""
-    jjt = np.dot(jac, jac.T)
-    singular = np.linalg.det(jjt) == 0.0  # exactly: LAPACK's inverse would fail
-    pinv = np.linalg.pinv(jac, 1e-6) if singular else np.dot(jac.T, np.linalg.inv(jjt))
+    inv, ok = _gram_inverse(jac, 0.0)
+    pinv = np.dot(jac.T, inv) if ok else np.linalg.pinv(jac, 1e-6)
     if not np.all(np.abs(pinv) < 1e4):
         pinv = np.linalg.pinv(jac, 1e-6)
     null = -np.dot(np.ascontiguousarray(pinv), jac)  # the branches differ in layout

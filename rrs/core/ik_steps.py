@@ -9,16 +9,21 @@ the step recomputed once, so the other joints take over the motion. Two steps:
 - :func:`reduced_step` (fewer than 6): the task-priority step of :mod:`rrs.core.ik_priority`.
 
 :func:`iterate` is the rest of an iteration of :func:`rrs.core.ik.solve_ik` after its
-kinematics (pinocchio's FK, Jacobian and log3): the convergence checks, the step, its cap
-and the clamp into the limits. Compiled kernels (:func:`rrs.core._jit.jit`).
+kinematics: the convergence checks, the step, its cap and the clamp into the limits.
+:func:`solve` is the whole solve on a :class:`rrs.core.chain.Chain`, kinematics included;
+arms without one take pinocchio's FK, Jacobian and log3 in Python around :func:`iterate`.
+Compiled kernels (:func:`rrs.core._jit.jit`).
 """
 
 from __future__ import annotations
+
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
 
 from rrs.core._jit import jit
+from rrs.core.chain import fk_jacobian, log3
 from rrs.core.ik_priority import Vec, dls_step, nullspace_projector, priority_arrays
 
 #: Rotation (rad) a nullspace step must still achieve for the orientation to count as
@@ -126,3 +131,51 @@ def iterate(jac: NDArray[np.float64], dp: NDArray[np.float64], dr: NDArray[np.fl
     if peak > max_step:
         dq = dq * (max_step / peak)
     return STEP, np.minimum(np.maximum(q + dq, lower), upper), e_p, e_r, stalled
+
+
+@jit
+def solve(kinds: Any, placements: Any, axes: Any, ee: Any, p_target: Vec, r_target: Any,
+          q: Vec, posture: Vec, lower: Vec, upper: Vec, params: Vec,
+          max_iterations: int) -> tuple[int, Vec, float, float, int]:  # fmt: skip
+    """:func:`rrs.core.ik.solve_ik` on a :class:`rrs.core.chain.Chain` (its arrays first):
+    (verdict, q, position error, rotation error, iterations), as :func:`iterate` says."""
+    stalled, e_p, e_r = False, 0.0, 0.0
+    for it in range(max_iterations + 1):
+        p, r, jac = fk_jacobian(kinds, placements, axes, ee, q)
+        dr = log3(np.dot(r_target, r.T))
+        verdict, q_next, e_p, e_r, stalled = iterate(jac, p_target - p, dr, q, posture, lower,
+                                                     upper, stalled, it == max_iterations,
+                                                     params)  # fmt: skip
+        if verdict != STEP:
+            return verdict, q, e_p, e_r, it
+        q = q_next
+    return OUT_OF_ITERATIONS, q, e_p, e_r, max_iterations
+
+
+@jit
+def solve_path(kinds: Any, placements: Any, axes: Any, ee: Any, positions: Any,
+               rotations: Any, q_init: Vec, postures: Any, lower: Vec, upper: Vec,
+               params: Vec, max_iterations: int) -> tuple[Any, Any, Any, Any, int]:  # fmt: skip
+    """:func:`rrs.core.ik.solve_ik_path` on a chain: each pose (N) solved by :func:`solve`
+    from the previous solution (arms with at most 6 joints: moved on by the last step once
+    two in a row converged); ``postures`` (N, n), or (0, n) for each start's own.
+
+    Returns:
+        (q (N, n), converged (N,), position errors (N,), rotation errors (N,), iterations).
+    """
+    n_poses, n = len(positions), len(q_init)
+    qs, ok = np.zeros((n_poses, n)), np.zeros(n_poses, dtype=np.bool_)
+    e_p, e_r = np.zeros(n_poses), np.zeros(n_poses)
+    q, total = q_init.copy(), 0
+    for i in range(n_poses):
+        start = q
+        if n <= 6 and i >= 2 and ok[i - 1] and ok[i - 2]:
+            start = 2.0 * qs[i - 1] - qs[i - 2]
+        start = np.minimum(np.maximum(start, lower), upper)
+        posture = postures[i] if len(postures) else start.copy()
+        verdict, q, e_p[i], e_r[i], it = solve(kinds, placements, axes, ee, positions[i],
+                                               rotations[i], start, posture, lower, upper,
+                                               params, max_iterations)  # fmt: skip
+        qs[i], ok[i] = q, verdict in (CONVERGED, ORIENTATION_LIMITED)
+        total += it
+    return qs, ok, e_p, e_r, total

@@ -83,21 +83,24 @@ def relative_rotvec(
 
 
 def quat_matrix(quat: NDArray[np.float64]) -> NDArray[np.float64]:
-    """Rotation matrix (3, 3) of a quaternion (4,) (x, y, z, w), normalised first.
+    """Rotation matrix (3, 3) of a quaternion (4,) (x, y, z, w), normalised first; (n, 3, 3)
+    for (n, 4) quaternions.
 
     Raises:
         ConfigError: A zero or non-finite quaternion.
     """
-    x, y, z, w = np.asarray(quat, dtype=float).reshape(4).tolist()
+    q = np.asarray(quat, dtype=float)
+    x, y, z, w = np.moveaxis(q.reshape(-1, 4), 1, 0)
     n2 = x * x + y * y + z * z + w * w
-    if not (n2 > 0.0 and np.isfinite(n2)):
+    if not (np.all(n2 > 0.0) and np.all(np.isfinite(n2))):
         raise ConfigError(f"quaternion {quat} has no rotation (zero or non-finite norm)")
     s = 2.0 / n2
-    return np.array([
-        [1.0 - s * (y * y + z * z), s * (x * y - z * w), s * (x * z + y * w)],
-        [s * (x * y + z * w), 1.0 - s * (x * x + z * z), s * (y * z - x * w)],
-        [s * (x * z - y * w), s * (y * z + x * w), 1.0 - s * (x * x + y * y)],
-    ])  # fmt: skip
+    m = np.stack([
+        1.0 - s * (y * y + z * z), s * (x * y - z * w), s * (x * z + y * w),
+        s * (x * y + z * w), 1.0 - s * (x * x + z * z), s * (y * z - x * w),
+        s * (x * z - y * w), s * (y * z + x * w), 1.0 - s * (x * x + y * y),
+    ], axis=1).reshape(-1, 3, 3)  # fmt: skip
+    return m[0] if q.ndim == 1 else m
 
 
 def angle_between(quat_a: NDArray[np.float64], quat_b: NDArray[np.float64]) -> NDArray[np.float64]:

@@ -24,6 +24,7 @@ from numpy.typing import NDArray
 from scipy.spatial.transform import Rotation
 
 from rrs.core._optional import require
+from rrs.core.chain import Chain
 from rrs.core.errors import ConfigError
 from rrs.core.robots import PRESETS, RobotSpec, example_robot_data_dir
 
@@ -95,6 +96,8 @@ class RobotModel:
             velocity=np.array(model.velocityLimit, dtype=float),
             acceleration=np.broadcast_to(np.asarray(acceleration, float), (model.nq,)).copy(),
         )
+        #: The arm as arrays for the compiled IK; None where it is not a serial chain.
+        self.chain = Chain.from_model(model, self.ee_frame_id)
 
     @classmethod
     def from_urdf(
