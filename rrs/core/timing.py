@@ -22,7 +22,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from rrs.core import topp_ra, topp_ra_compiled
+from rrs.core import timing_compiled, topp_ra, topp_ra_compiled
 from rrs.core._optional import require
 from rrs.core._topp import (
     ACCEL_NORMALS,
@@ -243,6 +243,9 @@ def _time_geometric(path: Any, s_end: float, ws: NDArray[np.float64], first: NDA
         return _fail(TimingStatus.DEGENERATE_PATH, "the path has zero tangent at an end", dof, ws)
     scale_v, scale_a, ratios = 1.0, 1.0, (0.0, 0.0)
     solver = _solver(config, cartesian)
+    if solver == "numba" and hasattr(path, "piecewise"):  # every round in one compiled call
+        return _time_compiled(path, grid, ws, first, last, vlim, alim, cartesian, fps, v0, v1,
+                              d_ends, config)  # fmt: skip
     solve = topp_ra_compiled.solve if solver == "numba" else topp_ra.solve
     derivs = (path(grid, 1), path(grid, 2)) if solver != "toppra" else None
     compiled_check = solver == "numba" and hasattr(path, "piecewise")
@@ -252,9 +255,7 @@ def _time_geometric(path: Any, s_end: float, ws: NDArray[np.float64], first: NDA
             inst = _toppra(path, grid, v, a, cartesian)
             sd = inst.compute_parameterization(v0 / d_ends[0], v1 / d_ends[1])[1]
         else:
-            rows = (topp_ra.speed_accel_norm_rows(*derivs, float(v[0]), float(a[0]) * INSCRIBE,
-                                                  ACCEL_NORMALS) if cartesian
-                    else topp_ra.joint_box_rows(*derivs, v, a, grid))  # fmt: skip
+            rows = _rows(*derivs, v, a, grid, cartesian)
             sd = solve(rows, grid, v0 / d_ends[0], v1 / d_ends[1])
         if sd is None or not np.all(np.isfinite(sd)):
             if solver == "numba":  # its own reachable sets
@@ -282,6 +283,45 @@ def _time_geometric(path: Any, s_end: float, ws: NDArray[np.float64], first: NDA
                              s[keep], ws, law.duration, rounds, ratios)  # fmt: skip
         scale_v *= min(1.0, 0.99 / ratios[0])
         scale_a *= min(1.0, 0.99 / ratios[1])
+    why = f"dense check over limits by {ratios} after {config.max_resolves} resolves"
+    return _fail(TimingStatus.LIMITS_EXCEEDED, why, dof, ws, config.max_resolves, ratios)
+
+
+def _rows(d1: NDArray[np.float64], d2: NDArray[np.float64], v: NDArray[np.float64],
+          a: NDArray[np.float64], grid: NDArray[np.float64], cartesian: bool) -> topp_ra.StageRows:
+    """The TOPP-RA rows of these limits (speed/acceleration norms, or per joint)."""
+    if cartesian:
+        return topp_ra.speed_accel_norm_rows(d1, d2, float(v[0]), float(a[0]) * INSCRIBE,
+                                             ACCEL_NORMALS)  # fmt: skip
+    return topp_ra.joint_box_rows(d1, d2, v, a, grid)
+
+
+def _time_compiled(path: Any, grid: NDArray[np.float64], ws: NDArray[np.float64],
+                   first: NDArray[np.float64], last: NDArray[np.float64],
+                   vlim: NDArray[np.float64], alim: NDArray[np.float64], cartesian: bool,
+                   fps: float, v0: float, v1: float, d_ends: NDArray[np.float64],
+                   config: TimingConfig) -> TimedPath:  # fmt: skip
+    """:func:`_time_geometric`'s rounds as :func:`rrs.core.timing_compiled.time_piecewise`."""
+    breaks, coefs = path.piecewise()
+    status, rounds, peaks, scales, duration, times, s, pos, vel, acc = (
+        timing_compiled.time_piecewise(
+            np.ascontiguousarray(breaks, dtype=float), np.ascontiguousarray(coefs, dtype=float),
+            grid, v0 / d_ends[0], v1 / d_ends[1], vlim, alim, cartesian, ACCEL_NORMALS,
+            INSCRIBE, float(fps), int(config.check_factor), float(config.tolerance),
+            int(config.max_resolves)))  # fmt: skip
+    ratios = (float(peaks[0]), float(peaks[1]))
+    if status == timing_compiled.OK:
+        pos[0], pos[-1] = first, last
+        return TimedPath(TimingStatus.OK, "", times, pos, vel, acc, s, ws, float(duration),
+                         int(rounds), ratios)  # fmt: skip
+    dof = len(first)
+    if status == timing_compiled.INFEASIBLE:
+        rows = _rows(path(grid, 1), path(grid, 2), vlim * scales[0], alim * scales[1], grid,
+                     cartesian)  # fmt: skip
+        top = topp_ra_compiled.reachable_end_speed(rows, grid, v0 / d_ends[0])
+        why = _explain(v0, v1, None if top is None else top * float(d_ends[1]))
+        why += f" (limit scale {scales[0]:.3g}, {scales[1]:.3g})"
+        return _fail(TimingStatus.INFEASIBLE, why, dof, ws, int(rounds), ratios)
     why = f"dense check over limits by {ratios} after {config.max_resolves} resolves"
     return _fail(TimingStatus.LIMITS_EXCEEDED, why, dof, ws, config.max_resolves, ratios)
 
