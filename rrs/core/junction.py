@@ -15,10 +15,12 @@ from __future__ import annotations
 import dataclasses
 import enum
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
 
+from rrs.core._jit import jit
 from rrs.core.errors import ConfigError
 
 _EPS = 1e-9
@@ -74,6 +76,34 @@ def reference_tangents(reference: NDArray[np.float64]) -> NDArray[np.float64]:
     return t
 
 
+@jit
+def _scores(r: NDArray[np.float64], x: NDArray[np.float64], d_max: float, cos_max: float,
+            last: int) -> tuple[Any, ...]:  # fmt: skip
+    """Eq. 7 per reference point (a compiled kernel): tangents t (M, 3), distances d (M,),
+    alignments v . t (M,), scores S (M,) and the near (d <= d_max, 1 <= k < last) and
+    admissible (near and aligned) masks (M,); nan where undefined."""
+    m = len(r)
+    t, d = np.full((m, 3), np.nan), np.empty(m)
+    align, scores = np.full(m, np.nan), np.full(m, np.nan)
+    near, admissible = np.zeros(m, dtype=np.bool_), np.zeros(m, dtype=np.bool_)
+    for k in range(m):
+        if 0 < k < m - 1:
+            chord = r[k + 1] - r[k - 1]
+            norm = np.sqrt(chord[0] ** 2 + chord[1] ** 2 + chord[2] ** 2)
+            if norm > _EPS:
+                t[k] = chord / max(norm, _EPS)
+        diff = r[k] - x
+        d[k] = np.sqrt(diff[0] ** 2 + diff[1] ** 2 + diff[2] ** 2)
+        if d[k] > _EPS:
+            v = diff / max(d[k], _EPS)
+            align[k] = v[0] * t[k, 0] + v[1] * t[k, 1] + v[2] * t[k, 2]
+        if 0 < k < m - 1:
+            scores[k] = align[k] * (1.0 - d[k] / d_max) * (1.0 - k / m)
+        near[k] = 1 <= k < last and d[k] <= d_max
+        admissible[k] = near[k] and (-2.0 if np.isnan(align[k]) else align[k]) > cos_max
+    return t, d, align, scores, near, admissible
+
+
 def _check(reference: NDArray[np.float64], x0: NDArray[np.float64], d_max: float,
            theta_max: float) -> tuple[NDArray[np.float64], NDArray[np.float64]]:  # fmt: skip
     r, x = np.asarray(reference, dtype=float), np.asarray(x0, dtype=float)
@@ -110,22 +140,13 @@ def select_junction(
     r, x = _check(reference, x0, d_max, theta_max)
     m = len(r)
     last = m - 1 if interaction_index is None else min(int(interaction_index), m - 1)
-    scores = np.full(m, np.nan)
-    admissible = np.zeros(m, dtype=bool)
+    t, d, align, scores, near, admissible = _scores(r, x, float(d_max), float(np.cos(theta_max)),
+                                                    int(last))  # fmt: skip
     nan3 = np.full(3, np.nan)
-    t = reference_tangents(r)
-    diff = r - x
-    d = np.linalg.norm(diff, axis=1)
-    v = diff / np.maximum(d, _EPS)[:, None]
-    align = np.where(d > _EPS, np.einsum("ij,ij->i", v, t), np.nan)
-    k = np.arange(m)
-    scores[1:-1] = (align * (1.0 - d / d_max) * (1.0 - k / m))[1:-1]
     if last < 2:
         why = f"reference has {m} points, interaction at {last}: no k in 1..min(M-2, i_int-1)"
         return JunctionResult(JunctionStatus.REFERENCE_TOO_SHORT, why, -1, np.nan, nan3, nan3,
-                              scores, admissible)  # fmt: skip
-    near = (k >= 1) & (k < last) & (d <= d_max)
-    admissible = near & (np.nan_to_num(align, nan=-2.0) > np.cos(theta_max))
+                              scores, np.zeros(m, dtype=bool))  # fmt: skip
     if not admissible.any():
         window = slice(1, last)
         if not near.any():

@@ -1,9 +1,10 @@
 """Compile (or load) every numba kernel once: ``python -m rrs.core.kernels``.
 
-With numba installed, the IK steps and the ``numba`` TOPP-RA compile on their first call
-in a fresh install (about 20 s on a 2-core machine) and load from numba's on-disk cache
-afterwards. Running this module after an install (``make test`` does) moves that pause
-out of the first command and keeps parallel processes from compiling the same kernels.
+The compiled parts (the IK, the junction scores, the relative rotations of EE-delta
+actions and the ``numba`` TOPP-RA) compile on their first call in a fresh install (about
+40 s on a 2-core machine) and load from numba's on-disk cache afterwards. Running this
+module after an install (``make test`` does) moves that pause out of the first command
+and keeps parallel processes from compiling the same kernels.
 """
 
 from __future__ import annotations
@@ -15,6 +16,8 @@ import numpy as np
 from rrs.core._jit import HAVE_NUMBA
 from rrs.core.hermite import HermiteCurve
 from rrs.core.ik import solve_ik
+from rrs.core.junction import select_junction
+from rrs.core.orientation import relative_rotvec
 from rrs.core.robot import RobotModel
 from rrs.core.robots import PRESETS
 from rrs.core.timing import (
@@ -41,6 +44,8 @@ def compile_all() -> float:
         time_joint_path(waypoints, limits=limits, fps=20.0, end_speed=end_speed, config=numba)
     curve = HermiteCurve(np.zeros(3), np.full(3, 0.1), np.array([0.0, 0.0, 1.0]))
     time_cartesian_curve(curve, limits=CartesianLimits(0.5, 2.0), fps=20.0, config=numba)
+    select_junction(np.linspace(0.0, 0.3, 12)[:, None] * np.ones(3), np.zeros(3), d_max=0.5)
+    relative_rotvec(np.tile([0.0, 0.0, 0.0, 1.0], (2, 1)), np.tile([0.0, 0.0, 0.1, 1.0], (2, 1)))
     return time.perf_counter() - t0
 
 

@@ -15,6 +15,7 @@ import numpy as np
 from numpy.typing import NDArray
 from scipy.spatial.transform import Rotation
 
+from rrs.core._jit import jit
 from rrs.core.errors import ConfigError
 
 
@@ -78,8 +79,41 @@ def slerp_pairs(
 def relative_rotvec(
     quat_a: NDArray[np.float64], quat_b: NDArray[np.float64]
 ) -> NDArray[np.float64]:
-    """Axis-angle of ``R_b R_a^T``, rad, shape (n, 3) for (n, 4) inputs; angle <= pi."""
-    return np.asarray((Rotation.from_quat(quat_b) * Rotation.from_quat(quat_a).inv()).as_rotvec())
+    """Axis-angle of ``R_b R_a^T``, rad, shape (n, 3) for (n, 4) inputs; angle <= pi.
+
+    In closed form: the quaternion ``q_b conj(q_a)`` of the normalised inputs, taken with
+    ``w >= 0``, and ``angle / sin(angle / 2) v`` of its vector part ``v`` (a series below
+    1e-3 rad), as scipy's ``as_rotvec`` computes it (a test checks the two agree to 1e-12).
+    """
+    a = np.ascontiguousarray(quat_a, dtype=float).reshape(-1, 4)
+    b = np.ascontiguousarray(quat_b, dtype=float).reshape(-1, 4)
+    if a.shape != b.shape:
+        raise ConfigError(f"quaternions must have equal shapes, got {a.shape} and {b.shape}")
+    out = _relative_rotvec(a, b)
+    return out[0] if np.ndim(quat_a) == 1 else out
+
+
+@jit
+def _relative_rotvec(a: NDArray[np.float64], b: NDArray[np.float64]) -> NDArray[np.float64]:
+    out = np.empty((len(a), 3))
+    for i in range(len(a)):
+        na = math.sqrt(a[i, 0] ** 2 + a[i, 1] ** 2 + a[i, 2] ** 2 + a[i, 3] ** 2)
+        nb = math.sqrt(b[i, 0] ** 2 + b[i, 1] ** 2 + b[i, 2] ** 2 + b[i, 3] ** 2)
+        ax, ay, az, aw = -a[i, 0] / na, -a[i, 1] / na, -a[i, 2] / na, a[i, 3] / na
+        bx, by, bz, bw = b[i, 0] / nb, b[i, 1] / nb, b[i, 2] / nb, b[i, 3] / nb
+        x = bw * ax + aw * bx + (by * az - bz * ay)
+        y = bw * ay + aw * by + (bz * ax - bx * az)
+        z = bw * az + aw * bz + (bx * ay - by * ax)
+        w = bw * aw - (bx * ax + by * ay + bz * az)
+        if w < 0:
+            x, y, z, w = -x, -y, -z, -w
+        angle = 2.0 * math.atan2(math.sqrt(x * x + y * y + z * z), w)
+        if angle <= 1e-3:
+            scale = 2.0 + angle**2 / 12.0 + 7.0 * angle**4 / 2880.0
+        else:
+            scale = angle / math.sin(angle / 2.0)
+        out[i, 0], out[i, 1], out[i, 2] = scale * x, scale * y, scale * z
+    return out
 
 
 def quat_matrix(quat: NDArray[np.float64]) -> NDArray[np.float64]:

@@ -23,6 +23,7 @@ import numpy as np
 from numpy.typing import NDArray
 from scipy.spatial.transform import Rotation
 
+from rrs.core._jit import HAVE_NUMBA
 from rrs.core._optional import require
 from rrs.core.chain import Chain
 from rrs.core.errors import ConfigError
@@ -96,8 +97,9 @@ class RobotModel:
             velocity=np.array(model.velocityLimit, dtype=float),
             acceleration=np.broadcast_to(np.asarray(acceleration, float), (model.nq,)).copy(),
         )
-        #: The arm as arrays for the compiled IK; None where it is not a serial chain.
-        self.chain = Chain.from_model(model, self.ee_frame_id)
+        #: The arm as arrays for the compiled IK; None where it is not a serial chain, or
+        #: without numba (pinocchio's kinematics are faster than the kernels as Python).
+        self.chain = Chain.from_model(model, self.ee_frame_id) if HAVE_NUMBA else None
 
     @classmethod
     def from_urdf(

@@ -37,3 +37,15 @@ def test_slerp_is_scipys_slerp() -> None:
             q1 = (step * Rotation.from_quat(q0)).as_quat() * rng.choice([-1.0, 1.0])
             ref = Slerp([0.0, 1.0], Rotation.from_quat([q0, q1]))(f).as_quat()
             np.testing.assert_allclose(slerp(q0, q1, f), ref, atol=1e-12)
+
+
+def test_relative_rotvec_is_scipys() -> None:
+    from rrs.core.orientation import relative_rotvec
+
+    rng = np.random.default_rng(4)
+    qa = Rotation.random(200, random_state=rng).as_quat() * rng.uniform(0.5, 2.0, (200, 1))
+    steps = rng.normal(size=(200, 3)) * np.repeat([3.0, 1e-2, 1e-4, 1e-9], 50)[:, None]
+    qb = (Rotation.from_rotvec(steps) * Rotation.from_quat(qa)).as_quat()
+    qb *= rng.choice([-1.0, 1.0], (200, 1))
+    ref = (Rotation.from_quat(qb) * Rotation.from_quat(qa).inv()).as_rotvec()
+    np.testing.assert_allclose(relative_rotvec(qa, qb), ref, atol=1e-12)
