@@ -22,7 +22,7 @@ PYTEST := $(PY) -m pytest -q -n $(PYTEST_WORKERS) --dist loadgroup
 
 ## demo: the main job on the embedded default: scripted MuJoCo demos -> annotate -> RRS augment
 ##       -> validate (with physics replay of a sample) -> pictures of a few retarget label sets
-demo: $(STAMP)
+demo: $(STAMP) kernels
 	mkdir -p $(OUT)
 	$(RRS) demo-data --out $(OUT)/demo --episodes 6 --seed 0 --resolution 128 --overwrite \
 		--json $(OUT)/demo-data.json
