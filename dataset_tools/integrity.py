@@ -50,7 +50,10 @@ def read_episode_table(root: Path) -> list[dict[str, Any]]:
         raise DatasetError(f"{root}: {root / 'meta' / 'episodes'}/*/*.parquet is missing")
     rows: list[dict[str, Any]] = []
     for f in files:
-        names = _read_parquet(f).schema.names
+        try:  # the footer only: the stats columns are most of the file
+            names = require("pyarrow.parquet").read_schema(f).names
+        except (OSError, ValueError) as exc:
+            raise DatasetError(f"{f}: cannot read this parquet file ({exc})") from exc
         rows += _read_parquet(f, [c for c in names if not c.startswith("stats/")]).to_pylist()
     return sorted(rows, key=lambda r: int(r.get("episode_index", -1)))
 
