@@ -76,7 +76,7 @@ class AugmentConfig:
         timing_solver: TOPP-RA implementation (:data:`rrs.core.timing.SOLVERS`):
             ``"toppra"`` (the reference), ``"numpy"`` (the same algorithm, faster on joint
             paths; path velocities equal to toppra's up to rounding), ``"numba"`` (that
-            algorithm compiled; needs numba) or ``"auto"``: NumPy for joint paths, toppra
+            algorithm compiled with numba) or ``"auto"``: NumPy for joint paths, toppra
             for EE curves.
         overwrite: Replace an existing destination.
         progress: Show a progress bar.

@@ -1,4 +1,4 @@
-"""numba's ``njit`` where numba is installed, else the function itself (the same source).
+"""numba's ``njit`` (a dependency), or the function itself where numba is missing.
 
 Kernels written for it use the NumPy subset numba compiles (loops, small ``np.linalg``
 calls, no keyword-only arguments); without numba they run as ordinary Python, with the

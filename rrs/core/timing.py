@@ -92,7 +92,7 @@ class TimingConfig:
             asks toppra only to explain an infeasible path) or ``"auto"``: the faster of
             the two per path, NumPy for joint paths (1.7x) and toppra for EE curves (where
             NumPy is no faster than toppra's Cython). ``"numba"``: the NumPy module's
-            algorithm compiled (:mod:`rrs.core.topp_ra_compiled`; needs numba), checked
+            algorithm compiled (:mod:`rrs.core.topp_ra_compiled`, with numba), checked
             against toppra like the NumPy one.
     """
 

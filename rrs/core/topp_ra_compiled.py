@@ -7,8 +7,9 @@ instead of the NumPy module's pruned envelopes (a pruned line never sets a bound
 results agree to rounding) and follow toppra's constants and forward-step safeguards.
 ``tests/rrs/test_topp_ra.py`` checks this solver against toppra as it checks the NumPy one.
 
-numba is optional (``pip install numba``): asking for this solver without it is an error.
-The kernels compile on first use and are cached on disk next to this module.
+numba is a dependency; where it is missing, asking for this solver is an error saying how
+to install it. The kernels compile on first use and are cached on disk next to this module
+(``python -m rrs.core.kernels`` compiles them ahead).
 """
 
 from __future__ import annotations
