@@ -106,7 +106,7 @@ def _scores(r: NDArray[np.float64], x: NDArray[np.float64], d_max: float, cos_ma
 
 def _check(reference: NDArray[np.float64], x0: NDArray[np.float64], d_max: float,
            theta_max: float) -> tuple[NDArray[np.float64], NDArray[np.float64]]:  # fmt: skip
-    r, x = np.asarray(reference, dtype=float), np.asarray(x0, dtype=float)
+    r, x = np.ascontiguousarray(reference, dtype=float), np.ascontiguousarray(x0, dtype=float)
     if r.ndim != 2 or r.shape[1] != 3 or x.shape != (3,):
         raise ConfigError(f"reference (M, 3) and x0 (3,) expected, got {r.shape} and {x.shape}")
     if not (np.isfinite(r).all() and np.isfinite(x).all()):
