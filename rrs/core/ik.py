@@ -147,8 +147,8 @@ def solve_ik(
     """
     lim = robot.limits
     q = np.clip(np.asarray(q_init, dtype=float), lim.lower, lim.upper)
-    posture = q.copy() if q_posture is None else np.asarray(q_posture, dtype=float)
-    p_target = np.asarray(position, dtype=float).reshape(3)
+    posture = q.copy() if q_posture is None else np.ascontiguousarray(q_posture, dtype=float)
+    p_target = np.ascontiguousarray(position, dtype=float).reshape(3)
     r_target = quat_matrix(quat)
     params = _params(config)
     chain = robot.chain
@@ -224,7 +224,8 @@ def solve_ik_path(
     if chain is not None:  # the whole path in one compiled call (the same warm starts)
         posts = np.zeros((0, robot.nq)) if postures is None else np.asarray(postures, float)
         qs, ok, ep, er, total = ik_steps.solve_path(
-            chain.kinds, chain.placements, chain.axes, chain.ee, positions, quat_matrix(quats),
+            chain.kinds, chain.placements, chain.axes, chain.ee, np.ascontiguousarray(positions),
+            quat_matrix(quats),
             np.asarray(q_init, dtype=float), np.ascontiguousarray(posts), lim.lower, lim.upper,
             _params(config), config.max_iterations)  # fmt: skip
         return IKPathResult(qs, ok, ep, er, int(total))
