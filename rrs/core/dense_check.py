@@ -10,7 +10,8 @@ first two derivatives by Horner, the chain rule
     v = p'(s) sd r,        a = (p''(s) sd^2 + p'(s) sdd) r^2 + p'(s) sd dr
 
 (``r``, ``dr``: the warp's rate and its derivative) and the peak ratios to the limits.
-``tests/rrs/test_dense_check.py`` compares it with :meth:`TimeLaw.evaluate`.
+``tests/rrs/test_dense_check.py`` compares it with ``TimeLaw.evaluate``;
+:mod:`rrs.core.timing_compiled` calls it every resolve round.
 """
 
 from __future__ import annotations
@@ -21,7 +22,6 @@ import numpy as np
 from numpy.typing import NDArray
 
 from rrs.core._jit import jit
-from rrs.core._topp import TimeLaw
 
 
 class Piecewise(Protocol):
@@ -32,9 +32,20 @@ class Piecewise(Protocol):
 
 
 @jit
-def _dense(grid: Any, sd: Any, t: Any, duration: float, delta: float, uniform: bool,
-           times: Any, breaks: Any, coefs: Any, vlim: Any, alim: Any,
-           cartesian: bool) -> tuple[Any, Any, Any, Any, float, float]:  # fmt: skip
+def dense(grid: Any, sd: Any, t: Any, duration: float, delta: float, uniform: bool,
+          times: Any, breaks: Any, coefs: Any, vlim: Any, alim: Any,
+          cartesian: bool) -> tuple[Any, Any, Any, Any, float, float]:  # fmt: skip
+    """Path parameter (n,), positions, velocities and accelerations (n, dof) at ``times``
+    (n,), s, and the peak velocity and acceleration ratios to the limits.
+
+    Args:
+        grid, sd, t, duration, delta, uniform: The fields of the time law
+            (:class:`rrs.core._topp.TimeLaw`).
+        times: Sample times, s.
+        breaks, coefs: The path's cubic pieces (:class:`Piecewise`).
+        vlim, alim: Per-joint limits (dof,), or the speed and acceleration norms (1,).
+        cartesian: Whether the limits are norms (EE paths) rather than per joint.
+    """
     n, pieces, dof = len(times), coefs.shape[1], coefs.shape[2]
     s_out, pos, vel, acc = np.empty(n), np.empty((n, dof)), np.empty((n, dof)), np.empty((n, dof))
     peak_v = peak_a = 0.0
@@ -74,24 +85,3 @@ def _dense(grid: Any, sd: Any, t: Any, duration: float, delta: float, uniform: b
             peak_v, peak_a = max(peak_v, np.sqrt(v2) / vlim[0]), max(peak_a, np.sqrt(a2) / alim[0])
         s_out[k] = s
     return s_out, pos, vel, acc, peak_v, peak_a
-
-
-def dense_samples(law: TimeLaw, path: Piecewise, times: NDArray[np.float64],
-                  vlim: NDArray[np.float64], alim: NDArray[np.float64],
-                  cartesian: bool) -> tuple[NDArray[np.float64], ...]:  # fmt: skip
-    """Path parameter (n,), positions, velocities and accelerations (n, dof) at ``times``, and
-    the peak (velocity, acceleration) ratios to the limits, shape (2,).
-
-    Args:
-        law: The time law.
-        path: The path, as cubic pieces.
-        times: Sample times (n,), s.
-        vlim, alim: Per-joint limits (dof,), or the speed and acceleration norms (1,).
-        cartesian: Whether the limits are norms (EE paths) rather than per joint.
-    """
-    breaks, coefs = path.piecewise()
-    s, pos, vel, acc, peak_v, peak_a = _dense(
-        law.grid, law.sd, law.t, float(law.duration), float(law.delta), bool(law.uniform),
-        times, np.ascontiguousarray(breaks, dtype=float), np.ascontiguousarray(coefs, dtype=float),
-        np.asarray(vlim, dtype=float), np.asarray(alim, dtype=float), cartesian)  # fmt: skip
-    return s, pos, vel, acc, np.array([peak_v, peak_a])

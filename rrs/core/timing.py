@@ -36,7 +36,7 @@ from rrs.core._topp import (
     make_speed_norm_constraint,
     seidel_toppra,
 )
-from rrs.core.dense_check import dense_samples
+from rrs.core.dense_check import Piecewise
 from rrs.core.errors import ConfigError, choice_error
 
 #: TOPP-RA implementations (:attr:`TimingConfig.solver`).
@@ -248,7 +248,6 @@ def _time_geometric(path: Any, s_end: float, ws: NDArray[np.float64], first: NDA
                               d_ends, config)  # fmt: skip
     solve = topp_ra_compiled.solve if solver == "numba" else topp_ra.solve
     derivs = (path(grid, 1), path(grid, 2)) if solver != "toppra" else None
-    compiled_check = solver == "numba" and hasattr(path, "piecewise")
     for rounds in range(config.max_resolves + 1):
         v, a = vlim * scale_v, alim * scale_a
         if derivs is None:
@@ -269,12 +268,8 @@ def _time_geometric(path: Any, s_end: float, ws: NDArray[np.float64], first: NDA
         n = int(round(law.duration * fps))
         factor = max(config.check_factor, -(-64 // max(n, 1)))
         dense = np.arange(n * factor + 1, dtype=float) / (fps * factor)  # holds every sample
-        if compiled_check:
-            s, pos, vel, acc, peaks = dense_samples(law, path, dense, vlim, alim, cartesian)
-            ratios = (float(peaks[0]), float(peaks[1]))
-        else:
-            s, pos, vel, acc = law.evaluate(path, dense)
-            ratios = _ratios(vel, acc, vlim, alim, cartesian)
+        s, pos, vel, acc = law.evaluate(path, dense)
+        ratios = _ratios(vel, acc, vlim, alim, cartesian)
         if max(ratios) <= 1.0 + config.tolerance:
             keep = slice(None, None, factor)
             pos = pos[keep].copy()
@@ -296,7 +291,7 @@ def _rows(d1: NDArray[np.float64], d2: NDArray[np.float64], v: NDArray[np.float6
     return topp_ra.joint_box_rows(d1, d2, v, a, grid)
 
 
-def _time_compiled(path: Any, grid: NDArray[np.float64], ws: NDArray[np.float64],
+def _time_compiled(path: Piecewise, grid: NDArray[np.float64], ws: NDArray[np.float64],
                    first: NDArray[np.float64], last: NDArray[np.float64],
                    vlim: NDArray[np.float64], alim: NDArray[np.float64], cartesian: bool,
                    fps: float, v0: float, v1: float, d_ends: NDArray[np.float64],
@@ -316,7 +311,8 @@ def _time_compiled(path: Any, grid: NDArray[np.float64], ws: NDArray[np.float64]
                          int(rounds), ratios)  # fmt: skip
     dof = len(first)
     if status == timing_compiled.INFEASIBLE:
-        rows = _rows(path(grid, 1), path(grid, 2), vlim * scales[0], alim * scales[1], grid,
+        curve: Any = path  # a piecewise path is also the callable path(s, order)
+        rows = _rows(curve(grid, 1), curve(grid, 2), vlim * scales[0], alim * scales[1], grid,
                      cartesian)  # fmt: skip
         top = topp_ra_compiled.reachable_end_speed(rows, grid, v0 / d_ends[0])
         why = _explain(v0, v1, None if top is None else top * float(d_ends[1]))

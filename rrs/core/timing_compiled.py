@@ -17,7 +17,7 @@ from typing import Any
 import numpy as np
 
 from rrs.core._jit import jit
-from rrs.core.dense_check import _dense
+from rrs.core.dense_check import dense
 from rrs.core.topp_ra_compiled import _solve
 
 #: Outcomes, as :class:`rrs.core.timing.TimingStatus`: timed, no parameterisation, still
@@ -107,7 +107,7 @@ def time_piecewise(breaks: Any, coefs: Any, grid: Any, sd_start: float, sd_end: 
         n = int(round(duration * fps))
         factor = max(check_factor, -(-64 // max(n, 1)))
         times = np.arange(n * factor + 1) / (fps * factor)
-        s, pos, vel, acc, peak_v, peak_a = _dense(
+        s, pos, vel, acc, peak_v, peak_a = dense(
             grid, sd, t, duration, delta, 1.5 * delta / duration >= 0.5, times, breaks, coefs,
             vlim, alim, cartesian)  # fmt: skip
         peaks[0], peaks[1] = peak_v, peak_a

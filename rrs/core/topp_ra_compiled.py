@@ -22,11 +22,7 @@ from numpy.typing import NDArray
 
 from rrs.core._jit import HAVE_NUMBA, jit
 from rrs.core._optional import require
-from rrs.core.topp_ra import StageRows
-
-#: toppra's seidel-wrapper variable bound, its row tolerance, its forward-pass constants.
-_VAR_BOUND, _ZERO = 1e8, 1e-10
-_SMALL, _TINY, _MAX_TRIES = 1e-5, 1e-8, 10
+from rrs.core.topp_ra import _MAX_TRIES, _SMALL, _TINY, _VAR_BOUND, _ZERO, StageRows
 
 
 @jit

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from rrs.core._topp import SplinePath, TimeLaw
-from rrs.core.dense_check import dense_samples
+from rrs.core.dense_check import dense
 from rrs.core.hermite import HermiteCurve, LineCurve
 
 
@@ -34,7 +34,10 @@ def test_dense_samples_equal_the_numpy_evaluation(fps: float) -> None:
         law = _law(interval, fps, rng)
         times = np.linspace(0.0, law.duration, 97)
         ref = law.evaluate(path, times)
-        got = dense_samples(law, path, times, np.full(6, 0.7), np.full(6, 2.0), cartesian)
+        breaks, coefs = path.piecewise()
+        got = dense(law.grid, law.sd, law.t, law.duration, law.delta, law.uniform, times,
+                    np.ascontiguousarray(breaks), np.ascontiguousarray(coefs), np.full(6, 0.7),
+                    np.full(6, 2.0), cartesian)  # fmt: skip
         for r, g in zip(ref, got[:4], strict=True):
             np.testing.assert_allclose(g, r, rtol=1e-12, atol=1e-12)
         vel, acc = ref[2], ref[3]
@@ -42,5 +45,5 @@ def test_dense_samples_equal_the_numpy_evaluation(fps: float) -> None:
             peaks = np.linalg.norm(vel, axis=1).max() / 0.7, np.linalg.norm(acc, axis=1).max() / 2.0
         else:
             peaks = np.abs(vel).max() / 0.7, np.abs(acc).max() / 2.0
-        np.testing.assert_allclose(got[4], peaks, rtol=1e-12)
+        np.testing.assert_allclose(got[4:], peaks, rtol=1e-12)
         assert law.uniform == (fps < 1.0)

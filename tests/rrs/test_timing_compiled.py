@@ -8,13 +8,13 @@ from typing import Any
 
 import numpy as np
 import pytest
+from test_topp_ra import ee_cases, joint_cases
 
 from rrs.core import timing
 from rrs.core._jit import HAVE_NUMBA
-from rrs.core.hermite import HermiteCurve
 from rrs.core.robot import RobotModel
 from rrs.core.robots import PRESETS
-from rrs.core.timing import CartesianLimits, JointLimitsVA, TimedPath, TimingConfig
+from rrs.core.timing import TimedPath, TimingConfig
 
 pytestmark = pytest.mark.skipif(not HAVE_NUMBA, reason="no numba")
 NUMBA = TimingConfig(solver="numba")
@@ -43,34 +43,19 @@ def _same(ref: TimedPath, got: TimedPath) -> None:
 
 
 def test_ee_curves() -> None:
-    rng = np.random.default_rng(0)
     statuses = set()
-    for _ in range(60):
-        start, end = rng.uniform(-0.3, 0.3, (2, 3))
-        tangent = rng.normal(size=3)
-        curve = HermiteCurve(start, end, tangent / np.linalg.norm(tangent))
-        limits = CartesianLimits(speed=rng.uniform(0.2, 0.8), acceleration=rng.uniform(0.5, 3.0))
-        v0, v1 = rng.choice([0.0, 0.05]), rng.uniform(0.0, 1.2)
-        args = dict(limits=limits, fps=20.0, start_speed=v0, end_speed=v1, config=NUMBA)
-        got = timing.time_cartesian_curve(curve, **args)
-        _same(timing.time_cartesian_curve(Opaque(curve), **args), got)
+    for curve, args in ee_cases():
+        got = timing.time_cartesian_curve(curve, **args, config=NUMBA)
+        _same(timing.time_cartesian_curve(Opaque(curve), **args, config=NUMBA), got)
         statuses.add((got.status, got.resolves > 0))
     assert len(statuses) >= 3  # timed with and without resolves, and infeasible
 
 
 @pytest.mark.parametrize("arm", ["panda", "so101"])
 def test_joint_splines(arm: str, monkeypatch: pytest.MonkeyPatch) -> None:
-    robot = RobotModel.from_spec(PRESETS[arm])
-    limits = JointLimitsVA(robot.limits.velocity, robot.limits.acceleration)
-    rng = np.random.default_rng(1)
-    cases = [(np.cumsum(rng.normal(scale=0.08, size=(12, robot.nq)), axis=0),
-              rng.normal(size=robot.nq) if rng.random() < 0.5 else None, rng.uniform(0.0, 1.5))
-             for _ in range(30)]  # fmt: skip
-    fused = [timing.time_joint_path(w, limits=limits, fps=20.0, end_speed=v, end_tangent=t,
-                                    config=NUMBA) for w, t, v in cases]  # fmt: skip
+    cases = list(joint_cases(RobotModel.from_spec(PRESETS[arm])))
+    fused = [timing.time_joint_path(w, **args, config=NUMBA) for w, args in cases]
     spline = timing.SplinePath
     monkeypatch.setattr(timing, "SplinePath", lambda *a: Opaque(spline(*a)))
-    for (w, t, v), got in zip(cases, fused, strict=True):
-        ref = timing.time_joint_path(w, limits=limits, fps=20.0, end_speed=v, end_tangent=t,
-                                     config=NUMBA)  # fmt: skip
-        _same(ref, got)
+    for (w, args), got in zip(cases, fused, strict=True):
+        _same(timing.time_joint_path(w, **args, config=NUMBA), got)

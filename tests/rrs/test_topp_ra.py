@@ -10,6 +10,8 @@ numba is installed (``make test`` installs it).
 from __future__ import annotations
 
 import importlib.util
+from collections.abc import Iterator
+from typing import Any
 
 import numpy as np
 import pytest
@@ -48,17 +50,33 @@ def _same(ref: TimedPath, got: TimedPath) -> None:
     np.testing.assert_allclose(got.velocities, ref.velocities, atol=1e-5)
 
 
-@pytest.mark.parametrize("solver", OURS)
-def test_ee_approaches_match_toppra(solver: str) -> None:
+def ee_cases() -> Iterator[tuple[HermiteCurve, dict[str, Any]]]:
+    """60 Hermite approaches with limits and end speeds, some of them unreachable."""
     rng = np.random.default_rng(0)
-    statuses = set()
     for _ in range(60):
         start, end = rng.uniform(-0.3, 0.3, (2, 3))
         tangent = rng.normal(size=3)
         curve = HermiteCurve(start, end, tangent / np.linalg.norm(tangent))
         limits = CartesianLimits(speed=rng.uniform(0.2, 0.8), acceleration=rng.uniform(0.5, 3.0))
-        v0, v1 = rng.choice([0.0, 0.05]), rng.uniform(0.0, 1.2)  # some end speeds unreachable
-        args = dict(limits=limits, fps=FPS, start_speed=v0, end_speed=v1)
+        v0, v1 = rng.choice([0.0, 0.05]), rng.uniform(0.0, 1.2)
+        yield curve, dict(limits=limits, fps=FPS, start_speed=v0, end_speed=v1)
+
+
+def joint_cases(robot: RobotModel) -> Iterator[tuple[np.ndarray, dict[str, Any]]]:
+    """30 random joint paths of the arm with end speeds and, for some, end tangents."""
+    limits = JointLimitsVA(robot.limits.velocity, robot.limits.acceleration)
+    rng = np.random.default_rng(1)
+    for _ in range(30):
+        waypoints = np.cumsum(rng.normal(scale=0.08, size=(12, robot.nq)), axis=0)
+        tangent = rng.normal(size=robot.nq) if rng.random() < 0.5 else None
+        yield waypoints, dict(limits=limits, fps=FPS, end_speed=rng.uniform(0.0, 1.5),
+                              end_tangent=tangent)  # fmt: skip
+
+
+@pytest.mark.parametrize("solver", OURS)
+def test_ee_approaches_match_toppra(solver: str) -> None:
+    statuses = set()
+    for curve, args in ee_cases():
         ref = time_cartesian_curve(curve, **args, config=TOPPRA)
         _same(ref, time_cartesian_curve(curve, **args, config=TimingConfig(solver=solver)))
         statuses.add(ref.status)
@@ -68,14 +86,8 @@ def test_ee_approaches_match_toppra(solver: str) -> None:
 @pytest.mark.parametrize("solver", OURS)
 @pytest.mark.parametrize("arm", ["panda", "so101"])
 def test_joint_splines_match_toppra(arm: str, solver: str) -> None:
-    robot = RobotModel.from_spec(PRESETS[arm])
-    limits = JointLimitsVA(robot.limits.velocity, robot.limits.acceleration)
-    rng = np.random.default_rng(1)
     resolved = 0
-    for _ in range(30):
-        waypoints = np.cumsum(rng.normal(scale=0.08, size=(12, robot.nq)), axis=0)
-        tangent = rng.normal(size=robot.nq) if rng.random() < 0.5 else None
-        args = dict(limits=limits, fps=FPS, end_speed=rng.uniform(0.0, 1.5), end_tangent=tangent)
+    for waypoints, args in joint_cases(RobotModel.from_spec(PRESETS[arm])):
         ref = time_joint_path(waypoints, **args, config=TOPPRA)
         _same(ref, time_joint_path(waypoints, **args, config=TimingConfig(solver=solver)))
         resolved += ref.resolves > 0
