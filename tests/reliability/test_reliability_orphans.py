@@ -5,7 +5,10 @@ Each command runs as a real ``python -m rrs.cli`` process whose stdout and stder
 worker processes are up (named :data:`~dataset_tools.worker_process.WORKER_NAME`), the test records
 every child of the command (the workers and multiprocessing's resource tracker), kills the
 command with SIGKILL and asserts that within 5 s every recorded process is gone and both
-pipes have reached EOF, i.e. nothing else holds them.
+pipes have reached EOF, i.e. nothing else holds them. A worker that is up first is paused
+(SIGSTOP) until the other one is: one worker can otherwise run a small dataset's every job
+before the second has started, and the command ends first. A paused process still dies of
+the SIGKILL its parent's death sends it.
 """
 
 from __future__ import annotations
@@ -76,8 +79,11 @@ def _kill_once_workers_are_up(argv: list[str]) -> None:
         deadline = time.monotonic() + 240
         while time.monotonic() < deadline and proc.poll() is None:
             kids = _children(proc.pid)
-            if sum(_comm(k) == WORKER_NAME for k in kids) >= 2:
+            workers = [k for k in kids if _comm(k) == WORKER_NAME]
+            if len(workers) >= 2:
                 break
+            for k in workers:  # paused until the other is up: a quick run cannot end first
+                os.kill(k, signal.SIGSTOP)
             time.sleep(0.02)
         assert proc.poll() is None, f"rrs {argv[0]} ended (exit {proc.returncode}) first"
         assert sum(_comm(k) == WORKER_NAME for k in kids) >= 2, "the workers never came up"
