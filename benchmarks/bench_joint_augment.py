@@ -8,7 +8,7 @@ user runs it, so start-up is included. Printed per command: wall time, CPU time 
 command's processes (per core: CPU seconds over the frames), frames/s of each.
 
     MUJOCO_GL=egl python benchmarks/bench_joint_augment.py [--episodes 4] [--resolution 64]
-        [--workers 1 2] [--solver auto numba] [--work DIR]
+        [--workers 1 2] [--solver toppra auto] [--work DIR]
 """
 
 from __future__ import annotations
@@ -42,7 +42,7 @@ def main() -> None:
     ap.add_argument("--episodes", type=int, default=4)
     ap.add_argument("--resolution", type=int, default=64)
     ap.add_argument("--workers", type=int, nargs="+", default=[1, 2])
-    ap.add_argument("--solver", nargs="+", default=["auto", "numba"])
+    ap.add_argument("--solver", nargs="+", default=["toppra", "auto"])
     ap.add_argument("--work", type=Path, default=None, help="keep the datasets here")
     args = ap.parse_args()
     rrs = [sys.executable, "-m", "rrs.cli"]

@@ -74,10 +74,9 @@ class AugmentConfig:
             tangent at the junction for an RRS approach, degrees (acceptance gate).
         rules: Candidate rules (hand-state table, thresholds).
         timing_solver: TOPP-RA implementation (:data:`rrs.core.timing.SOLVERS`):
-            ``"toppra"`` (the reference), ``"numpy"`` (the same algorithm, faster on joint
-            paths; path velocities equal to toppra's up to rounding), ``"numba"`` (that
-            algorithm compiled with numba) or ``"auto"``: NumPy for joint paths, toppra
-            for EE curves.
+            ``"toppra"`` (the reference), ``"numba"`` (the same algorithm compiled; path
+            velocities equal to toppra's up to rounding, the same verdicts) or ``"auto"``:
+            numba where it is installed (it is a dependency), else toppra.
         overwrite: Replace an existing destination.
         progress: Show a progress bar.
     """

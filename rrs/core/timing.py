@@ -22,7 +22,8 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from rrs.core import timing_compiled, topp_ra, topp_ra_compiled
+from rrs.core import timing_compiled, topp_ra
+from rrs.core._jit import HAVE_NUMBA
 from rrs.core._optional import require
 from rrs.core._topp import (
     ACCEL_NORMALS,
@@ -38,9 +39,10 @@ from rrs.core._topp import (
 )
 from rrs.core.dense_check import Piecewise
 from rrs.core.errors import ConfigError, choice_error
+from rrs.core.topp_rows import StageRows, joint_box_rows, speed_accel_norm_rows
 
 #: TOPP-RA implementations (:attr:`TimingConfig.solver`).
-SOLVERS: tuple[str, ...] = ("auto", "toppra", "numpy", "numba")
+SOLVERS: tuple[str, ...] = ("auto", "toppra", "numba")
 
 
 class TimingStatus(enum.Enum):
@@ -86,14 +88,11 @@ class TimingConfig:
         tolerance: Relative overshoot the dense check accepts.
         check_factor: Dense-check samples per output sample (at least 64 samples).
         max_resolves: Shrink-and-resolve budget.
-        solver: ``"toppra"`` (toppra's seidel solver, the reference), ``"numpy"``
-            (:mod:`rrs.core.topp_ra`, the same algorithm on the same grid and constraints:
-            equal path velocities up to rounding, checked against toppra in the tests; it
-            asks toppra only to explain an infeasible path) or ``"auto"``: the faster of
-            the two per path, NumPy for joint paths (1.7x) and toppra for EE curves (where
-            NumPy is no faster than toppra's Cython). ``"numba"``: the NumPy module's
-            algorithm compiled (:mod:`rrs.core.topp_ra_compiled`, with numba), checked
-            against toppra like the NumPy one.
+        solver: ``"toppra"`` (toppra's seidel solver, the reference), ``"numba"``
+            (:mod:`rrs.core.topp_ra`: the same algorithm on the same grid and rows,
+            compiled; equal path velocities up to rounding and the same verdicts, checked
+            against toppra in the tests; it needs no toppra) or ``"auto"``: ``"numba"``,
+            or ``"toppra"`` where numba is not installed.
     """
 
     grid_points: int = 20
@@ -168,11 +167,11 @@ def _ratios(vel: NDArray[np.float64], acc: NDArray[np.float64], vlim: NDArray[np
     return float(np.max(np.abs(vel) / vlim)), float(np.max(np.abs(acc) / alim))
 
 
-def _solver(config: TimingConfig, cartesian: bool) -> str:
+def _solver(config: TimingConfig) -> str:
     """The TOPP-RA implementation that times this path (``auto`` resolved)."""
     if config.solver != "auto":
         return config.solver
-    return "toppra" if cartesian else "numpy"
+    return "numba" if HAVE_NUMBA else "toppra"
 
 
 def _explain(v0: float, v1: float, top: float | None) -> str:
@@ -210,7 +209,7 @@ def _time_spline(w: NDArray[np.float64], vlim: NDArray[np.float64], alim: NDArra
         norm = float(np.linalg.norm(u))
         if norm > 1e-12 and len(ss) > 2:
             bc = ("not-a-knot", (1, u / norm))
-    if _solver(config, cartesian) == "numba":  # no toppra at all
+    if _solver(config) == "numba":  # no toppra at all
         path: Any = SplinePath(ss, w[idx], bc)
     else:
         path = require("toppra").SplineInterpolator(ss, w[idx], bc_type=bc)
@@ -242,12 +241,11 @@ def _time_geometric(path: Any, s_end: float, ws: NDArray[np.float64], first: NDA
     if not np.all(d_ends > 1e-12):
         return _fail(TimingStatus.DEGENERATE_PATH, "the path has zero tangent at an end", dof, ws)
     scale_v, scale_a, ratios = 1.0, 1.0, (0.0, 0.0)
-    solver = _solver(config, cartesian)
+    solver = _solver(config)
     if solver == "numba" and hasattr(path, "piecewise"):  # every round in one compiled call
         return _time_compiled(path, grid, ws, first, last, vlim, alim, cartesian, fps, v0, v1,
                               d_ends, config)  # fmt: skip
-    solve = topp_ra_compiled.solve if solver == "numba" else topp_ra.solve
-    derivs = (path(grid, 1), path(grid, 2)) if solver != "toppra" else None
+    derivs = (path(grid, 1), path(grid, 2)) if solver == "numba" else None
     for rounds in range(config.max_resolves + 1):
         v, a = vlim * scale_v, alim * scale_a
         if derivs is None:
@@ -255,10 +253,10 @@ def _time_geometric(path: Any, s_end: float, ws: NDArray[np.float64], first: NDA
             sd = inst.compute_parameterization(v0 / d_ends[0], v1 / d_ends[1])[1]
         else:
             rows = _rows(*derivs, v, a, grid, cartesian)
-            sd = solve(rows, grid, v0 / d_ends[0], v1 / d_ends[1])
+            sd = topp_ra.solve(rows, grid, v0 / d_ends[0], v1 / d_ends[1])
         if sd is None or not np.all(np.isfinite(sd)):
             if solver == "numba":  # its own reachable sets
-                top = topp_ra_compiled.reachable_end_speed(rows, grid, v0 / d_ends[0])
+                top = topp_ra.reachable_end_speed(rows, grid, v0 / d_ends[0])
                 why = _explain(v0, v1, None if top is None else top * float(d_ends[1]))
             else:
                 why = _diagnose(_toppra(path, grid, v, a, cartesian), v0, v1, d_ends)
@@ -283,12 +281,12 @@ def _time_geometric(path: Any, s_end: float, ws: NDArray[np.float64], first: NDA
 
 
 def _rows(d1: NDArray[np.float64], d2: NDArray[np.float64], v: NDArray[np.float64],
-          a: NDArray[np.float64], grid: NDArray[np.float64], cartesian: bool) -> topp_ra.StageRows:
+          a: NDArray[np.float64], grid: NDArray[np.float64], cartesian: bool) -> StageRows:
     """The TOPP-RA rows of these limits (speed/acceleration norms, or per joint)."""
     if cartesian:
-        return topp_ra.speed_accel_norm_rows(d1, d2, float(v[0]), float(a[0]) * INSCRIBE,
-                                             ACCEL_NORMALS)  # fmt: skip
-    return topp_ra.joint_box_rows(d1, d2, v, a, grid)
+        return speed_accel_norm_rows(d1, d2, float(v[0]), float(a[0]) * INSCRIBE,
+                                     ACCEL_NORMALS)  # fmt: skip
+    return joint_box_rows(d1, d2, v, a, grid)
 
 
 def _time_compiled(path: Piecewise, grid: NDArray[np.float64], ws: NDArray[np.float64],
@@ -314,7 +312,7 @@ def _time_compiled(path: Piecewise, grid: NDArray[np.float64], ws: NDArray[np.fl
         curve: Any = path  # a piecewise path is also the callable path(s, order)
         rows = _rows(curve(grid, 1), curve(grid, 2), vlim * scales[0], alim * scales[1], grid,
                      cartesian)  # fmt: skip
-        top = topp_ra_compiled.reachable_end_speed(rows, grid, v0 / d_ends[0])
+        top = topp_ra.reachable_end_speed(rows, grid, v0 / d_ends[0])
         why = _explain(v0, v1, None if top is None else top * float(d_ends[1]))
         why += f" (limit scale {scales[0]:.3g}, {scales[1]:.3g})"
         return _fail(TimingStatus.INFEASIBLE, why, dof, ws, int(rounds), ratios)
@@ -403,6 +401,6 @@ def time_cartesian_curve(
     if not np.linalg.norm(ends[1] - ends[0]) > 1e-9:
         return _fail(TimingStatus.DEGENERATE_PATH, "the curve's ends coincide", 3, ws)
     vlim, alim = np.array([limits.speed]), np.array([limits.acceleration])
-    path = curve if _solver(config, True) == "numba" else curve_path(curve)
+    path = curve if _solver(config) == "numba" else curve_path(curve)
     return _time_geometric(path, curve.interval, ws, ends[0], ends[1], vlim, alim, True, fps,
                            start_speed, end_speed, config)  # fmt: skip

@@ -1,9 +1,9 @@
 """The ``numba`` timing of a path of cubic pieces in one compiled call.
 
 What :func:`rrs.core.timing._time_geometric` does per round, fused: the path's first two
-derivatives at the gridpoints, the limit rows (:func:`rrs.core.topp_ra.
-speed_accel_norm_rows` for EE paths, :func:`rrs.core.topp_ra.joint_box_rows` for joint
-paths), the TOPP-RA passes (:mod:`rrs.core.topp_ra_compiled`), the time law
+derivatives at the gridpoints, the limit rows (:func:`rrs.core.topp_rows.
+speed_accel_norm_rows` for EE paths, :func:`rrs.core.topp_rows.joint_box_rows` for joint
+paths), the TOPP-RA passes (:mod:`rrs.core.topp_ra`), the time law
 (:meth:`rrs.core._topp.TimeLaw.build`), the dense check (:mod:`rrs.core.dense_check`) and
 the shrink-and-resolve rounds. ``tests/rrs/test_timing_compiled.py`` compares it with the
 round-by-round path, which toppra's checks cover.
@@ -18,7 +18,7 @@ import numpy as np
 
 from rrs.core._jit import jit
 from rrs.core.dense_check import dense
-from rrs.core.topp_ra_compiled import _solve
+from rrs.core.topp_ra import _solve
 
 #: Outcomes, as :class:`rrs.core.timing.TimingStatus`: timed, no parameterisation, still
 #: over the limits after the resolves.
