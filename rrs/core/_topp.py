@@ -43,22 +43,6 @@ class Curve(Protocol):
     def __call__(self, s: NDArray[np.float64], order: int, /) -> NDArray[np.float64]: ...
 
 
-class SplinePath:
-    """toppra's ``SplineInterpolator`` without toppra: SciPy's cubic spline through the
-    waypoints, ``path(s, order)`` its value or derivative (toppra builds derivative splines
-    instead; the numbers agree to 1e-13)."""
-
-    def __init__(self, ss: NDArray[np.float64], waypoints: NDArray[np.float64], bc_type: Any):
-        self._spline = require("scipy.interpolate").CubicSpline(ss, waypoints, bc_type=bc_type)
-
-    def __call__(self, s: NDArray[np.float64], order: int = 0) -> NDArray[np.float64]:
-        return np.asarray(self._spline(s, order))
-
-    def piecewise(self) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-        """Breaks (m + 1,) and coefficients (4, m, dof) of the cubic pieces."""
-        return np.asarray(self._spline.x), np.asarray(self._spline.c)
-
-
 @functools.cache
 def _classes() -> dict[str, Any]:
     """toppra subclasses, defined once on first use (toppra is imported lazily)."""

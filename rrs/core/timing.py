@@ -29,7 +29,6 @@ from rrs.core._topp import (
     ACCEL_NORMALS,
     INSCRIBE,
     Curve,
-    SplinePath,
     TimeLaw,
     chord_parameter,
     curve_path,
@@ -37,6 +36,7 @@ from rrs.core._topp import (
     make_speed_norm_constraint,
     seidel_toppra,
 )
+from rrs.core.cubic_spline import SplinePath
 from rrs.core.dense_check import Piecewise
 from rrs.core.errors import ConfigError, choice_error
 from rrs.core.topp_rows import StageRows, joint_box_rows, speed_accel_norm_rows

@@ -5,7 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from rrs.core._topp import SplinePath, TimeLaw
+from rrs.core._topp import TimeLaw
+from rrs.core.cubic_spline import SplinePath
 from rrs.core.dense_check import dense
 from rrs.core.hermite import HermiteCurve, LineCurve
 
