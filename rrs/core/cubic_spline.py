@@ -98,9 +98,10 @@ def _coefficients(x: Any, y: Any, clamp_end: bool, end_slope: Any) -> tuple[bool
     else:  # not-a-knot end
         span = x[n - 1] - x[n - 3]
         d[n - 1], dl[n - 2] = dx[n - 3], span
+        last, prev = dx[n - 2], dx[n - 3]
         for j in range(dof):
-            last, prev = dx[n - 2], dx[n - 3]
-            b[n - 1, j] = (last**2 * slope[n - 3, j] + (2 * span + last) * prev * slope[n - 2, j]) / span
+            end = last**2 * slope[n - 3, j] + (2 * span + last) * prev * slope[n - 2, j]
+            b[n - 1, j] = end / span
     c = np.empty((4, n - 1, dof))
     if not _gtsv(dl, d, du, b):
         return False, c
