@@ -213,8 +213,8 @@ def _propagate(plan: PropagationPlan, src: SourceDataset, span: EpisodeSpan, res
     got, anchors = propagate_view(
         plan, span.index, ee=res.labels[schema.EE_POSE], subtasks=res.subtasks,
         fixed_masks=fixed.episode_masks(span.start, span.stop, objects),
-        frames=episode_frames(src.lerobot, span.index, plan.view),
-        fixed_frames=lambda: episode_frames(src.lerobot, span.index, plan.fixed_view),
+        frames=episode_frames(src.dataset, span.index, plan.view),
+        fixed_frames=lambda: episode_frames(src.dataset, span.index, plan.fixed_view),
         objects=objects)  # fmt: skip
     into.confidence.add(span.index, got.confidence)
     into.anchors[span.index] = anchors
@@ -305,12 +305,12 @@ def annotate(cfg: AnnotateConfig) -> AnnotateSummary:
     jobs = (  # unnamed targets are named from the naming camera's masks and frames
         EpisodeJob(span, src.episode_columns(span),
                    naming.episode_masks(span.start, span.stop, objects.ids) if naming else None,
-                   episode_frames(src.lerobot, span.index, naming.view) if naming else None)
+                   episode_frames(src.dataset, span.index, naming.view) if naming else None)
         for span in src.episodes
     )  # fmt: skip
     bar = tqdm(total=len(src.episodes), desc="annotate", unit="ep", disable=not cfg.progress)
     t2, writing = time.perf_counter(), 0.0
-    with labelled_output(src.lerobot, Path(cfg.out), features=features,
+    with labelled_output(src.root, Path(cfg.out), features=features,
                          overwrite=cfg.overwrite, inputs=cfg.inputs()) as stream:  # fmt: skip
         results = run_ordered(annotate_episode, jobs, shared, engine=cfg.engine,
                               on_done=lambda _: bar.update(1))  # fmt: skip

@@ -95,7 +95,17 @@ class ColourModel:
 
     def probability(self, img: NDArray[np.uint8]) -> NDArray[np.float32]:
         """Per-pixel posterior (H, W) float32 of an RGB image (H, W, 3) uint8."""
-        return self.posterior[_index(img, self.bins)].astype(np.float32)
+        return self.of_cells(_index(img, self.bins))
+
+    def of_cells(self, cells: NDArray[np.integer]) -> NDArray[np.float32]:
+        """The posterior of pixels given by their histogram cells (:func:`colour_cells`)."""
+        return self.posterior[cells].astype(np.float32)
+
+
+def colour_cells(img: NDArray[np.uint8], bins: int) -> NDArray[np.uint16]:
+    """Histogram cell of every pixel of RGB images (..., 3): what every object's colour model
+    of ``bins`` cells per axis looks up, so several objects of one clip share it."""
+    return _index(img, bins).astype(np.uint16)
 
 
 def seed_mask(

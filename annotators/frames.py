@@ -12,6 +12,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from dataset_tools.local_dataset import LocalDataset
 from rrs.core._optional import require
 from rrs.core.errors import DatasetError
 
@@ -21,19 +22,20 @@ def episode_frames(dataset: Any, episode: int, view: str, *,
     """RGB frames (T, H, W, 3) uint8 of camera ``view`` in ``episode``.
 
     Args:
-        dataset: An opened ``LeRobotDataset`` (all episodes loaded).
+        dataset: A :class:`~dataset_tools.local_dataset.LocalDataset`, or an opened
+            ``LeRobotDataset`` (its root is read).
         episode: Episode index.
         view: Camera name (``observation.images.<view>``).
         stop: Only the frames before this one (``None``: every frame).
     """
     av = require("av")
+    ds = dataset if isinstance(dataset, LocalDataset) else LocalDataset.open(dataset.root)
     key = f"observation.images.{view}"
-    meta = dataset.meta
-    row = meta.episodes[episode]
+    row = ds.episode(episode)
     t0 = float(row[f"videos/{key}/from_timestamp"])
-    length, fps = int(row["length"]), float(meta.fps)
+    length, fps = int(row["length"]), float(ds.fps)
     length = length if stop is None else min(length, stop)
-    path = dataset.root / meta.get_video_file_path(episode, key)
+    path = ds.video_path(episode, key)
     wanted = t0 + np.arange(length) / fps
     out: NDArray[np.uint8] | None = None
     got = np.zeros(length, dtype=bool)

@@ -146,7 +146,7 @@ def track_view(
         for span in source.episodes:
             mine = tuple((s.object, s.frame, s.box) for s in seeds if s.episode == span.index)
             if mine:
-                yield TrackJob(span.index, episode_frames(source.lerobot, span.index, view), mine)
+                yield TrackJob(span.index, episode_frames(source.dataset, span.index, view), mine)
 
     shared = TrackShared(tracker, objects, rule, with_bits)
     scores = ViewConfidence()

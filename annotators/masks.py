@@ -79,12 +79,15 @@ def compose_ids(masks: dict[int, NDArray[np.bool_]]) -> NDArray[np.uint8]:
         raise ConfigError("compose_ids needs at least one mask")
     if any(not 0 < i < 256 for i in ids):
         raise ConfigError(f"instance ids must be in 1..255, got {ids}")
-    stack = np.stack([masks[i] for i in ids])  # (K, T, H, W)
-    area = stack.sum(axis=(2, 3)).astype(np.float64)  # (K, T)
-    cost = np.where(stack, area[:, :, None, None], np.inf)
-    best = np.argmin(cost, axis=0)
-    any_fg = stack.any(axis=0)
-    return np.where(any_fg, np.asarray(ids, dtype=np.uint8)[best], 0).astype(np.uint8)
+    first = masks[ids[0]]
+    out = np.zeros(first.shape, np.uint8)
+    smallest = np.full(first.shape, np.iinfo(np.int64).max)  # area of the winner so far
+    for i in ids:  # ascending ids and a strict "<": a tie goes to the smaller id
+        m = masks[i]
+        area = m.sum(axis=(1, 2))  # (T,)
+        wins = m & (area[:, None, None] < smallest)
+        out[wins], smallest[wins] = i, np.broadcast_to(area[:, None, None], m.shape)[wins]
+    return out
 
 
 TRACKERS = ("opencv", "sam2")

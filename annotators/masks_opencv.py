@@ -30,14 +30,17 @@ segmentation (pooled mean IoU of visible-only masks, boxes at frame 0 only).
 
 from __future__ import annotations
 
+from collections.abc import Iterator, Sequence
+from contextlib import contextmanager
 from dataclasses import dataclass
 from typing import Any, ClassVar
 
 import numpy as np
 from numpy.typing import NDArray
 
-from annotators.colour_model import ColourModel, seed_mask
+from annotators.colour_model import ColourModel, colour_cells, seed_mask
 from annotators.grabcut_refine import refine_grabcut
+from annotators.mask_tracker import ObjectPrompt
 from annotators.outline_seed import outline_mask
 from rrs.core._optional import require
 from rrs.core.errors import ConfigError
@@ -77,20 +80,46 @@ def _window(values: NDArray[np.float32], y0: int, x0: int, h: int, w: int,
     return out
 
 
+class _Cells:
+    """The colour histogram cell of every pixel of a clip (T, H, W), computed a block of
+    frames at a time when first asked for and kept: the objects of one clip share it."""
+
+    def __init__(self, frames: NDArray[np.uint8], bins: int, block: int = 64) -> None:
+        self.frames, self.bins, self.block = frames, bins, block
+        self._blocks: dict[int, NDArray[np.uint16]] = {}
+
+    def block_of(self, t: int) -> tuple[int, NDArray[np.uint16]]:
+        start = t - t % self.block
+        if start not in self._blocks:
+            self._blocks[start] = colour_cells(self.frames[start : start + self.block], self.bins)
+        return start, self._blocks[start]
+
+
 class _Posteriors:
-    """The colour model's posterior of frame t (H, W), computed a block of frames at a time
+    """The colour model's posterior of frame t (H, W), looked up a block of frames at a time
     (one NumPy pass per block instead of one per frame)."""
 
-    def __init__(self, model: ColourModel, frames: NDArray[np.uint8], block: int = 64) -> None:
-        self.model, self.frames, self.block = model, frames, block
-        self._start, self._probs = -1, np.zeros((0,) + frames.shape[1:3], np.float32)
+    def __init__(self, model: ColourModel, cells: _Cells) -> None:
+        self.model, self.cells = model, cells
+        self._start = -1
+        self._probs: NDArray[np.float32] = np.zeros(0, np.float32)
 
     def __getitem__(self, t: int) -> NDArray[np.float32]:
-        start = t - t % self.block
+        start, block = self.cells.block_of(t)
         if start != self._start:
-            self._start = start
-            self._probs = self.model.probability(self.frames[start : start + self.block])
+            self._start, self._probs = start, self.model.of_cells(block)
         return self._probs[t - start]
+
+
+def _count(mask: NDArray[np.bool_], tmpl: NDArray[np.bool_], y: int, x: int) -> int:
+    """Pixels of ``mask`` (H, W) under ``tmpl`` placed with its top-left at (y, x):
+    ``(_paste(mask.shape, tmpl, y, x) & mask).sum()`` without the full-frame masks."""
+    (h, w), (rows, cols) = tmpl.shape, mask.shape
+    ys, xs = slice(max(y, 0), min(y + h, rows)), slice(max(x, 0), min(x + w, cols))
+    if ys.start >= ys.stop or xs.start >= xs.stop:
+        return 0
+    inner = tmpl[ys.start - y : ys.stop - y, xs.start - x : xs.stop - x]
+    return int(np.count_nonzero(inner & mask[ys, xs]))
 
 
 def _paste(shape: tuple[int, int], tmpl: NDArray[np.bool_], y: int, x: int) -> NDArray[np.bool_]:
@@ -101,6 +130,19 @@ def _paste(shape: tuple[int, int], tmpl: NDArray[np.bool_], y: int, x: int) -> N
     if ys.start < ys.stop and xs.start < xs.stop:
         out[ys, xs] = tmpl[ys.start - y : ys.stop - y, xs.start - x : xs.stop - x]
     return out
+
+
+@contextmanager
+def _one_thread(cv2: Any) -> Iterator[None]:
+    """OpenCV's thread pool off for the block, then as it was. On frames of a few dozen to a
+    few hundred pixels its parallel loops cost more CPU than they save (the SO-101 recording
+    at 64 px: 25.0 -> 18.6 s of CPU, most of it system time; the same masks)."""
+    threads = cv2.getNumThreads()
+    cv2.setNumThreads(1)
+    try:
+        yield
+    finally:
+        cv2.setNumThreads(threads)
 
 
 @dataclass(frozen=True)
@@ -173,8 +215,20 @@ class OpenCVTracker:
             seed_frame: Frame the box is drawn in.
             box: Pixel box, exclusive upper corner.
         """
+        return self.track_objects(frames, [ObjectPrompt(1, seed_frame, box)])[1]
+
+    def track_objects(self, frames: NDArray[np.uint8],
+                      prompts: Sequence[ObjectPrompt]) -> dict[int, NDArray[np.bool_]]:  # fmt: skip
+        """Masks (T, H, W) per object id of ``prompts`` (one prompt per id), each tracked as
+        :meth:`track` tracks it; the objects share the clip's colour cells."""
         cv2 = require("cv2")
         frames = np.ascontiguousarray(frames)
+        cells = _Cells(frames, self.bins)
+        with _one_thread(cv2):
+            return {p.object_id: self._track(cv2, frames, cells, p.frame, p.box) for p in prompts}
+
+    def _track(self, cv2: Any, frames: NDArray[np.uint8], cells: _Cells, seed_frame: int,
+               box: tuple[int, int, int, int]) -> NDArray[np.bool_]:  # fmt: skip
         seed = seed_mask(frames[seed_frame], box)
         weak = int(seed.sum()) == (box[2] - box[0]) * (box[3] - box[1])
         if weak and seed.sum() >= self.outline_above:  # colours of the surround: outline
@@ -187,7 +241,7 @@ class OpenCVTracker:
         out = np.zeros(frames.shape[:3], dtype=bool)
         out[seed_frame] = seed
         thr = self.weak_threshold if weak else self.threshold
-        probs = _Posteriors(model, frames)
+        probs = _Posteriors(model, cells)
         for order in (range(seed_frame + 1, len(frames)), range(seed_frame - 1, -1, -1)):
             tmpl, pos = _crop(seed)
             state = _State(tmpl, pos, np.zeros(2), thr, weak)
@@ -226,25 +280,27 @@ class OpenCVTracker:
             here = _paste(shape, tmpl, int(round(st.pos[0])), int(round(st.pos[1])))
             return here & (prob > st.threshold)
         by, bx = self._locate(cv2, prob, st)
-        seen = int((_paste(shape, tmpl, by, bx) & colour).sum())
+        area = int(tmpl.sum())
+        seen = _count(colour, tmpl, by, bx)
         if st.anchor is not None:  # hidden objects come back where they were last seen whole
             ay, ax = int(st.anchor[0]), int(st.anchor[1])
-            there = int((_paste(shape, tmpl, ay, ax) & colour).sum())
-            if there > seen and there >= self.confident * tmpl.sum():
+            there = _count(colour, tmpl, ay, ax)
+            if there > seen and there >= self.confident * area:
                 by, bx, seen = ay, ax, there
-        if seen >= self.confident * tmpl.sum():
+        if seen >= self.confident * area:
             st.anchor = np.array([by, bx], dtype=np.float64)
-        if seen < max(2.0, self.min_found * tmpl.sum()):
+        if seen < max(2.0, self.min_found * area):
             st.lost += 1  # hidden or gone: look wider next frame
             st.vel = np.zeros(2)
             return _paste(shape, tmpl, int(round(st.pos[0])), int(round(st.pos[1]))) & colour
         new = np.array([by, bx], dtype=np.float64)
         st.vel = self.damping * (new - st.pos) + (1.0 - self.damping) * st.vel
         st.pos, st.lost = new, 0
-        area = int(tmpl.sum())
         if area < self.grow_below:
             grow = cv2.dilate(tmpl.astype(np.uint8), np.ones((3, 3), np.uint8)) > 0
-            region = _paste(shape, np.pad(grow, 1), by - 1, bx - 1)
+            padded = np.zeros((grow.shape[0] + 2, grow.shape[1] + 2), bool)
+            padded[1:-1, 1:-1] = grow
+            region = _paste(shape, padded, by - 1, bx - 1)
         else:
             region = _paste(shape, tmpl, by, bx)
         visible = region & (prob > st.threshold)

@@ -2,7 +2,10 @@
 
 Checks (each failure a :class:`DatasetError` naming the dataset, feature, episode, frame):
 ``observation.state`` and ``action`` exist, at least one camera exists, and state and
-actions are finite.
+actions are finite. The files are read with pyarrow and PyAV
+(:class:`~dataset_tools.local_dataset.LocalDataset`), not through lerobot's
+``LeRobotDataset``, whose import (torch, torchvision) costs more CPU than tracking a small
+dataset.
 """
 
 from __future__ import annotations
@@ -16,7 +19,7 @@ from numpy.typing import NDArray
 
 from dataset_tools import schema
 from dataset_tools.integrity import check_dataset
-from dataset_tools.lerobot_io import open_dataset
+from dataset_tools.local_dataset import LocalDataset
 from rrs.core.errors import DatasetError
 
 
@@ -77,8 +80,8 @@ class SourceDataset:
     def __init__(self, root: str | Path) -> None:
         self.root = Path(root)
         check_dataset(self.root)
-        self.lerobot = open_dataset(self.root)
-        feats = self.lerobot.meta.features
+        self.dataset = LocalDataset.open(self.root)
+        feats = self.dataset.features
         for key in (schema.STATE, schema.ACTION):
             if key not in feats:
                 raise DatasetError(
@@ -91,19 +94,18 @@ class SourceDataset:
         if not self.views:
             raise DatasetError(f"{self.root}: no camera feature observation.images.<view>")
         self.features: dict[str, Any] = dict(feats)
-        self.fps = float(self.lerobot.meta.fps)
+        self.fps = float(self.dataset.fps)
         self.state_names = feature_names(feats[schema.STATE])
         self.action_names = feature_names(feats[schema.ACTION])
-        self.robot_type: str | None = getattr(self.lerobot.meta, "robot_type", None)
+        self.robot_type: str | None = self.dataset.info.robot_type
         self.action_dim = int(feats[schema.ACTION]["shape"][0])
         self.episodes = self._spans()
         cols = [schema.STATE, schema.ACTION, "episode_index"]
-        table = self.lerobot.hf_dataset.select_columns(cols).with_format("numpy")[:]
-        self.columns: dict[str, NDArray[Any]] = {k: np.asarray(table[k]) for k in cols}
+        self.columns: dict[str, NDArray[Any]] = self.dataset.columns(cols)
         self._check_rows()
 
     def _spans(self) -> list[EpisodeSpan]:
-        eps = self.lerobot.meta.episodes
+        eps = self.dataset.episodes
         spans = []
         for row in eps:
             tasks = row["tasks"]
@@ -141,8 +143,7 @@ class SourceDataset:
         """One episode's columns, detached from the dataset (what a worker needs)."""
         cols = {k: v[span.start : span.stop] for k, v in self.columns.items()}
         if schema.SIM_STATE in self.features:  # wide (hundreds of values): read per episode
-            rows = self.lerobot.hf_dataset.select_columns([schema.SIM_STATE]).with_format("numpy")
-            cols[schema.SIM_STATE] = np.asarray(rows[span.start : span.stop][schema.SIM_STATE])
+            cols[schema.SIM_STATE] = self.dataset.episode_column(span.index, schema.SIM_STATE)
         return EpisodeColumns(self.root, self.fps, self.action_dim, self.features, cols)
 
     def has_segmentation(self, view: str) -> bool:

@@ -70,3 +70,9 @@ def read_columns(root: Path, numeric: list[str], images: list[str]) -> dict[str,
         for k in images:
             out[k].extend(table.column(k).combine_chunks().field("bytes").to_pylist())
     return {k: (np.concatenate(v) if k in numeric else v) for k, v in out.items()}
+
+
+def read_rows(path: Path, key: str, start: int, stop: int) -> NDArray[Any]:
+    """Rows ``start:stop`` of one numeric column of one data file: (rows, D) or (rows,)."""
+    table = _read(path, [key])
+    return _matrix(table.column(key).slice(start, stop - start), where=f"{path}: {key}")

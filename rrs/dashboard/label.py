@@ -94,7 +94,7 @@ class LabelSession:
         self._span(episode)
         key = (episode, view)
         if key not in self._frames:
-            self._frames[key] = episode_frames(src.lerobot, episode, view)
+            self._frames[key] = episode_frames(src.dataset, episode, view)
         return self._frames[key]
 
     def frame_jpeg(self, episode: int, view: str, frame: int) -> bytes:

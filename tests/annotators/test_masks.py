@@ -12,6 +12,7 @@ from annotator_cases import BoxTracker, box_of, iou
 
 from annotators.annotate import AnnotateConfig, annotate
 from annotators.mask_stage import track_view
+from annotators.mask_tracker import ObjectPrompt
 from annotators.masks import OpenCVTracker, compose_ids, load_tracker
 from annotators.seeds import BoxSeed
 from annotators.source import SourceDataset
@@ -70,6 +71,46 @@ def test_compose_ids_keeps_the_smaller_object_on_top() -> None:
     assert (ids[0] == 1).sum() == 4 and (ids[0] == 5).sum() == 12 and (ids[0] == 0).sum() == 20
     with pytest.raises(ConfigError):
         compose_ids({300: cube})
+
+
+def test_compose_ids_is_the_smallest_mask_per_pixel() -> None:
+    """Random overlapping masks, ties included: each pixel takes the id whose mask has the
+    fewest pixels in that frame, the smaller id on a tie, 0 where no mask is."""
+    rng = np.random.default_rng(5)
+    for _ in range(50):
+        drawn = rng.choice(np.arange(1, 30), rng.integers(1, 6), replace=False)
+        ids = sorted(int(i) for i in drawn)
+        masks = {i: rng.random((3, 5, 6)) < rng.uniform(0.1, 0.6) for i in ids}
+        if len(ids) > 1:
+            masks[ids[1]] = masks[ids[0]][:, ::-1].copy()  # equal areas: a tie
+        got = compose_ids(masks)
+        for t, y, x in np.ndindex(got.shape):
+            over = [(masks[i][t].sum(), i) for i in ids if masks[i][t, y, x]]
+            assert got[t, y, x] == (min(over)[1] if over else 0)
+
+
+def test_objects_tracked_together_are_tracked_as_alone(
+    rendered_episode: tuple[np.ndarray, np.ndarray],
+) -> None:
+    """track_objects shares the clip's colour cells; each object's masks are track()'s."""
+    rgb, ids = rendered_episode
+    rgb = rgb[:40]
+    prompts = [ObjectPrompt(oid, 0, box_of(ids[0] == oid)) for oid in (3, 4, 5)]
+    tracker = OpenCVTracker()
+    together = tracker.track_objects(rgb, prompts)
+    for p in prompts:
+        assert np.array_equal(together[p.object_id],
+                              tracker.track(rgb, seed_frame=p.frame, box=p.box))  # fmt: skip
+
+
+def test_tracking_leaves_opencvs_threads_as_they_were(
+    rendered_episode: tuple[np.ndarray, np.ndarray],
+) -> None:
+    cv2 = pytest.importorskip("cv2")
+    rgb, ids = rendered_episode
+    before = cv2.getNumThreads()
+    OpenCVTracker().track(rgb[:5], seed_frame=0, box=box_of(ids[0] == 3))
+    assert cv2.getNumThreads() == before
 
 
 def test_plug_in_tracker_is_loaded_by_module_and_name(demo_dataset: Path) -> None:

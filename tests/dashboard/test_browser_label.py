@@ -11,6 +11,7 @@ import pytest
 from dashboard_helpers import wait_for
 
 from annotators.seeds import load_seeds
+from dataset_tools.lerobot_io import open_dataset
 from examples import scene
 
 pytestmark = [pytest.mark.slow, pytest.mark.browser]
@@ -38,7 +39,7 @@ def test_a_drawn_box_is_saved_and_rrs_annotate_reads_it(chrome, server, demo_dat
     name = chrome.execute_script("return document.getElementById('object').value")
     # the object's box at frame 0, from the segmentation the demo dataset records
     label = server.app.state.label
-    rows = label.src.lerobot.hf_dataset.select_columns(["label.segmentation.agentview"])
+    rows = open_dataset(label.src.root).hf_dataset.select_columns(["label.segmentation.agentview"])
     seg = np.asarray(rows[0]["label.segmentation.agentview"]).reshape(64, 64)
     ys, xs = np.nonzero(seg == scene.INSTANCE_IDS[name])
     box = [int(xs.min()), int(ys.min()), int(xs.max()) + 1, int(ys.max()) + 1]

@@ -11,6 +11,7 @@ import yaml
 
 from annotators.registry import PRESETS, load_registry
 from annotators.seeds import load_seeds
+from dataset_tools.lerobot_io import open_dataset
 from examples import scene
 from rrs.core.errors import ConfigError, DatasetError
 from rrs.dashboard.label import LabelSession
@@ -28,7 +29,7 @@ def _box(label: LabelSession, episode: int = 0, view: str = "agentview") -> dict
     segmentation the demo dataset records)."""
     name = label.names(episode)[0]
     src = label.src
-    rows = src.lerobot.hf_dataset.select_columns([f"label.segmentation.{view}"])
+    rows = open_dataset(src.root).hf_dataset.select_columns([f"label.segmentation.{view}"])
     start = next(s.start for s in src.episodes if s.index == episode)
     seg = np.asarray(rows[start][f"label.segmentation.{view}"]).reshape(64, 64)
     ys, xs = np.nonzero(seg == scene.INSTANCE_IDS[name])
