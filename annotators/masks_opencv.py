@@ -304,6 +304,6 @@ class OpenCVTracker:
         else:
             region = _paste(shape, tmpl, by, bx)
         visible = region & (prob > st.threshold)
-        if self.grabcut and area < self.grabcut_below and visible.sum() >= 4:
+        if self.grabcut and area < self.grabcut_below and np.count_nonzero(visible) >= 4:
             visible = refine_grabcut(cv2, img, visible, prob, iterations=self.grabcut)
         return visible

@@ -115,5 +115,15 @@ def test_data_file_schema_is_lerobots() -> None:
     ).arrow_schema
     ours = arrow_schema(features)
     assert ours.equals(ref, check_metadata=True)
+    # scalars, vectors and images only: the schema pyarrow builds without datasets
+    plain = {f"{kind}.{d}": {"dtype": d, "shape": [n], "names": None}
+             for d in ("bool", "int16", "int64", "uint8", "uint16", "float32", "float64", "string")
+             for kind, n in (("scalar", 1), ("vector", 5))}  # fmt: skip
+    plain["observation.images.still"] = features["observation.images.still"]
+    plain["observation.images.front"] = features["observation.images.front"]
+    ref = get_hf_features_from_features(
+        {k: {**v, "shape": tuple(v["shape"])} for k, v in plain.items()}
+    ).arrow_schema
+    assert arrow_schema(plain).equals(ref, check_metadata=True)
     with pytest.raises(DatasetError, match="label.big"):
         arrow_schema({"label.big": {"dtype": "float32", "shape": [1] * 6}})
