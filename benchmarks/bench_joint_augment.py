@@ -66,9 +66,11 @@ def main() -> None:
         def row(name: str, wall: float, cpu: float) -> None:
             print(f"{name:44s} {wall:7.1f} {cpu:7.1f} {frames / wall:9.0f} {frames / cpu:9.0f}")
 
-        wall, cpu = run(rrs + ["annotate", str(rec), "--out", str(labelled), "--registry",
-                               "tabletop", "--boxes", str(boxes), "--overwrite", "--quiet"])
-        row("annotate --boxes (opencv tracking)", wall, cpu)
+        for workers in args.workers:  # the last run's output is what augment reads
+            wall, cpu = run(rrs + ["annotate", str(rec), "--out", str(labelled), "--registry",
+                                   "tabletop", "--boxes", str(boxes), "--overwrite", "--quiet",
+                                   "--workers", str(workers)])  # fmt: skip
+            row(f"annotate --boxes --workers {workers} (opencv)", wall, cpu)
         for solver in args.solver:
             for workers in args.workers:
                 wall, cpu = run(rrs + ["augment", str(labelled), "--out", str(work / "aug"),
