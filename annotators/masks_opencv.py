@@ -11,9 +11,9 @@ each frame, in both directions from the seed:
    carried by the gripper is followed), of radius ``search`` times the image size;
 3. the object is *found* when at least ``min_found`` of the template's pixels (and 2 px)
    match its colour at the best position; its visible mask is then the template, grown by
-   one pixel, intersected with ``p > 0.5`` (gripper fingers, the arm and objects in front
-   are left out); the template adapts slowly (``adapt``) to the visible shape when it is
-   complete, so rotation and perspective are followed without drifting under occlusion;
+   one pixel, intersected with ``p > threshold`` (gripper fingers, the arm and objects in
+   front are left out), and refined by GrabCut for small objects; the template itself is
+   the seed's shape throughout;
 4. otherwise the object is *lost* (hidden or out of view): its mask is what matches its
    colour at the predicted position (usually nothing), and the search window doubles each
    frame until it covers the image, so the object is picked up again wherever it reappears
@@ -30,6 +30,7 @@ segmentation (pooled mean IoU of visible-only masks, boxes at frame 0 only).
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Iterator, Sequence
 from contextlib import contextmanager
 from dataclasses import dataclass
@@ -47,12 +48,31 @@ from rrs.core.errors import ConfigError
 
 
 @dataclass
-class _State:
-    """Where the object is: template (h, w), top-left (y, x) px, velocity (px/frame), the
-    colour posterior above which a pixel of the template is visible, and the top-left where
-    it was last seen whole (``anchor``)."""
+class _Shape:
+    """The object's fixed template: the mask (h, w), as float32 for matching, its area (px)
+    and the mask grown by one pixel, padded to (h + 2, w + 2)."""
 
-    template: NDArray[np.float32]
+    mask: NDArray[np.bool_]
+    as_float: NDArray[np.float32]
+    area: int
+    grown: NDArray[np.bool_]
+
+    @classmethod
+    def of(cls, cv2: Any, template: NDArray[np.float32]) -> _Shape:
+        mask = template > 0.5
+        grow = cv2.dilate(mask.astype(np.uint8), np.ones((3, 3), np.uint8)) > 0
+        padded = np.zeros((grow.shape[0] + 2, grow.shape[1] + 2), bool)
+        padded[1:-1, 1:-1] = grow
+        return cls(mask, mask.astype(np.float32), int(mask.sum()), padded)
+
+
+@dataclass
+class _State:
+    """Where the object is: template, top-left (y, x) px, velocity (px/frame), the colour
+    posterior above which a pixel of the template is visible, and the top-left where it
+    was last seen whole (``anchor``)."""
+
+    shape: _Shape
     pos: NDArray[np.float64]
     vel: NDArray[np.float64]
     threshold: float
@@ -132,6 +152,16 @@ def _paste(shape: tuple[int, int], tmpl: NDArray[np.bool_], y: int, x: int) -> N
     return out
 
 
+@functools.lru_cache(maxsize=32)
+def _displacement(radius: int) -> NDArray[np.float32]:
+    """Squared displacement (2r + 1, 2r + 1) from the centre of a search window, in radii
+    (read-only: the search subtracts a multiple of it)."""
+    d = np.arange(-radius, radius + 1, dtype=np.float32) / radius
+    out = (d[:, None] ** 2 + d[None, :] ** 2).astype(np.float32, copy=False)
+    out.flags.writeable = False
+    return out
+
+
 @contextmanager
 def _one_thread(cv2: Any) -> Iterator[None]:
     """OpenCV's thread pool off for the block, then as it was. On frames of a few dozen to a
@@ -168,7 +198,8 @@ class OpenCVTracker:
         weak_threshold: The same for an object whose colour does not stand out in its box
             (the seed fell back to the box, e.g. a drawer of the cabinet's wood): only
             pixels clearly of something else (the arm) are cut out.
-        grow_below: Templates smaller than this (px) may grow by one pixel per frame.
+        grow_below: Templates smaller than this (px) are grown by one pixel before the
+            visible pixels are cut from them.
         grabcut: GrabCut iterations refining small objects' masks (0: none).
         grabcut_below: Template area (px) below which GrabCut refines (a few dozen pixels:
             the border is most of the mask).
@@ -244,7 +275,7 @@ class OpenCVTracker:
         probs = _Posteriors(model, cells)
         for order in (range(seed_frame + 1, len(frames)), range(seed_frame - 1, -1, -1)):
             tmpl, pos = _crop(seed)
-            state = _State(tmpl, pos, np.zeros(2), thr, weak)
+            state = _State(_Shape.of(cv2, tmpl), pos, np.zeros(2), thr, weak)
             for t in order:
                 out[t] = self._step(cv2, frames[t], probs[t], state)
         return out
@@ -252,19 +283,19 @@ class OpenCVTracker:
     def _locate(self, cv2: Any, prob: NDArray[np.float32], st: _State) -> tuple[int, int]:
         """Best top-left (y, x) of the template near its predicted position."""
         h, w = prob.shape
-        tmpl = st.template > 0.5
+        tmpl = st.shape.mask
         th, tw = tmpl.shape
         base = max(3, int(round(self.search * max(h, w))))
         radius = min(base * 2**st.lost, max(h, w))
-        pred = np.clip(st.pos + st.vel, [1 - th, 1 - tw], [h - 1, w - 1])
-        py, px = int(round(pred[0])), int(round(pred[1]))
+        pred = st.pos + st.vel
+        py = int(round(min(max(float(pred[0]), 1 - th), h - 1)))
+        px = int(round(min(max(float(pred[1]), 1 - tw), w - 1)))
         # the posterior as a score in [-1, 1], -1 off the image, around the prediction
         win = 2.0 * _window(prob, py - radius, px - radius, th + 2 * radius, tw + 2 * radius,
                             0.0) - 1.0  # fmt: skip
-        res = cv2.matchTemplate(win, tmpl.astype(np.float32), cv2.TM_CCORR)
+        res = cv2.matchTemplate(win, st.shape.as_float, cv2.TM_CCORR)
         if self.stay > 0:  # prefer small displacements from the prediction
-            d = np.arange(-radius, radius + 1, dtype=np.float32) / radius
-            res = res - self.stay * float(tmpl.sum()) * (d[:, None] ** 2 + d[None, :] ** 2)
+            res = res - self.stay * float(st.shape.area) * _displacement(radius)
         iy, ix = np.unravel_index(int(np.argmax(res)), res.shape)
         return py - radius + int(iy), px - radius + int(ix)
 
@@ -274,13 +305,13 @@ class OpenCVTracker:
         """The visible mask (H, W) in one frame; updates ``st``."""
         h, w = prob.shape
         shape = (h, w)
-        tmpl = st.template > 0.5
+        tmpl = st.shape.mask
         colour = prob > 0.5
         if st.weak:  # no colour to search with (a drawer of the cabinet's wood): stay put
             here = _paste(shape, tmpl, int(round(st.pos[0])), int(round(st.pos[1])))
             return here & (prob > st.threshold)
         by, bx = self._locate(cv2, prob, st)
-        area = int(tmpl.sum())
+        area = st.shape.area
         seen = _count(colour, tmpl, by, bx)
         if st.anchor is not None:  # hidden objects come back where they were last seen whole
             ay, ax = int(st.anchor[0]), int(st.anchor[1])
@@ -297,10 +328,7 @@ class OpenCVTracker:
         st.vel = self.damping * (new - st.pos) + (1.0 - self.damping) * st.vel
         st.pos, st.lost = new, 0
         if area < self.grow_below:
-            grow = cv2.dilate(tmpl.astype(np.uint8), np.ones((3, 3), np.uint8)) > 0
-            padded = np.zeros((grow.shape[0] + 2, grow.shape[1] + 2), bool)
-            padded[1:-1, 1:-1] = grow
-            region = _paste(shape, padded, by - 1, bx - 1)
+            region = _paste(shape, st.shape.grown, by - 1, bx - 1)
         else:
             region = _paste(shape, tmpl, by, bx)
         visible = region & (prob > st.threshold)
