@@ -32,7 +32,7 @@ from __future__ import annotations
 import multiprocessing
 import os
 from collections import deque
-from collections.abc import Callable, Generator, Iterable, Iterator
+from collections.abc import Callable, Iterable, Iterator
 from concurrent.futures import ProcessPoolExecutor
 from contextlib import contextmanager
 from dataclasses import dataclass
@@ -107,9 +107,8 @@ def run_ordered(
     *,
     engine: Engine = Engine(),
     on_done: Callable[[R], None] | None = None,
-) -> Generator[R, None, None]:
-    """``func(job, shared)`` for every job, yielded in job order (closing the generator
-    stops the workers).
+) -> Iterator[R]:
+    """``func(job, shared)`` for every job, yielded in job order.
 
     Args:
         func: A module-level function (picklable).

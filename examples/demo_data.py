@@ -18,10 +18,8 @@ so the dataset is the same bytes for any engine.
 
 from __future__ import annotations
 
-import itertools
 import time
 from collections import Counter
-from contextlib import closing
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any
@@ -267,30 +265,26 @@ def generate(cfg: DemoDataConfig) -> DemoDataSummary:
         copies: list[tuple[int, bool]] = []
         cameras: dict[str, Any] = {}
         bar = tqdm(total=cfg.episodes, desc="demo episodes", unit="ep", disable=not cfg.progress)
-        with lend(jobs, sim, demo), closing(run_ordered(demo_episode, range(cfg.episodes), jobs,
-                                                        engine=cfg.engine)) as results:  # fmt: skip
-            # the workers start on the first result, and the writer opens after it: lerobot's
-            # import (4-5 s of torch) then overlaps their recording instead of preceding it
-            first = list(itertools.islice(results, 1))
-            with DatasetWriter(out, fps=sim.fps, features=feats, repo_id=f"rain/{out.name}",
-                               robot_type=rig.robot_type, overwrite=cfg.overwrite,
-                               id_maps=segmentation_features(rig, cfg.resolution) if seg else (),
-                               ) as writer:  # fmt: skip
-                for got in itertools.chain(first, results):
-                    summary.attempts += got.attempts
-                    discarded.update(got.discarded)
-                    busy, render = busy + got.seconds, render + got.render_s
-                    tw = time.perf_counter()
-                    writer.add_episode(_frames(got.episode, rig.cameras, seg),
-                                       got.episode.task.instruction)  # fmt: skip
-                    summary.seconds["write"] = summary.seconds.get("write", 0.0) + (
-                        time.perf_counter() - tw)
-                    written.append(got.episode)
-                    copies.append((got.copy, got.perturbed))
-                    cameras = got.cameras  # as the simulator stood after the last episode
-                    bar.update(1)
-                write_rain_meta(writer.root, _meta(cameras, rig, written, cfg, copies))
-                scene.export_scene(writer.root / RAIN_DIR, rig.scene_spec())
+        with DatasetWriter(out, fps=sim.fps, features=feats,
+                           repo_id=f"rain/{out.name}", robot_type=rig.robot_type,
+                           overwrite=cfg.overwrite,
+                           id_maps=segmentation_features(rig, cfg.resolution) if seg else (),
+                           ) as writer, lend(jobs, sim, demo):  # fmt: skip
+            for got in run_ordered(demo_episode, range(cfg.episodes), jobs, engine=cfg.engine):
+                summary.attempts += got.attempts
+                discarded.update(got.discarded)
+                busy, render = busy + got.seconds, render + got.render_s
+                tw = time.perf_counter()
+                writer.add_episode(_frames(got.episode, rig.cameras, seg),
+                                   got.episode.task.instruction)  # fmt: skip
+                summary.seconds["write"] = summary.seconds.get("write", 0.0) + (
+                    time.perf_counter() - tw)
+                written.append(got.episode)
+                copies.append((got.copy, got.perturbed))
+                cameras = got.cameras  # as the simulator stood after the last episode
+                bar.update(1)
+            write_rain_meta(writer.root, _meta(cameras, rig, written, cfg, copies))
+            scene.export_scene(writer.root / RAIN_DIR, rig.scene_spec())
         bar.close()
     summary.episodes = len(written)
     summary.frames = sum(len(ep.frames) for ep in written)
