@@ -32,7 +32,7 @@ from __future__ import annotations
 import multiprocessing
 import os
 from collections import deque
-from collections.abc import Callable, Iterable, Iterator
+from collections.abc import Callable, Generator, Iterable, Iterator
 from concurrent.futures import ProcessPoolExecutor
 from contextlib import contextmanager
 from dataclasses import dataclass
@@ -84,6 +84,13 @@ class Engine:
             raise ConfigError(f"max_retries={self.max_retries}: must be >= 0")
 
 
+class _Started:
+    """What a worker-backed run yields once its first jobs are submitted."""
+
+
+_STARTED = _Started()
+
+
 @contextmanager
 def _single_threaded_children() -> Iterator[None]:
     """Spawned children read these variables when numpy (or Mesa) loads; the parent's are
@@ -107,6 +114,7 @@ def run_ordered(
     *,
     engine: Engine = Engine(),
     on_done: Callable[[R], None] | None = None,
+    start: bool = False,
 ) -> Iterator[R]:
     """``func(job, shared)`` for every job, yielded in job order.
 
@@ -116,22 +124,50 @@ def run_ordered(
         shared: Settings passed with every job (sent once to a Ray cluster).
         engine: Where the jobs run.
         on_done: Called with each result as it is yielded (progress).
+        start: Start the workers and submit the first jobs now, not at the first
+            ``next()``, so they run while the caller prepares (opens its writer). The
+            caller then closes the iterator (``contextlib.closing``) if it may leave before
+            exhausting it. Jobs in this process (1 local worker) still run one per
+            ``next()``.
     """
     if engine.kind == "ray":
-        results: Iterator[R] = _ray_ordered(func, jobs, shared, engine)
+        results: Generator[R | _Started, None, None] = _ray_ordered(func, jobs, shared,
+                                                                     engine)  # fmt: skip
     elif engine.workers == 1:
         results = (func(job, shared) for job in jobs)
+        start = False
     else:
         results = _pool_ordered(func, jobs, shared, engine.workers)
-    for result in results:
-        if on_done is not None:
-            on_done(result)
-        yield result
+    if start:
+        next(results)  # the workers are up and the first jobs submitted
+    return _Ordered(results, on_done)
+
+
+class _Ordered(Iterator[R]):
+    """The results of :func:`run_ordered`; ``close()`` shuts its workers down, also before
+    the first result."""
+
+    def __init__(self, results: Generator[R | _Started, None, None],
+                 on_done: Callable[[R], None] | None) -> None:  # fmt: skip
+        self._results, self._on_done = results, on_done
+
+    def __next__(self) -> R:
+        result = next(self._results)
+        while isinstance(result, _Started):
+            result = next(self._results)
+        if self._on_done is not None:
+            self._on_done(result)
+        return result
+
+    def close(self) -> None:
+        self._results.close()
 
 
 def _bounded(submit: Callable[[J], Any], get: Callable[[Any], R], jobs: Iterable[J],
-             in_flight: int, cancel: Callable[[Any], None]) -> Iterator[R]:  # fmt: skip
-    """Submit ahead by ``in_flight`` jobs, yield results in submission order."""
+             in_flight: int, cancel: Callable[[Any], None],
+             ) -> Generator[R | _Started, None, None]:  # fmt: skip
+    """Submit ahead by ``in_flight`` jobs, yield :data:`_STARTED`, then the results in
+    submission order."""
     pending: deque[Any] = deque()
     it = iter(jobs)
     try:
@@ -139,6 +175,7 @@ def _bounded(submit: Callable[[J], Any], get: Callable[[Any], R], jobs: Iterable
             pending.append(submit(job))
             if len(pending) >= in_flight:
                 break
+        yield _STARTED
         while pending:
             result = get(pending.popleft())
             nxt = next(it, None)
@@ -151,7 +188,7 @@ def _bounded(submit: Callable[[J], Any], get: Callable[[Any], R], jobs: Iterable
 
 
 def _pool_ordered(func: Callable[[J, S], R], jobs: Iterable[J], shared: S,
-                  workers: int) -> Iterator[R]:  # fmt: skip
+                  workers: int) -> Generator[R | _Started, None, None]:  # fmt: skip
     ctx = multiprocessing.get_context("spawn")  # no inherited threads or GL contexts
     with _single_threaded_children(), ProcessPoolExecutor(
         workers, mp_context=ctx, initializer=init_worker, initargs=(os.getpid(),)
@@ -162,7 +199,7 @@ def _pool_ordered(func: Callable[[J, S], R], jobs: Iterable[J], shared: S,
 
 
 def _ray_ordered(func: Callable[[J, S], R], jobs: Iterable[J], shared: S,
-                 engine: Engine) -> Iterator[R]:  # fmt: skip
+                 engine: Engine) -> Generator[R | _Started, None, None]:  # fmt: skip
     ray = require("ray")
     if not ray.is_initialized():
         env = {"env_vars": dict(_WORKER_ENV)}

@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import time
 from collections import Counter
+from contextlib import closing
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any
@@ -265,12 +266,15 @@ def generate(cfg: DemoDataConfig) -> DemoDataSummary:
         copies: list[tuple[int, bool]] = []
         cameras: dict[str, Any] = {}
         bar = tqdm(total=cfg.episodes, desc="demo episodes", unit="ep", disable=not cfg.progress)
-        with DatasetWriter(out, fps=sim.fps, features=feats,
-                           repo_id=f"rain/{out.name}", robot_type=rig.robot_type,
-                           overwrite=cfg.overwrite,
-                           id_maps=segmentation_features(rig, cfg.resolution) if seg else (),
-                           ) as writer, lend(jobs, sim, demo):  # fmt: skip
-            for got in run_ordered(demo_episode, range(cfg.episodes), jobs, engine=cfg.engine):
+        # Worker processes start recording now, while lerobot's writer is imported.
+        recorded = run_ordered(demo_episode, range(cfg.episodes), jobs, engine=cfg.engine,
+                               start=True)  # fmt: skip
+        with closing(recorded), DatasetWriter(
+            out, fps=sim.fps, features=feats, repo_id=f"rain/{out.name}",
+            robot_type=rig.robot_type, overwrite=cfg.overwrite,
+            id_maps=segmentation_features(rig, cfg.resolution) if seg else (),
+        ) as writer, lend(jobs, sim, demo):  # fmt: skip
+            for got in recorded:
                 summary.attempts += got.attempts
                 discarded.update(got.discarded)
                 busy, render = busy + got.seconds, render + got.render_s

@@ -168,6 +168,14 @@ def _configure_robot(spec: mujoco.MjSpec) -> None:
 #: was named as the cube beside it (``tests/annotators/test_masks_from_boxes.py``).
 SHADOW_MAP_SIZE = 512
 MULTISAMPLES = 0
+#: World geoms drawn without casting a shadow. The floor lies beneath everything; the
+#: table shadows only the floor, which the cameras see as a strip beyond its edges. Left
+#: out of the shadow map, they cost 17 % less render CPU a Panda frame (both cameras,
+#: 128 px), and the images change only on the floor where the table's shadow fell.
+SHADOWLESS_GEOMS: tuple[str, ...] = ("floor", "table")
+#: Geoms the segmentation pass does not draw: the floor's instance id is 0, as the empty
+#: background's is, and nothing lies beneath it, so the instance maps stay the same.
+UNSEGMENTED_GEOMS: tuple[str, ...] = ("floor",)
 
 
 def set_render_quality(spec: mujoco.MjSpec) -> None:

@@ -34,6 +34,25 @@ class CameraFrame:
     instances: NDArray[np.uint8]
 
 
+def geom_ids(model: mujoco.MjModel, names: tuple[str, ...]) -> frozenset[int]:
+    """Ids of the geoms ``names`` that ``model`` has."""
+    ids = (mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, n) for n in names)
+    return frozenset(i for i in ids if i >= 0)
+
+
+def _set_geoms(scn: mujoco.MjvScene, geoms: frozenset[int], field: str, value: int) -> None:
+    """Set ``field`` of the scene's copies of the model geoms ``geoms`` (after
+    ``update_scene``): a ``category`` of decor keeps a geom out of the shadow map, a
+    ``segid`` of -1 out of the segmentation pass."""
+    if not geoms:
+        return
+    geom = int(mujoco.mjtObj.mjOBJ_GEOM)
+    for i in range(scn.ngeom):
+        g = scn.geoms[i]
+        if g.objtype == geom and g.objid in geoms:
+            setattr(g, field, value)
+
+
 class TabletopSim:
     """The scene's physics with a controller interface and success predicates."""
 
@@ -50,6 +69,8 @@ class TabletopSim:
         self._ee_body = model.body(scene.EE_BODY).id
         self._lut = scene.instance_lut(model)
         self._renderers: dict[int, mujoco.Renderer] = {}
+        self._shadowless = geom_ids(model, scene.SHADOWLESS_GEOMS)
+        self._unsegmented = geom_ids(model, scene.UNSEGMENTED_GEOMS)
 
     # -- state --------------------------------------------------------------------------
     def reset(self, layout: Layout) -> None:
@@ -147,6 +168,7 @@ class TabletopSim:
         """RGB image (size, size, 3) of ``camera``: one render pass."""
         r = self._renderer(size)
         r.update_scene(self.data, camera)
+        _set_geoms(r.scene, self._shadowless, "category", int(mujoco.mjtCatBit.mjCAT_DECOR))
         return np.asarray(r.render().copy())
 
     def render(self, camera: str, size: int) -> CameraFrame:
@@ -155,6 +177,7 @@ class TabletopSim:
         r = self._renderer(size)
         r.enable_segmentation_rendering()
         r.update_scene(self.data, camera)
+        _set_geoms(r.scene, self._unsegmented, "segid", -1)
         seg = r.render()
         r.disable_segmentation_rendering()
         geom = np.where(seg[..., 1] == int(mujoco.mjtObj.mjOBJ_GEOM), seg[..., 0], -1)

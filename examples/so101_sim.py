@@ -16,7 +16,8 @@ from numpy.typing import NDArray
 from scipy.spatial.transform import Rotation
 
 from examples import so101_scene as so
-from examples.sim import TabletopSim
+from examples.scene import SHADOWLESS_GEOMS, UNSEGMENTED_GEOMS
+from examples.sim import TabletopSim, geom_ids
 from examples.tasks import Layout
 from rrs.core.errors import choice_error
 
@@ -49,6 +50,8 @@ class So101Sim(TabletopSim):
         self._ee_body = model.body(so.EE_BODY).id
         self._lut = so.instance_lut(model)
         self._renderers: dict[int, mujoco.Renderer] = {}
+        self._shadowless = geom_ids(model, SHADOWLESS_GEOMS)
+        self._unsegmented = geom_ids(model, UNSEGMENTED_GEOMS)
 
     def reset(self, layout: Layout) -> None:
         """Robot at home, gripper open, objects and plates per ``layout``."""
