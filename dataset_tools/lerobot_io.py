@@ -44,6 +44,9 @@ from rrs.core._optional import require
 from rrs.core.errors import DatasetError
 
 VIDEO_BACKEND = "pyav"
+#: Threads of lerobot's image writer: each episode's frames are written as PNG files (then
+#: encoded into the videos) by two threads while the caller hands over the next frames.
+IMAGE_WRITER_THREADS = 2
 
 
 class DatasetWriter:
@@ -97,8 +100,9 @@ class DatasetWriter:
             shutil.rmtree(self._spill, ignore_errors=True)
             self._spill.mkdir(parents=True)
         self._ds = lerobot_dataset.LeRobotDataset.create(
-            root=self.root, use_videos=True, video_backend=VIDEO_BACKEND, **self._args
-        )
+            root=self.root, use_videos=True, video_backend=VIDEO_BACKEND,
+            image_writer_threads=IMAGE_WRITER_THREADS, **self._args,
+        )  # fmt: skip
         return self
 
     def add_episode(self, frames: Iterable[dict[str, Any]], task: str) -> None:
