@@ -74,7 +74,8 @@ def main() -> None:
     scenes = (("panda", scene.build_model), ("so101", so101_scene.build_model))
     print(f"ms per frame (every camera, wall time), MUJOCO_GL={os.environ['MUJOCO_GL']}")
     print(f"{'scene':6} {'px':>4} " + " ".join(f"{o[0]:>26}" for o in OPTIONS)
-          + f" {'+ segmentation pass':>20} {'simulator RGB':>14} {'simulator RGB+seg':>18}")  # fmt: skip
+          + f" {'+ segmentation pass':>20} {'simulator RGB':>14}"
+          + f" {'simulator RGB+seg':>18}")  # fmt: skip
     sims = {"panda": TabletopSim, "so101": So101Sim}
     for name, build in scenes:
         for size in args.sizes:

@@ -39,6 +39,7 @@ from dataclasses import dataclass
 from typing import Any, TypeVar
 
 from dataset_tools.worker_process import init_worker
+from rrs.core import interrupts
 from rrs.core._optional import require
 from rrs.core.errors import ConfigError, choice_error
 
@@ -115,7 +116,7 @@ def run_ordered(
     engine: Engine = Engine(),
     on_done: Callable[[R], None] | None = None,
     start: bool = False,
-) -> Iterator[R]:
+) -> OrderedResults[R]:
     """``func(job, shared)`` for every job, yielded in job order.
 
     Args:
@@ -140,10 +141,10 @@ def run_ordered(
         results = _pool_ordered(func, jobs, shared, engine.workers)
     if start:
         next(results)  # the workers are up and the first jobs submitted
-    return _Ordered(results, on_done)
+    return OrderedResults(results, on_done)
 
 
-class _Ordered(Iterator[R]):
+class OrderedResults(Iterator[R]):
     """The results of :func:`run_ordered`; ``close()`` shuts its workers down, also before
     the first result."""
 
@@ -155,6 +156,7 @@ class _Ordered(Iterator[R]):
         result = next(self._results)
         while isinstance(result, _Started):
             result = next(self._results)
+        interrupts.raise_pending()  # a signal whose exception a library swallowed
         if self._on_done is not None:
             self._on_done(result)
         return result

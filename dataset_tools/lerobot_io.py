@@ -143,11 +143,15 @@ class DatasetWriter:
             return
         if self.episodes == 0:
             raise DatasetError(f"no episode was written; {self.out} was not created")
-        shutil.rmtree(self.root / "images", ignore_errors=True)  # lerobot's frame scratch
-        if self._id_maps:
-            self._add_id_maps()
-        write_marker(self.root)
-        replace_dir(self.root, self.out)
+        try:
+            shutil.rmtree(self.root / "images", ignore_errors=True)  # lerobot's frame scratch
+            if self._id_maps:
+                self._add_id_maps()
+            write_marker(self.root)
+            replace_dir(self.root, self.out)
+        except BaseException:
+            shutil.rmtree(self.root, ignore_errors=True)
+            raise
 
     def _add_id_maps(self) -> None:
         """Rewrite ``root`` with the spilled per-pixel maps added (and ``meta/rain`` kept)."""

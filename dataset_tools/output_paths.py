@@ -25,7 +25,8 @@ import socket
 from collections.abc import Iterable, Iterator
 from pathlib import Path
 
-from rrs.core.errors import ConfigError
+from rrs.core import interrupts
+from rrs.core.errors import ConfigError, Interrupted
 
 #: File at the root of every output folder the toolkit writes.
 MARKER = ".rain-output"
@@ -234,6 +235,7 @@ def atomic_output_file(out: str | Path) -> Iterator[Path]:
     tmp = temp_sibling(out)
     try:
         yield tmp
+        interrupts.raise_pending()  # a signal whose exception a library swallowed
         os.replace(tmp, out)
     except BaseException:
         tmp.unlink(missing_ok=True)
@@ -254,7 +256,17 @@ def relocate(path: str, tmp: Path, out: str | Path) -> str:
 
 
 def replace_dir(src: Path, dst: Path) -> None:
-    """Rename ``src`` to ``dst``, replacing an existing ``dst`` only once ``src`` is complete."""
+    """Rename ``src`` to ``dst``, replacing an existing ``dst`` only once ``src`` is complete.
+
+    Raises:
+        Interrupted: A signal arrived whose exception a library swallowed
+            (:mod:`rrs.core.interrupts`); ``src`` is removed and ``dst`` left as it was.
+    """
+    try:
+        interrupts.raise_pending()
+    except Interrupted:
+        shutil.rmtree(src, ignore_errors=True)
+        raise
     if dst.exists():
         old = temp_sibling(dst, "old")
         os.replace(dst, old)

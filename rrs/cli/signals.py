@@ -4,7 +4,9 @@
 without running any ``finally``: the temporary sibling of an output folder would stay
 behind. Inside :func:`interrupts_as_exceptions` both signals raise
 :class:`~rrs.core.errors.Interrupted` in the main thread instead; a second signal during the
-clean-up is ignored so the clean-up finishes. Standard library only.
+clean-up is ignored so the clean-up finishes. Each interruption is also recorded
+(:mod:`rrs.core.interrupts`), so one that a library swallowed still stops the run at the
+next check instead of letting it commit its output.
 """
 
 from __future__ import annotations
@@ -16,6 +18,7 @@ from collections.abc import Iterator
 from types import FrameType
 from typing import Any
 
+from rrs.core import interrupts
 from rrs.core.errors import Interrupted
 
 #: The signals turned into :class:`Interrupted`, with their exit codes 130 and 143.
@@ -25,7 +28,9 @@ SIGNALS = (signal.SIGINT, signal.SIGTERM)
 def _raise(signum: int, frame: FrameType | None) -> None:
     for s in SIGNALS:  # let the clean-up on the way out finish
         signal.signal(s, signal.SIG_IGN)
-    raise Interrupted(signum, signal.Signals(signum).name)
+    name = signal.Signals(signum).name
+    interrupts.record(signum, name)  # raised again at the next check if this one is lost
+    raise Interrupted(signum, name)
 
 
 @contextlib.contextmanager
@@ -45,3 +50,4 @@ def interrupts_as_exceptions() -> Iterator[None]:
     finally:
         for s, handler in previous.items():
             signal.signal(s, handler)
+        interrupts.forget()
