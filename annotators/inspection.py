@@ -33,7 +33,7 @@ from annotators.timeline import plot_timeline
 from annotators.video import write_mp4
 from dataset_tools import schema
 from dataset_tools.integrity import check_dataset
-from dataset_tools.lerobot_io import open_dataset
+from dataset_tools.local_dataset import LocalDataset
 from dataset_tools.output_paths import atomic_output_dir, relocate
 from dataset_tools.rain_meta import RainMeta, read_rain_meta
 from dataset_tools.segmentation import read_segmentation, segmentation_views
@@ -125,19 +125,15 @@ class InspectSummary:
 
 
 def _load(ds: Any, episode: int) -> tuple[Labels, int, int]:
-    if not 0 <= episode < ds.meta.total_episodes:
-        raise ConfigError(
-            f"episode {episode} is not in {ds.root} (0..{ds.meta.total_episodes - 1})"
-        )
-    missing = [k for k in _NEEDED if k not in ds.meta.features]
+    if not 0 <= episode < ds.total_episodes:
+        raise ConfigError(f"episode {episode} is not in {ds.root} (0..{ds.total_episodes - 1})")
+    missing = [k for k in _NEEDED if k not in ds.features]
     if missing:
         raise DatasetError(f"{ds.root}: label features {missing} are missing; run rrs annotate")
-    row = ds.meta.episodes[episode]
+    row = ds.episode(episode)
     a, b = int(row["dataset_from_index"]), int(row["dataset_to_index"])
-    cols = [k for k in ds.meta.features if k in _NEEDED]
-    table = ds.hf_dataset.select_columns(cols).with_format("numpy")[a:b]
-    labels = {k: np.asarray(v) for k, v in table.items()}
-    for view in segmentation_views(ds.meta.features):
+    labels = ds.episode_columns(episode, [k for k in ds.features if k in _NEEDED])
+    for view in segmentation_views(ds.features):
         labels[f"{schema.SEGMENTATION_PREFIX}{view}"] = read_segmentation(
             ds.root, view, start=a, stop=b
         )
@@ -198,7 +194,7 @@ def inspect_episode(cfg: InspectConfig) -> InspectSummary:
 
 
 def _inspect_into(cfg: InspectConfig, out_dir: Path) -> InspectSummary:
-    ds = open_dataset(cfg.dataset)
+    ds = LocalDataset.open(cfg.dataset, check=True)
     meta = read_rain_meta(cfg.dataset)
     labels, a, b = _load(ds, cfg.episode)
     n = b - a
@@ -209,7 +205,7 @@ def _inspect_into(cfg: InspectConfig, out_dir: Path) -> InspectSummary:
     bad = [f for f in frames if not 0 <= f < n]
     if bad:
         raise ConfigError(f"frames {bad} are outside episode {cfg.episode} (0..{n - 1})")
-    views = [k[len(schema.IMAGE_PREFIX) :] for k in ds.meta.video_keys]
+    views = [k[len(schema.IMAGE_PREFIX) :] for k in ds.video_keys]
     rgb = {v: episode_frames(ds, cfg.episode, v) for v in views}
     summary = InspectSummary(
         dataset=str(cfg.dataset),
@@ -230,7 +226,7 @@ def _inspect_into(cfg: InspectConfig, out_dir: Path) -> InspectSummary:
         plot_timeline(
             out_dir / f"timeline_{cfg.episode}.png",
             subtasks=subtasks,
-            fps=float(ds.meta.fps),
+            fps=float(ds.fps),
             series={
                 "hand state": labels[schema.HAND_STATE],
                 "completion": labels[schema.COMPLETION],
@@ -244,7 +240,7 @@ def _inspect_into(cfg: InspectConfig, out_dir: Path) -> InspectSummary:
     if cfg.video:
         video = [_frame(labels, t, rgb, meta, cfg, cfg.episode) for t in range(n)]
         summary.video = str(
-            write_mp4(out_dir / f"episode_{cfg.episode}.mp4", video, fps=float(ds.meta.fps))
+            write_mp4(out_dir / f"episode_{cfg.episode}.mp4", video, fps=float(ds.fps))
         )
     return summary
 

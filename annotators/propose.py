@@ -17,7 +17,7 @@ from annotators.box_proposals import load_detector, phrase_of
 from annotators.frames import episode_frames
 from annotators.registry import load_registry
 from annotators.seeds import BoxSeed, load_seeds
-from dataset_tools.lerobot_io import open_dataset
+from dataset_tools.local_dataset import LocalDataset
 from dataset_tools.output_paths import atomic_write_text, check_no_overlap
 from rrs.core._optional import require
 from rrs.core.errors import ConfigError
@@ -97,21 +97,21 @@ def propose_boxes(cfg: ProposeConfig) -> ProposeSummary:
     if out.exists() and not cfg.overwrite:
         raise ConfigError(f"--out {out} exists; pass --overwrite to replace it")
     registry = load_registry(cfg.registry)
-    ds = open_dataset(cfg.dataset)
-    cams = [k.split(".", 2)[2] for k in ds.meta.video_keys]
+    ds = LocalDataset.open(cfg.dataset, check=True)
+    cams = [k.split(".", 2)[2] for k in ds.video_keys]
     if not cams:
         raise ConfigError(f"{cfg.dataset} has no video camera (observation.images.<view>)")
     views = list(cfg.views) or cams
     bad = [v for v in views if v not in cams]
     if bad:
         raise ConfigError(f"views {bad} are not cameras of {cfg.dataset}; it has {cams}")
-    eps = list(cfg.episodes) or list(range(ds.meta.total_episodes))
-    if [e for e in eps if not 0 <= e < ds.meta.total_episodes]:
-        raise ConfigError(f"episodes {eps}: {cfg.dataset} has {ds.meta.total_episodes}")
+    eps = list(cfg.episodes) or list(range(ds.total_episodes))
+    if [e for e in eps if not 0 <= e < ds.total_episodes]:
+        raise ConfigError(f"episodes {eps}: {cfg.dataset} has {ds.total_episodes}")
     detector = load_detector(cfg.detector, path=cfg.detector_path, device=cfg.device)
     rows, summary = [], ProposeSummary(out=str(out.absolute()))
     for e in eps:
-        task = ds.meta.episodes[e]["tasks"][0]
+        task = ds.episode(e)["tasks"][0]
         names = _targets(registry.resolve(str(task), episode=e))
         for view in views:
             image = episode_frames(ds, e, view, stop=cfg.frame + 1)[cfg.frame]

@@ -33,7 +33,8 @@ from numpy.typing import NDArray
 from annotators.frames import episode_frames
 from dataset_tools import schema
 from dataset_tools.cameras import project
-from dataset_tools.lerobot_io import check_output_path, open_dataset
+from dataset_tools.lerobot_io import check_output_path
+from dataset_tools.local_dataset import LocalDataset
 from dataset_tools.output_paths import atomic_output_file
 from dataset_tools.rain_meta import RainMeta, has_rain_meta, read_rain_meta
 from dataset_tools.segmentation import read_segmentation, segmentation_views
@@ -144,17 +145,15 @@ def write_recording(dataset: str | Path, episode: int, *, out: str | Path, overw
     rr = require("rerun")
     root = Path(dataset)
     out = check_output_path(out, overwrite=overwrite, inputs=[root], file=True)
-    ds = open_dataset(root)
-    if not 0 <= episode < ds.meta.total_episodes:
-        raise ConfigError(f"episode {episode} is not in {root} (0..{ds.meta.total_episodes - 1})")
+    ds = LocalDataset.open(root, check=True)
+    if not 0 <= episode < ds.total_episodes:
+        raise ConfigError(f"episode {episode} is not in {root} (0..{ds.total_episodes - 1})")
     meta = read_rain_meta(root) if has_rain_meta(root) else None
-    row = ds.meta.episodes[episode]
+    row = ds.episode(episode)
     a, b = int(row["dataset_from_index"]), int(row["dataset_to_index"])
-    cols = [k for k in _LABELS if k in ds.meta.features]
-    table = ds.hf_dataset.select_columns(cols).with_format("numpy")[a:b]
-    labels = {k: np.asarray(v) for k, v in table.items()}
-    views = [k[len(schema.IMAGE_PREFIX) :] for k in ds.meta.camera_keys]
-    seg_views = segmentation_views(ds.meta.features)
+    labels = ds.episode_columns(episode, [k for k in _LABELS if k in ds.features])
+    views = [k[len(schema.IMAGE_PREFIX) :] for k in ds.camera_keys]
+    seg_views = segmentation_views(ds.features)
     seg = {v: read_segmentation(root, v, start=a, stop=b) for v in seg_views}
     rgb = {v: episode_frames(ds, episode, v) for v in views}
     chunk = int((meta.label_params if meta else {}).get("H", schema.CHUNK_SIZE))
@@ -173,7 +172,7 @@ def write_recording(dataset: str | Path, episode: int, *, out: str | Path, overw
         subtasks = {s.start: s for s in meta.episode_subtasks(episode)} if meta else {}
         for t in range(b - a):
             rec.set_time("frame", sequence=t)
-            rec.set_time("time", duration=t / float(ds.meta.fps))
+            rec.set_time("time", duration=t / float(ds.fps))
             _log_frame(log, rr, labels, t, rgb, seg, meta, chunk, jpeg_quality)
             for key, path in _SCALARS.items():
                 if key in labels:

@@ -72,7 +72,8 @@ def read_columns(root: Path, numeric: list[str], images: list[str]) -> dict[str,
     return {k: (np.concatenate(v) if k in numeric else v) for k, v in out.items()}
 
 
-def read_rows(path: Path, key: str, start: int, stop: int) -> NDArray[Any]:
-    """Rows ``start:stop`` of one numeric column of one data file: (rows, D) or (rows,)."""
-    table = _read(path, [key])
-    return _matrix(table.column(key).slice(start, stop - start), where=f"{path}: {key}")
+def read_rows(path: Path, keys: list[str], start: int, stop: int) -> dict[str, NDArray[Any]]:
+    """Rows ``start:stop`` of numeric columns of one data file: (rows, D) or (rows,) each."""
+    table = _read(path, keys)
+    return {k: _matrix(table.column(k).slice(start, stop - start), where=f"{path}: {k}")
+            for k in keys}  # fmt: skip

@@ -18,7 +18,7 @@ from typing import Any
 from numpy.typing import NDArray
 
 from dataset_tools.columns import read_columns, read_rows
-from dataset_tools.integrity import read_episode_table
+from dataset_tools.integrity import check_files, read_episode_table
 from dataset_tools.lerobot_info import LeRobotInfo, read_lerobot_info
 from rrs.core.errors import DatasetError
 
@@ -38,10 +38,37 @@ class LocalDataset:
     episodes: tuple[dict[str, Any], ...]
 
     @classmethod
-    def open(cls, root: str | Path) -> LocalDataset:
-        """Read the info and the episode table of the dataset at ``root``."""
+    def open(cls, root: str | Path, *, check: bool = False) -> LocalDataset:
+        """Read the info and the episode table of the dataset at ``root``.
+
+        Args:
+            root: Dataset root.
+            check: First check that every file the episode table refers to exists
+                (:func:`dataset_tools.integrity.check_files`), as lerobot's loader needs.
+
+        Raises:
+            DatasetError: ``root`` is not a LeRobot dataset, or (``check``) a file is missing.
+        """
         root = Path(root)
+        if check:
+            check_files(root)
         return cls(root, read_lerobot_info(root), tuple(read_episode_table(root)))
+
+    @property
+    def total_episodes(self) -> int:
+        """Number of episodes in the episode table."""
+        return len(self.episodes)
+
+    @property
+    def video_keys(self) -> list[str]:
+        """Camera features stored as videos, in ``info.json`` order."""
+        return [k for k, v in self.info.raw["features"].items() if v["dtype"] == "video"]
+
+    @property
+    def camera_keys(self) -> list[str]:
+        """Camera features stored as videos or as images (lerobot's ``camera_keys``)."""
+        return [k for k, v in self.info.raw["features"].items()
+                if v["dtype"] in ("video", "image")]  # fmt: skip
 
     @property
     def fps(self) -> float:
@@ -79,6 +106,11 @@ class LocalDataset:
 
     def episode_column(self, index: int, key: str) -> NDArray[Any]:
         """One numeric column of episode ``index``: the rows of its data file only."""
+        return self.episode_columns(index, [key])[key]
+
+    def episode_columns(self, index: int, keys: list[str]) -> dict[str, NDArray[Any]]:
+        """Numeric columns of episode ``index`` ((T, D) or (T,)), read from its data file in
+        one pass."""
         row = self.episode(index)
         chunk, file = int(row["data/chunk_index"]), int(row["data/file_index"])
         same_file = [r for r in self.episodes
@@ -86,4 +118,4 @@ class LocalDataset:
         first = min(int(r["dataset_from_index"]) for r in same_file)
         path = self.root / self.info.data_file(chunk, file)
         start, stop = int(row["dataset_from_index"]) - first, int(row["dataset_to_index"]) - first
-        return read_rows(path, key, start, stop)
+        return read_rows(path, keys, start, stop)

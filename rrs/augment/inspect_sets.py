@@ -28,7 +28,7 @@ from annotators.drawing import (
 from annotators.frames import episode_frames
 from dataset_tools import schema
 from dataset_tools.integrity import check_dataset
-from dataset_tools.lerobot_io import open_dataset
+from dataset_tools.local_dataset import LocalDataset
 from dataset_tools.output_paths import atomic_output_dir, relocate
 from rrs.augment import features as F
 from rrs.core.actions import integrate_ee_delta
@@ -85,7 +85,7 @@ def inspect_label_sets(
     if not view.has_rrs or view.report is None:
         raise DatasetError(f"{dataset} has no retarget label sets; run rrs augment first")
     sample = replay_sample(list(label_sets(view)), count, seed)
-    ds = open_dataset(dataset)
+    ds = LocalDataset.open(dataset, check=True)
     with atomic_output_dir(out, overwrite=True, inputs=[dataset]) as tmp:
         summary = _draw(view, ds, sample, tmp, scale)
     final = str(Path(out).absolute())
@@ -97,7 +97,7 @@ def inspect_label_sets(
 def _draw(view: Any, ds: Any, sample: list[Any], out: Path, scale: int) -> InspectSetsSummary:
     from PIL import Image
 
-    views = [k[len(schema.IMAGE_PREFIX) :] for k in ds.meta.video_keys]
+    views = [k[len(schema.IMAGE_PREFIX) :] for k in ds.video_keys]
     summary = InspectSetsSummary("", str(out))
     c, space = view.columns, view.meta.action_space
     frames: dict[tuple[int, str], NDArray[np.uint8]] = {}
