@@ -169,19 +169,38 @@ class TabletopSim:
         r = self._renderer(size)
         r.update_scene(self.data, camera)
         _set_geoms(r.scene, self._shadowless, "category", int(mujoco.mjtCatBit.mjCAT_DECOR))
-        return np.asarray(r.render().copy())
+        return np.asarray(r.render())  # a new array each call
 
     def render(self, camera: str, size: int) -> CameraFrame:
-        """RGB and instance-id map of ``camera`` at ``size`` x ``size`` pixels (two passes)."""
+        """RGB and instance-id map of ``camera`` at ``size`` x ``size`` pixels (two passes
+        over one scene update)."""
         rgb = self.render_rgb(camera, size)
-        r = self._renderer(size)
-        r.enable_segmentation_rendering()
-        r.update_scene(self.data, camera)
-        _set_geoms(r.scene, self._unsegmented, "segid", -1)
-        seg = r.render()
-        r.disable_segmentation_rendering()
-        geom = np.where(seg[..., 1] == int(mujoco.mjtObj.mjOBJ_GEOM), seg[..., 0], -1)
-        return CameraFrame(rgb=rgb, instances=self._lut[geom + 1])
+        return CameraFrame(rgb=rgb, instances=self._instances(self._renderer(size)))
+
+    def _instances(self, r: mujoco.Renderer) -> NDArray[np.uint8]:
+        """The instance-id map (H, W) of the scene ``r`` holds: MuJoCo's segmentation pass,
+        each scene geom drawn in the colour of its ``segid + 1`` (0: nothing drawn)."""
+        scn = r.scene
+        ids = np.zeros(scn.ngeom + 1, np.uint8)  # segid + 1 -> instance id
+        geom = int(mujoco.mjtObj.mjOBJ_GEOM)
+        for i in range(scn.ngeom):
+            g = scn.geoms[i]
+            if g.objtype != geom:
+                continue
+            if g.objid in self._unsegmented:
+                g.segid = -1  # not drawn
+            elif g.segid >= 0:
+                ids[g.segid + 1] = self._lut[g.objid + 1]
+        flags = [int(mujoco.mjtRndFlag.mjRND_SEGMENT), int(mujoco.mjtRndFlag.mjRND_IDCOLOR)]
+        scn.flags[flags] = 1
+        try:
+            colour = r.render()
+        finally:
+            scn.flags[flags] = 0
+        if scn.ngeom < 255:  # every segid + 1 fits the red channel
+            return ids[colour[..., 0]]
+        c = colour.astype(np.uint32)
+        return ids[c[..., 0] | (c[..., 1] << 8) | (c[..., 2] << 16)]
 
     def close(self) -> None:
         """Free the offscreen GL contexts (call before the interpreter exits)."""
