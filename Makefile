@@ -18,6 +18,8 @@ $(STAMP): pyproject.toml
 RRS := $(VENV)/bin/rrs
 # Test processes: each family of session fixtures (tests/conftest.py) stays in one of them.
 PYTEST_WORKERS ?= 2
+#: Worker processes recording `make demo`'s episodes (the same bytes for any count)
+DEMO_WORKERS ?= 2
 PYTEST := $(PY) -m pytest -q -n $(PYTEST_WORKERS) --dist loadgroup
 
 ## demo: the main job on the embedded default: scripted MuJoCo demos -> annotate -> RRS augment
@@ -25,7 +27,7 @@ PYTEST := $(PY) -m pytest -q -n $(PYTEST_WORKERS) --dist loadgroup
 demo: $(STAMP) kernels
 	mkdir -p $(OUT)
 	$(RRS) demo-data --out $(OUT)/demo --episodes 6 --seed 0 --resolution 128 --overwrite \
-		--json $(OUT)/demo-data.json
+		--workers $(DEMO_WORKERS) --json $(OUT)/demo-data.json
 	$(RRS) annotate $(OUT)/demo --out $(OUT)/demo_labelled --registry tabletop --overwrite \
 		--quiet --json $(OUT)/annotate.json
 	$(RRS) augment $(OUT)/demo_labelled --out $(OUT)/demo_rrs --method rrs --overwrite \
