@@ -53,6 +53,42 @@ def _set_geoms(scn: mujoco.MjvScene, geoms: frozenset[int], field: str, value: i
             setattr(g, field, value)
 
 
+def instance_map(r: mujoco.Renderer, lut: NDArray[np.uint8],
+                 skip: frozenset[int] = frozenset()) -> NDArray[np.uint8]:  # fmt: skip
+    """Instance ids (H, W) of the scene ``r`` holds (after ``update_scene``).
+
+    MuJoCo's segmentation pass draws each scene geom in the colour of its ``segid + 1``
+    (0 where nothing is drawn); a table built from the scene maps those colours to
+    ``lut[geom id + 1]``, with ``lut[0]`` for the empty background.
+
+    Args:
+        r: A renderer whose scene is up to date (it is rendered again, segmented).
+        lut: Model geom id + 1 -> instance id (:func:`examples.scene.instance_lut`).
+        skip: Model geoms left out of the pass (their pixels show what lies behind them).
+    """
+    scn = r.scene
+    ids = np.full(scn.ngeom + 1, lut[0], np.uint8)  # segid + 1 -> instance id
+    geom = int(mujoco.mjtObj.mjOBJ_GEOM)
+    for i in range(scn.ngeom):
+        g = scn.geoms[i]
+        if g.objtype != geom:
+            continue
+        if g.objid in skip:
+            g.segid = -1  # not drawn
+        elif g.segid >= 0:
+            ids[g.segid + 1] = lut[g.objid + 1]
+    flags = [int(mujoco.mjtRndFlag.mjRND_SEGMENT), int(mujoco.mjtRndFlag.mjRND_IDCOLOR)]
+    scn.flags[flags] = 1
+    try:
+        colour = r.render()
+    finally:
+        scn.flags[flags] = 0
+    if scn.ngeom < 255:  # every segid + 1 fits the red channel
+        return ids[colour[..., 0]]
+    c = colour.astype(np.uint32)
+    return ids[c[..., 0] | (c[..., 1] << 8) | (c[..., 2] << 16)]
+
+
 class TabletopSim:
     """The scene's physics with a controller interface and success predicates."""
 
@@ -175,32 +211,8 @@ class TabletopSim:
         """RGB and instance-id map of ``camera`` at ``size`` x ``size`` pixels (two passes
         over one scene update)."""
         rgb = self.render_rgb(camera, size)
-        return CameraFrame(rgb=rgb, instances=self._instances(self._renderer(size)))
-
-    def _instances(self, r: mujoco.Renderer) -> NDArray[np.uint8]:
-        """The instance-id map (H, W) of the scene ``r`` holds: MuJoCo's segmentation pass,
-        each scene geom drawn in the colour of its ``segid + 1`` (0: nothing drawn)."""
-        scn = r.scene
-        ids = np.zeros(scn.ngeom + 1, np.uint8)  # segid + 1 -> instance id
-        geom = int(mujoco.mjtObj.mjOBJ_GEOM)
-        for i in range(scn.ngeom):
-            g = scn.geoms[i]
-            if g.objtype != geom:
-                continue
-            if g.objid in self._unsegmented:
-                g.segid = -1  # not drawn
-            elif g.segid >= 0:
-                ids[g.segid + 1] = self._lut[g.objid + 1]
-        flags = [int(mujoco.mjtRndFlag.mjRND_SEGMENT), int(mujoco.mjtRndFlag.mjRND_IDCOLOR)]
-        scn.flags[flags] = 1
-        try:
-            colour = r.render()
-        finally:
-            scn.flags[flags] = 0
-        if scn.ngeom < 255:  # every segid + 1 fits the red channel
-            return ids[colour[..., 0]]
-        c = colour.astype(np.uint32)
-        return ids[c[..., 0] | (c[..., 1] << 8) | (c[..., 2] << 16)]
+        instances = instance_map(self._renderer(size), self._lut, self._unsegmented)
+        return CameraFrame(rgb=rgb, instances=instances)
 
     def close(self) -> None:
         """Free the offscreen GL contexts (call before the interpreter exits)."""
