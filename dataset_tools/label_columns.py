@@ -64,9 +64,14 @@ class LabelStream:
                                           group_bytes=group_bytes)  # fmt: skip
         self._stats: dict[int, dict[str, dstats.Stats]] = {}
 
-    def add_episode(self, episode: int, labels: dict[str, NDArray[Any]]) -> None:
-        """The next episode's labels: feature name -> values (T, *logical shape)."""
-        self._stats[episode] = {f.name: episode_stats(labels[f.name], f) for f in self.features}
+    def add_episode(self, episode: int, labels: dict[str, NDArray[Any]], *,
+                    stats: dict[str, dstats.Stats] | None = None) -> None:  # fmt: skip
+        """The next episode's labels: feature name -> values (T, *logical shape).
+
+        ``stats``: their :func:`episode_stats`, if the caller has computed them already.
+        """
+        self._stats[episode] = stats if stats is not None else {
+            f.name: episode_stats(labels[f.name], f) for f in self.features}  # fmt: skip
         self._columns.append({f.name: flatten(labels[f.name], f) for f in self.features})
 
     def close(self) -> None:

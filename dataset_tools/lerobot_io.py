@@ -30,7 +30,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from dataset_tools.integrity import check_files
-from dataset_tools.label_columns import LabelStream
+from dataset_tools.label_columns import LabelStream, episode_stats
 from dataset_tools.output_paths import (  # noqa: F401  (re-exported: one policy for every writer)
     atomic_output_dir,
     check_output_path,
@@ -88,6 +88,7 @@ class DatasetWriter:
         self._id_maps = id_maps
         self._spill = temp_sibling(self.out, "idmaps")
         self._spans: list[tuple[int, int, int]] = []
+        self._map_stats: dict[int, dict[str, Any]] = {}
 
     def __enter__(self) -> DatasetWriter:
         lerobot_dataset = require("lerobot.datasets.lerobot_dataset")
@@ -124,8 +125,12 @@ class DatasetWriter:
         if count == 0:
             raise DatasetError("refusing to write an empty episode")
         self._ds.save_episode()
+        maps = {f.name: np.stack(held[f.name]) for f in self._id_maps}
         for i, f in enumerate(self._id_maps):
-            np.save(self._spill / f"{self.episodes}-{i}.npy", np.stack(held[f.name]))
+            np.save(self._spill / f"{self.episodes}-{i}.npy", maps[f.name])
+        # their statistics now, while recording goes on, rather than all at the end
+        self._map_stats[self.episodes] = {f.name: episode_stats(maps[f.name], f)
+                                          for f in self._id_maps}  # fmt: skip
         self._spans.append((self.episodes, self.frames, self.frames + count))
         self.episodes += 1
         self.frames += count
@@ -162,7 +167,7 @@ class DatasetWriter:
             for e, _, _ in self._spans:
                 maps = {f.name: np.load(self._spill / f"{e}-{i}.npy")
                         for i, f in enumerate(self._id_maps)}  # fmt: skip
-                stream.add_episode(e, maps)
+                stream.add_episode(e, maps, stats=self._map_stats[e])
             stream.close()
             shutil.rmtree(final / "images", ignore_errors=True)
         except BaseException:
