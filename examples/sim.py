@@ -40,17 +40,14 @@ def geom_ids(model: mujoco.MjModel, names: tuple[str, ...]) -> frozenset[int]:
     return frozenset(i for i in ids if i >= 0)
 
 
-def _set_geoms(scn: mujoco.MjvScene, geoms: frozenset[int], field: str, value: int) -> None:
-    """Set ``field`` of the scene's copies of the model geoms ``geoms`` (after
-    ``update_scene``): a ``category`` of decor keeps a geom out of the shadow map, a
-    ``segid`` of -1 out of the segmentation pass."""
-    if not geoms:
-        return
-    geom = int(mujoco.mjtObj.mjOBJ_GEOM)
-    for i in range(scn.ngeom):
+def _cast_no_shadow(scn: mujoco.MjvScene, geoms: frozenset[int]) -> None:
+    """Keep the scene's copies of the model geoms ``geoms`` out of the shadow map (after
+    ``update_scene``): MuJoCo's shadow pass skips geoms of the decor category."""
+    geom, decor = int(mujoco.mjtObj.mjOBJ_GEOM), int(mujoco.mjtCatBit.mjCAT_DECOR)
+    for i in range(scn.ngeom if geoms else 0):
         g = scn.geoms[i]
         if g.objtype == geom and g.objid in geoms:
-            setattr(g, field, value)
+            g.category = decor
 
 
 def instance_map(r: mujoco.Renderer, lut: NDArray[np.uint8],
@@ -204,7 +201,7 @@ class TabletopSim:
         """RGB image (size, size, 3) of ``camera``: one render pass."""
         r = self._renderer(size)
         r.update_scene(self.data, camera)
-        _set_geoms(r.scene, self._shadowless, "category", int(mujoco.mjtCatBit.mjCAT_DECOR))
+        _cast_no_shadow(r.scene, self._shadowless)
         return np.asarray(r.render())  # a new array each call
 
     def render(self, camera: str, size: int) -> CameraFrame:

@@ -11,7 +11,7 @@ import mujoco
 import numpy as np
 import pytest
 
-from examples import tasks
+from examples import scene, tasks
 from examples.sim import TabletopSim, instance_map
 
 
@@ -33,7 +33,7 @@ def test_the_tabletop_maps_equal_mujocos_segmentation(camera: str) -> None:
     with TabletopSim() as sim:
         sim.reset(tasks.sample_layout(np.random.default_rng(3)))
         got = sim.render(camera, 64).instances
-        want = sim._lut[_geoms(sim.model, sim.data, camera, 64) + 1]
+        want = scene.instance_lut(sim.model)[_geoms(sim.model, sim.data, camera, 64) + 1]
     # the floor, left out of the pass, has the background's id 0 and nothing beneath it
     assert np.array_equal(got, want)
     assert set(np.unique(want)) - {0}, "the view shows no object: a vacuous comparison"
